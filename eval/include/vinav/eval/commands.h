@@ -1,0 +1,15 @@
+// The `vinav` subcommands: each adds itself to the CLI11 app; eval/main.cpp calls them in order.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vinav::cli {
+
+void add_eval_command(CLI::App& app);            ///< vinav eval: ATE/RPE of an estimate against groundtruth
+void add_match_command(CLI::App& app);           ///< vinav match: features + matching on two frames
+void add_run_command(CLI::App& app);             ///< vinav run: VO, fusion, fixes-only fusion into a run folder
+void add_simulate_world_command(CLI::App& simulate);  ///< vinav simulate world
+void add_simulate_imu_command(CLI::App& simulate);    ///< vinav simulate imu
+void add_simulate_slam_command(CLI::App& simulate);   ///< vinav simulate slam
+
+}  // namespace vinav::cli

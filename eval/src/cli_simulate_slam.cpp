@@ -1,0 +1,8 @@
+// TEMPORARY registration of 'vinav simulate_slam' until its owner replaces this file.
+#include <stdexcept>
+#include "vinav/eval/commands.h"
+namespace vinav::cli {
+void add_simulate_slam_command(CLI::App& app) {
+  app.add_subcommand("slam", "(not built yet)")->callback([] { throw std::runtime_error("not built yet"); });
+}
+}  // namespace vinav::cli

@@ -1,0 +1,34 @@
+// TUM trajectory files (`t tx ty tz qx qy qz qw`, '#' header naming the frame): read and atomic write.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vinav/sensors/errors.h"
+#include "vinav/sensors/types.h"
+
+namespace vinav {
+
+struct TumTrajectory {
+  std::string frame;                ///< from a "# frame: <name>" header line, empty if none
+  std::vector<StampedPose> poses;   ///< in file order; stamps strictly increasing unless allow_unsorted
+  std::vector<double> stamps_s;     ///< each stamp exactly as the double the text parses to (for TUM-exact association)
+  SkipReport skipped;
+};
+
+struct TumReadOptions {
+  BadRecordPolicy policy;
+  /// TUM tools key by stamp with the later line winning; true reproduces that (sorted, duplicates: last wins).
+  bool tum_tool_semantics = false;
+};
+
+/// Throws InputError (file, line, what) on a missing file, malformed line, NaN/inf, non-unit-normable quaternion,
+/// or non-increasing stamps (unless tum_tool_semantics), or skips and counts with policy.skip_bad.
+TumTrajectory read_tum_trajectory(const std::filesystem::path& path, const TumReadOptions& options = {});
+
+/// Writes atomically (temp file + rename); header "# frame: <frame>" and stamps with 9 decimals.
+void write_tum_trajectory(const std::filesystem::path& path, const std::vector<StampedPose>& poses,
+                          const std::string& frame, const std::string& comment = "");
+
+}  // namespace vinav

@@ -1,0 +1,59 @@
+// Measurement types shared by every vinav library (DESIGN.md "Contracts").
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace vinav {
+
+/// Nanoseconds. TUM seconds are parsed to ns exactly (see time.h).
+using Timestamp = std::int64_t;
+
+/// One IMU sample in the body (IMU) frame B.
+struct ImuSample {
+  Timestamp t = 0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   ///< angular rate, rad/s
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< specific force, m/s^2 (+9.81 up when level)
+};
+
+/// A time-stamped pose T_a_b (b in a): p is the position of b in a, q its orientation.
+struct StampedPose {
+  Timestamp t = 0;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+};
+
+/// An associated colour/depth pair; images are loaded on demand and checked.
+struct RgbdFrame {
+  Timestamp t_rgb = 0, t_depth = 0;
+  std::filesystem::path rgb_path, depth_path;
+  double depth_scale = 5000.0;  ///< raw depth units per metre (TUM: 5000)
+  int expected_width = 640, expected_height = 480;
+  /// CV_8UC3 BGR. Throws vinav::InputError naming the file when it fails to decode or has the wrong size/type.
+  cv::Mat rgb() const;
+  /// CV_32F metres, 0 = invalid. Same errors as rgb().
+  cv::Mat depth() const;
+};
+
+/// What the front end hands the back end: T_ref_cur (camera cur in camera ref), or T_w_c when t_ref == t_cur.
+struct PoseMeasurement {
+  Timestamp t_ref = 0, t_cur = 0;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity();  ///< of [dp; dtheta]
+  int matches = 0, inliers = 0;
+  enum class Status { Ok, TooFewMatches, TooFewInliers, Degenerate, NoDepth, ImageError };
+  Status status = Status::Ok;
+  std::string reason;  ///< empty when Ok
+  bool ok() const { return status == Status::Ok; }
+  bool is_absolute() const { return t_ref == t_cur; }
+};
+
+/// Short lower-case name of a status ("ok", "too_few_matches", ...), as written to frames.csv.
+const char* to_string(PoseMeasurement::Status status);
+
+}  // namespace vinav

@@ -12,14 +12,17 @@ add_library(vinav_test_support INTERFACE)
 target_include_directories(vinav_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(vinav_test_support INTERFACE
   VINAV_TEST_DATA_DIR="${VINAV_TEST_DATA_DIR}" VINAV_SHARED_DATA="${VINAV_SHARED_DATA}"
-  VINAV_BINARY="$<TARGET_FILE:vinav>")
+  VINAV_BINARY="${CMAKE_BINARY_DIR}/vinav")
 
 foreach(lib sensors frontend estimation eval)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cpp)
   if(test_sources)
     add_executable(vinav_${lib}_tests ${test_sources})
-    target_link_libraries(vinav_${lib}_tests PRIVATE vinav_eval vinav_test_support GTest::gtest_main GTest::gmock)
-    add_dependencies(vinav_${lib}_tests vinav)
+    # Each suite links only the library it tests, so one library's work in progress does not block another's tests.
+    target_link_libraries(vinav_${lib}_tests PRIVATE vinav_${lib} vinav_test_support GTest::gtest_main GTest::gmock)
+    if(lib STREQUAL "eval")
+      add_dependencies(vinav_${lib}_tests vinav)  # eval tests also run the CLI
+    endif()
     gtest_discover_tests(vinav_${lib}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
   endif()
 endforeach()

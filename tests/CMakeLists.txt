@@ -27,6 +27,8 @@ foreach(lib sensors frontend estimation eval)
   endif()
 endforeach()
 
+option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)
+if(VINAV_BUILD_SLOW_CHECKS)
 # Accuracy runs: each file is its own GoogleTest program on ../shared/data.
 file(GLOB accuracy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/*_accuracy.cpp)
 foreach(src ${accuracy_sources})
@@ -46,3 +48,4 @@ foreach(src ${bench_sources})
   add_test(NAME ${name} COMMAND ${name} --benchmark_counters_tabular=true)
   set_tests_properties(${name} PROPERTIES LABELS bench TIMEOUT 3600)
 endforeach()
+endif()

@@ -1,9 +1,17 @@
 // Adaptive fading factor λ of the AFEKF, computed once per measurement epoch (DESIGN.md "AFEKF, precisely").
 // Shared by the visual-inertial filter and the 2-D EKF-SLAM so both use one implementation.
+//
+// At a measurement epoch with innovation ν, S₀ = H P⁻ Hᵀ + R (before fading), the estimator keeps
+//   V ← ρ V + (1 − ρ) ν νᵀ           (seeded with V = S₀ at the first epoch; the seed is then updated with ν)
+// and returns λ = clamp(tr(S₀⁻¹ N) / tr(S₀⁻¹ M), 1, λ_max) with N = V − H Q_acc Hᵀ − β R, M = H Φ P⁺ Φᵀ Hᵀ.
+// A down-weighted epoch (weight w < 1, e.g. Huber-weighted) enters V as a weighted average:
+//   V ← (1 − (1 − ρ) w) V + (1 − ρ) w ν νᵀ,
+// so it moves V less, without biasing V low. Strong-tracking memory: V ← (ρ V + w ν νᵀ) / (ρ + w).
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace vinav {
 
@@ -17,6 +25,16 @@ struct FadingOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// "off" | "single" | "group" (also "per_group"); returns false on anything else.
+bool parse_fading_mode(const std::string& text, FadingOptions::Mode* mode);
+const char* to_string(FadingOptions::Mode mode);
+
+/// A block of consecutive error states [begin, begin + size) that gets its own fading factor (per-group mode).
+struct FadingGroup {
+  int begin = 0;
+  int size = 0;
+};
+
 /// Keeps V across epochs and returns λ for one epoch (or for one block of innovation components).
 class FadingEstimator {
  public:
@@ -24,16 +42,35 @@ class FadingEstimator {
   /// nu: innovation; S0 = H P⁻ Hᵀ + R before fading; HQHt = H Q_acc Hᵀ; R; M = H Φ P⁺ Φᵀ Hᵀ.
   /// weight in (0, 1] down-weights an epoch's contribution to V (Huber-weighted epochs).
   /// Returns λ in [1, lambda_max] (1 when mode is Off; V is still tracked).
+  /// V is reseeded when the innovation dimension changes.
   double update(const Eigen::VectorXd& nu, const Eigen::MatrixXd& S0, const Eigen::MatrixXd& HQHt,
                 const Eigen::MatrixXd& R, const Eigen::MatrixXd& M, double weight = 1.0);
+
+  /// One factor per state group (DESIGN.md: "each λ from the innovation components that block drives").
+  /// HPhi = H Φ (m×n), P_plus = P⁺ of the previous epoch (n×n), groups partition (a subset of) the n states.
+  /// Group g's share of the predicted innovation covariance is M_g = (HΦ)_g P⁺_gg (HΦ)_gᵀ; it drives the
+  /// innovation components i with (M_g)_ii ≥ 1 % of (S₀)_ii. On those components (whitened by that block of S₀)
+  /// λ_g = tr(S₀⁻¹ (V − HQHᵀ − βR − (M − M_g))) / tr(S₀⁻¹ M_g): the factor that makes the group's share explain
+  /// what the rest of the model does not. A group that drives no component gets 1.
+  /// Mode Single returns the single λ (from M = HΦ P⁺ ΦᵀHᵀ) for every group; Off returns ones. V is tracked once.
+  Eigen::VectorXd update_groups(const Eigen::VectorXd& nu, const Eigen::MatrixXd& S0, const Eigen::MatrixXd& HQHt,
+                                const Eigen::MatrixXd& R, const Eigen::MatrixXd& HPhi, const Eigen::MatrixXd& P_plus,
+                                const std::vector<FadingGroup>& groups, double weight = 1.0);
+
   void reset() { initialized_ = false; }
   const Eigen::MatrixXd& innovation_covariance() const { return V_; }
   const FadingOptions& options() const { return options_; }
 
  private:
+  void track(const Eigen::VectorXd& nu, const Eigen::MatrixXd& S0, double weight);
+  double ratio(const Eigen::MatrixXd& S0, const Eigen::MatrixXd& N, const Eigen::MatrixXd& M) const;
+
   FadingOptions options_;
   Eigen::MatrixXd V_;
   bool initialized_ = false;
 };
+
+/// Scales a covariance A (n×n) by per-group factors: A_ij ← √(λ_g(i) λ_g(j)) A_ij (states outside every group: 1).
+void apply_group_fading(Eigen::MatrixXd& A, const std::vector<FadingGroup>& groups, const Eigen::VectorXd& lambdas);
 
 }  // namespace vinav

@@ -1,0 +1,109 @@
+// Colour invariants (paper eq. 8) in one fused pass over a BGR image.
+#include "vinav/frontend/colour_invariant.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace vinav {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+// Gaussian colour model (Geusebroek et al.), rows E, Eλ, Eλλ; columns R, G, B.
+constexpr float kM[3][3] = {{0.06f, 0.63f, 0.27f}, {0.30f, 0.04f, -0.35f}, {0.34f, -0.60f, 0.17f}};
+// cv::COLOR_BGR2GRAY weights.
+constexpr float kGreyR = 0.299f, kGreyG = 0.587f, kGreyB = 0.114f;
+
+}  // namespace
+
+bool parse_colour_channel(const std::string& name, ColourChannel* out) {
+  if (name == "grey" || name == "gray") *out = ColourChannel::kGrey;
+  else if (name == "E" || name == "e") *out = ColourChannel::kE;
+  else if (name == "H" || name == "h") *out = ColourChannel::kH;
+  else if (name == "C_lambda" || name == "c_lambda" || name == "clambda") *out = ColourChannel::kCLambda;
+  else return false;
+  return true;
+}
+
+std::string to_string(ColourChannel channel) {
+  switch (channel) {
+    case ColourChannel::kGrey: return "grey";
+    case ColourChannel::kE: return "E";
+    case ColourChannel::kH: return "H";
+    case ColourChannel::kCLambda: return "C_lambda";
+  }
+  return "?";
+}
+
+bool ColourInvariantOptions::IsValid(std::string* error) const {
+  if (!(c_lambda_epsilon > 0.0f) || !std::isfinite(c_lambda_epsilon)) {
+    if (error) *error = "colour invariant: c_lambda_epsilon must be finite and > 0";
+    return false;
+  }
+  return true;
+}
+
+ColourInvariants colour_invariants(float r, float g, float b, float eps) {
+  ColourInvariants c;
+  c.e = kM[0][0] * r + kM[0][1] * g + kM[0][2] * b;
+  c.e_lambda = kM[1][0] * r + kM[1][1] * g + kM[1][2] * b;
+  c.e_lambda_lambda = kM[2][0] * r + kM[2][1] * g + kM[2][2] * b;
+  c.h = std::atan2(c.e_lambda, c.e_lambda_lambda);
+  c.c_lambda = c.e_lambda / (c.e + eps);
+  return c;
+}
+
+cv::Mat colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  if (image.empty()) return {};
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw std::invalid_argument("colour_channel_image: expected CV_8UC3 (BGR) or CV_8UC1, got type " +
+                                std::to_string(image.type()));
+  cv::Mat out(image.size(), CV_32F);
+  if (image.channels() == 1) {
+    image.convertTo(out, CV_32F, 1.0 / 255.0);
+    return out;
+  }
+  const ColourChannel channel = options.channel;
+  const float eps = options.c_lambda_epsilon;
+  const int cols = image.cols;
+  tbb::parallel_for(tbb::blocked_range<int>(0, image.rows, 16), [&](const tbb::blocked_range<int>& rows) {
+    constexpr float s = 1.0f / 255.0f;
+    for (int y = rows.begin(); y < rows.end(); ++y) {
+      const std::uint8_t* in = image.ptr<std::uint8_t>(y);
+      float* o = out.ptr<float>(y);
+      switch (channel) {
+        case ColourChannel::kGrey:
+          for (int x = 0; x < cols; ++x)
+            o[x] = s * (kGreyB * in[3 * x] + kGreyG * in[3 * x + 1] + kGreyR * in[3 * x + 2]);
+          break;
+        case ColourChannel::kE:
+          for (int x = 0; x < cols; ++x)
+            o[x] = s * (kM[0][2] * in[3 * x] + kM[0][1] * in[3 * x + 1] + kM[0][0] * in[3 * x + 2]);
+          break;
+        case ColourChannel::kH:
+          for (int x = 0; x < cols; ++x) {
+            const float el = kM[1][2] * in[3 * x] + kM[1][1] * in[3 * x + 1] + kM[1][0] * in[3 * x + 2];
+            const float ell = kM[2][2] * in[3 * x] + kM[2][1] * in[3 * x + 1] + kM[2][0] * in[3 * x + 2];
+            o[x] = (std::atan2(el, ell) + kPi) * (0.5f / kPi);  // atan2(0, 0) = 0 -> 0.5
+          }
+          break;
+        case ColourChannel::kCLambda:
+          for (int x = 0; x < cols; ++x) {
+            const float e = s * (kM[0][2] * in[3 * x] + kM[0][1] * in[3 * x + 1] + kM[0][0] * in[3 * x + 2]);
+            const float el = s * (kM[1][2] * in[3 * x] + kM[1][1] * in[3 * x + 1] + kM[1][0] * in[3 * x + 2]);
+            o[x] = std::clamp(0.5f + 0.5f * el / (e + eps), 0.0f, 1.0f);
+          }
+          break;
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace vinav

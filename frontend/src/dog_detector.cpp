@@ -1,0 +1,306 @@
+// Difference-of-Gaussians detector: pyramid, 26-neighbour extrema, 3-D quadratic refinement, edge test, bucketing.
+#include "vinav/frontend/dog_detector.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace vinav {
+
+bool DogDetectorOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = std::string("DoG detector: ") + what;
+    return false;
+  };
+  if (octaves < 0 || octaves > 12) return fail("octaves must be in [0, 12] (0 = automatic)");
+  if (layers_per_octave < 1 || layers_per_octave > 10) return fail("layers_per_octave must be in [1, 10]");
+  if (!(sigma > 0.0) || !(sigma < 20.0)) return fail("sigma must be in (0, 20)");
+  if (!(assumed_blur >= 0.0) || !(assumed_blur < sigma)) return fail("assumed_blur must be in [0, sigma)");
+  if (!(contrast_threshold >= 0.0) || !std::isfinite(contrast_threshold)) return fail("contrast_threshold must be >= 0");
+  if (!(edge_threshold >= 1.0) || !std::isfinite(edge_threshold)) return fail("edge_threshold must be >= 1");
+  if (refine_iterations < 1 || refine_iterations > 20) return fail("refine_iterations must be in [1, 20]");
+  if (border < 1 || border > 100) return fail("border must be in [1, 100]");
+  if (max_keypoints < 0) return fail("max_keypoints must be >= 0");
+  if (grid_cols < 0 || grid_rows < 0 || (grid_cols == 0) != (grid_rows == 0))
+    return fail("grid_cols and grid_rows must both be 0 (no bucketing) or both > 0");
+  return true;
+}
+
+namespace {
+
+// Separable Gaussian blur (OpenCV's SIMD row/column filters); kernel radius 4σ as SIFT does.
+void blur(const cv::Mat& src, cv::Mat& dst, double sigma) {
+  const int radius = std::max(1, static_cast<int>(std::ceil(4.0 * sigma)));
+  cv::GaussianBlur(src, dst, cv::Size(2 * radius + 1, 2 * radius + 1), sigma, sigma, cv::BORDER_REFLECT_101);
+}
+
+int automatic_octaves(int w, int h, int border, bool upsample) {
+  int n = 0;
+  int side = std::min(w, h) * (upsample ? 2 : 1);
+  while (side >= 2 * border + 8 && n < 12) {
+    ++n;
+    side /= 2;
+  }
+  return n;
+}
+
+}  // namespace
+
+ScaleSpace build_scale_space(const cv::Mat& image, const DogDetectorOptions& o) {
+  ScaleSpace ss;
+  ss.layers_per_octave = o.layers_per_octave;
+  ss.sigma = o.sigma;
+  ss.first_octave = o.upsample ? -1 : 0;
+  if (image.empty()) return ss;
+  if (image.type() != CV_32FC1) throw std::invalid_argument("build_scale_space: expected a CV_32FC1 image");
+  const int s = o.layers_per_octave;
+  int n_oct = o.octaves > 0 ? o.octaves : automatic_octaves(image.cols, image.rows, o.border, o.upsample);
+  n_oct = std::min(n_oct, automatic_octaves(image.cols, image.rows, o.border, o.upsample));
+  if (n_oct <= 0) return ss;
+
+  cv::Mat base;
+  double present = o.assumed_blur;
+  if (o.upsample) {
+    cv::resize(image, base, cv::Size(), 2.0, 2.0, cv::INTER_LINEAR);
+    present *= 2.0;
+  } else {
+    base = image;
+  }
+  cv::Mat first;
+  const double d0 = std::sqrt(std::max(o.sigma * o.sigma - present * present, 0.01));
+  blur(base, first, d0);
+
+  // Incremental sigmas: level i has total blur sigma·k^i; level i is level i−1 blurred by the difference.
+  const double k = std::pow(2.0, 1.0 / s);
+  std::vector<double> inc(s + 3, 0.0);
+  for (int i = 1; i < s + 3; ++i) {
+    const double prev = o.sigma * std::pow(k, i - 1), tot = prev * k;
+    inc[i] = std::sqrt(tot * tot - prev * prev);
+  }
+  ss.gaussian.resize(n_oct);
+  ss.dog.resize(n_oct);
+  for (int oc = 0; oc < n_oct; ++oc) {
+    auto& g = ss.gaussian[oc];
+    g.resize(s + 3);
+    if (oc == 0) {
+      g[0] = first;
+    } else {
+      // Level s of the previous octave has blur 2σ: decimated, it is this octave's σ.
+      const cv::Mat& src = ss.gaussian[oc - 1][s];
+      g[0].create(src.rows / 2, src.cols / 2, CV_32F);
+      for (int y = 0; y < g[0].rows; ++y) {
+        const float* in = src.ptr<float>(2 * y);
+        float* out = g[0].ptr<float>(y);
+        for (int x = 0; x < g[0].cols; ++x) out[x] = in[2 * x];
+      }
+    }
+    for (int i = 1; i < s + 3; ++i) blur(g[i - 1], g[i], inc[i]);
+    auto& d = ss.dog[oc];
+    d.resize(s + 2);
+    tbb::parallel_for(0, s + 2, [&](int i) { cv::subtract(g[i + 1], g[i], d[i]); });
+  }
+  return ss;
+}
+
+namespace {
+
+struct Candidate {
+  int octave, layer, r, c;
+};
+
+// Refines an extremum by the 3-D quadratic fit; false if it drifts out, is weak or lies on an edge.
+bool refine(const ScaleSpace& ss, const DogDetectorOptions& o, Candidate cand, DogKeypoint* out) {
+  const auto& dogs = ss.dog[cand.octave];
+  const int s = o.layers_per_octave;
+  int layer = cand.layer, r = cand.r, c = cand.c;
+  Eigen::Vector3f x = Eigen::Vector3f::Zero(), g;
+  Eigen::Matrix3f H;
+  const int rows = dogs[0].rows, cols = dogs[0].cols;
+  bool converged = false;
+  for (int it = 0; it < o.refine_iterations; ++it) {
+    const cv::Mat& prev = dogs[layer - 1];
+    const cv::Mat& cur = dogs[layer];
+    const cv::Mat& next = dogs[layer + 1];
+    auto at = [](const cv::Mat& m, int rr, int cc) { return m.at<float>(rr, cc); };
+    const float v = at(cur, r, c);
+    g << 0.5f * (at(cur, r, c + 1) - at(cur, r, c - 1)), 0.5f * (at(cur, r + 1, c) - at(cur, r - 1, c)),
+        0.5f * (at(next, r, c) - at(prev, r, c));
+    const float dxx = at(cur, r, c + 1) + at(cur, r, c - 1) - 2 * v;
+    const float dyy = at(cur, r + 1, c) + at(cur, r - 1, c) - 2 * v;
+    const float dss = at(next, r, c) + at(prev, r, c) - 2 * v;
+    const float dxy = 0.25f * (at(cur, r + 1, c + 1) - at(cur, r + 1, c - 1) - at(cur, r - 1, c + 1) + at(cur, r - 1, c - 1));
+    const float dxs = 0.25f * (at(next, r, c + 1) - at(next, r, c - 1) - at(prev, r, c + 1) + at(prev, r, c - 1));
+    const float dys = 0.25f * (at(next, r + 1, c) - at(next, r - 1, c) - at(prev, r + 1, c) + at(prev, r - 1, c));
+    H << dxx, dxy, dxs, dxy, dyy, dys, dxs, dys, dss;
+    const Eigen::Vector3f step = -H.colPivHouseholderQr().solve(g);
+    if (!step.allFinite()) return false;
+    x = step;
+    if (std::abs(x[0]) < 0.5f && std::abs(x[1]) < 0.5f && std::abs(x[2]) < 0.5f) {
+      converged = true;
+      break;
+    }
+    if (std::abs(x[0]) > 1e3f || std::abs(x[1]) > 1e3f || std::abs(x[2]) > 1e3f) return false;
+    c += static_cast<int>(std::lround(x[0]));
+    r += static_cast<int>(std::lround(x[1]));
+    layer += static_cast<int>(std::lround(x[2]));
+    if (layer < 1 || layer > s || c < o.border || c >= cols - o.border || r < o.border || r >= rows - o.border)
+      return false;
+  }
+  if (!converged) return false;
+  const cv::Mat& cur = dogs[layer];
+  const float response = cur.at<float>(r, c) + 0.5f * g.dot(x);
+  if (std::abs(response) * s < o.contrast_threshold) return false;
+  const float tr = H(0, 0) + H(1, 1), det = H(0, 0) * H(1, 1) - H(0, 1) * H(0, 1);
+  const float edge = static_cast<float>(o.edge_threshold);
+  if (det <= 0 || tr * tr * edge >= (edge + 1) * (edge + 1) * det) return false;
+  const double scale = ss.octave_scale(cand.octave);
+  const double offset = ss.first_octave < 0 ? -0.25 : 0.0;  // INTER_LINEAR upsampling shifts by a quarter pixel
+  out->x = static_cast<float>((c + x[0]) * scale + offset);
+  out->y = static_cast<float>((r + x[1]) * scale + offset);
+  out->sigma = static_cast<float>(o.sigma * std::pow(2.0, (layer + x[2]) / s) * scale);
+  out->response = std::abs(response);
+  out->octave = cand.octave;
+  out->layer = layer;
+  out->layer_offset = x[2];
+  return true;
+}
+
+}  // namespace
+
+DogDetector::DogDetector(const DogDetectorOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+}
+
+std::vector<DogKeypoint> DogDetector::detect(const cv::Mat& image, ScaleSpace* scale_space) const {
+  const DogDetectorOptions& o = options_;
+  ScaleSpace local;
+  ScaleSpace& ss = scale_space ? *scale_space : local;
+  ss = build_scale_space(image, o);
+  std::vector<DogKeypoint> found;
+  if (ss.empty()) return found;
+  const int s = o.layers_per_octave;
+  // SIFT's pre-filter: half the final contrast threshold on the raw sample.
+  const float pre = static_cast<float>(0.5 * o.contrast_threshold / s);
+  std::mutex mutex;
+  for (int oc = 0; oc < static_cast<int>(ss.dog.size()); ++oc) {
+    const auto& d = ss.dog[oc];
+    const int rows = d[0].rows, cols = d[0].cols;
+    if (rows <= 2 * o.border || cols <= 2 * o.border) continue;
+    for (int layer = 1; layer <= s; ++layer) {
+      tbb::parallel_for(tbb::blocked_range<int>(o.border, rows - o.border, 8), [&](const tbb::blocked_range<int>& rr) {
+        std::vector<DogKeypoint> mine;
+        const size_t step = d[layer].step1();
+        for (int r = rr.begin(); r < rr.end(); ++r) {
+          const float* cur = d[layer].ptr<float>(r);
+          const float* prv = d[layer - 1].ptr<float>(r);
+          const float* nxt = d[layer + 1].ptr<float>(r);
+          for (int c = o.border; c < cols - o.border; ++c) {
+            const float v = cur[c];
+            if (!(std::abs(v) > pre)) continue;
+            const float* p = cur + c;
+            bool is_ext;
+            if (v > 0) {
+              is_ext = v >= p[-1] && v >= p[1] && v >= p[-step - 1] && v >= p[-step] && v >= p[-step + 1] &&
+                       v >= p[step - 1] && v >= p[step] && v >= p[step + 1];
+              for (const float* q : {prv + c, nxt + c}) {
+                if (!is_ext) break;
+                is_ext = v >= q[0] && v >= q[-1] && v >= q[1] && v >= q[-step - 1] && v >= q[-step] &&
+                         v >= q[-step + 1] && v >= q[step - 1] && v >= q[step] && v >= q[step + 1];
+              }
+            } else {
+              is_ext = v <= p[-1] && v <= p[1] && v <= p[-step - 1] && v <= p[-step] && v <= p[-step + 1] &&
+                       v <= p[step - 1] && v <= p[step] && v <= p[step + 1];
+              for (const float* q : {prv + c, nxt + c}) {
+                if (!is_ext) break;
+                is_ext = v <= q[0] && v <= q[-1] && v <= q[1] && v <= q[-step - 1] && v <= q[-step] &&
+                         v <= q[-step + 1] && v <= q[step - 1] && v <= q[step] && v <= q[step + 1];
+              }
+            }
+            if (!is_ext) continue;
+            DogKeypoint k;
+            if (refine(ss, o, {oc, layer, r, c}, &k)) mine.push_back(k);
+          }
+        }
+        if (!mine.empty()) {
+          std::lock_guard<std::mutex> lock(mutex);
+          found.insert(found.end(), mine.begin(), mine.end());
+        }
+      });
+    }
+  }
+  // Deterministic order regardless of thread scheduling: by response, ties by position and scale.
+  std::sort(found.begin(), found.end(), [](const DogKeypoint& a, const DogKeypoint& b) {
+    if (a.response != b.response) return a.response > b.response;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.x != b.x) return a.x < b.x;
+    return a.sigma < b.sigma;
+  });
+  // Refinement can move two extrema onto the same point: keep the stronger one.
+  std::vector<DogKeypoint> unique;
+  unique.reserve(found.size());
+  {
+    std::vector<char> drop(found.size(), 0);
+    std::vector<int> idx(found.size());
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+      const auto& ka = found[a];
+      const auto& kb = found[b];
+      if (ka.x != kb.x) return ka.x < kb.x;
+      if (ka.y != kb.y) return ka.y < kb.y;
+      if (ka.sigma != kb.sigma) return ka.sigma < kb.sigma;
+      return a < b;
+    });
+    for (size_t j = 1; j < idx.size(); ++j) {
+      const auto& a = found[idx[j - 1]];
+      const auto& b = found[idx[j]];
+      if (a.x == b.x && a.y == b.y && a.sigma == b.sigma) drop[std::max(idx[j - 1], idx[j])] = 1;
+    }
+    for (size_t i = 0; i < found.size(); ++i)
+      if (!drop[i]) unique.push_back(found[i]);
+  }
+  if (o.max_keypoints == 0 || static_cast<int>(unique.size()) <= o.max_keypoints) return unique;
+  if (o.grid_cols == 0) {
+    unique.resize(o.max_keypoints);
+    return unique;
+  }
+  // Bucketing: each cell first keeps its strongest ceil(max / cells); the rest of the budget goes by response.
+  const int cells = o.grid_cols * o.grid_rows;
+  const int quota = (o.max_keypoints + cells - 1) / cells;
+  std::vector<int> count(cells, 0);
+  std::vector<char> taken(unique.size(), 0);
+  int kept = 0;
+  for (size_t i = 0; i < unique.size() && kept < o.max_keypoints; ++i) {
+    const int cx = std::clamp(static_cast<int>(unique[i].x / image.cols * o.grid_cols), 0, o.grid_cols - 1);
+    const int cy = std::clamp(static_cast<int>(unique[i].y / image.rows * o.grid_rows), 0, o.grid_rows - 1);
+    int& n = count[cy * o.grid_cols + cx];
+    if (n < quota) {
+      ++n;
+      taken[i] = 1;
+      ++kept;
+    }
+  }
+  for (size_t i = 0; i < unique.size() && kept < o.max_keypoints; ++i)
+    if (!taken[i]) {
+      taken[i] = 1;
+      ++kept;
+    }
+  std::vector<DogKeypoint> out;
+  out.reserve(kept);
+  for (size_t i = 0; i < unique.size(); ++i)
+    if (taken[i]) out.push_back(unique[i]);
+  return out;
+}
+
+cv::KeyPoint to_cv_keypoint(const DogKeypoint& k) {
+  cv::KeyPoint kp(cv::Point2f(k.x, k.y), 2.0f * k.sigma, -1.0f, k.response, k.octave | (k.layer << 8), -1);
+  return kp;
+}
+
+}  // namespace vinav

@@ -1,0 +1,93 @@
+// make_feature_extractor: vinav's own extractors (channel -> DoG -> ring descriptor) and the OpenCV ones.
+#include "vinav/frontend/feature_factory.h"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace vinav {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+const char* const kMethods[] = {"default", "paper", "radial", "sift", "orb"};
+
+bool known_method(const std::string& m) {
+  for (const char* k : kMethods)
+    if (m == k) return true;
+  return false;
+}
+
+class RingExtractor final : public FeatureExtractor {
+ public:
+  RingExtractor(std::string name, ColourInvariantOptions channel, const DogDetectorOptions& detector,
+                RingDescriptorOptions ring)
+      : name_(std::move(name)), channel_(channel), detector_(detector), ring_(ring) {}
+
+  FeatureSet extract(const cv::Mat& image) const override {
+    FeatureSet out;
+    out.norm_type = cv::NORM_L2;
+    out.descriptors = cv::Mat(0, ring_.dimension(), CV_32F);
+    if (image.empty()) return out;
+    auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat f = colour_channel_image(image, channel_);
+    ScaleSpace ss;
+    const std::vector<DogKeypoint> kps = detector_.detect(f, &ss);
+    out.keypoints.reserve(kps.size());
+    for (const auto& k : kps) out.keypoints.push_back(to_cv_keypoint(k));
+    out.ms_detect = ms_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (!kps.empty()) out.descriptors = describe_rings(ss, kps, ring_);
+    out.ms_describe = ms_since(t0);
+    return out;
+  }
+  std::string name() const override { return name_; }
+
+ private:
+  std::string name_;
+  ColourInvariantOptions channel_;
+  DogDetector detector_;
+  RingDescriptorOptions ring_;
+};
+
+// The measured winner (tests/accuracy/features_accuracy.cpp): grey, our DoG, radial ring.
+RingDescriptorOptions default_ring() { return radial_ring_options(); }
+
+}  // namespace
+
+bool FeatureOptions::IsValid(std::string* error) const {
+  if (!known_method(method)) {
+    if (error) *error = "features: unknown method '" + method + "' (default, paper, radial, sift, orb)";
+    return false;
+  }
+  ColourChannel c;
+  if (preprocessing != "auto" && !parse_colour_channel(preprocessing, &c)) {
+    if (error) *error = "features: unknown preprocessing '" + preprocessing + "' (auto, grey, E, H, C_lambda)";
+    return false;
+  }
+  ColourInvariantOptions ci;
+  ci.c_lambda_epsilon = c_lambda_epsilon;
+  if (!ci.IsValid(error) || !detector.IsValid(error) || !ring.IsValid(error)) return false;
+  if (opencv.max_features < 0) {
+    if (error) *error = "features: opencv.max_features must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+std::unique_ptr<FeatureExtractor> make_feature_extractor(const FeatureOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  if (o.method == "sift") return make_opencv_sift(o.opencv);
+  if (o.method == "orb") return make_opencv_orb(o.opencv);
+  ColourInvariantOptions ci;
+  ci.c_lambda_epsilon = o.c_lambda_epsilon;
+  ci.channel = o.method == "paper" ? ColourChannel::kH : ColourChannel::kGrey;
+  if (o.preprocessing != "auto") parse_colour_channel(o.preprocessing, &ci.channel);
+  RingDescriptorOptions ring = o.method == "paper" ? paper_ring_options() : o.method == "radial" ? o.ring : default_ring();
+  const std::string name = o.method + (o.preprocessing == "auto" ? "" : "/" + to_string(ci.channel));
+  return std::make_unique<RingExtractor>(name, ci, o.detector, ring);
+}
+
+}  // namespace vinav

@@ -1,0 +1,287 @@
+// Ring descriptors: a precomputed sampling template per option set, gradients from the keypoint's pyramid level.
+#include "vinav/frontend/ring_descriptor.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <stdexcept>
+
+namespace vinav {
+
+bool parse_ring_variant(const std::string& name, RingVariant* out) {
+  if (name == "paper") *out = RingVariant::kPaper;
+  else if (name == "radial") *out = RingVariant::kRadial;
+  else return false;
+  return true;
+}
+
+std::string to_string(RingVariant v) { return v == RingVariant::kPaper ? "paper" : "radial"; }
+
+bool RingDescriptorOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = std::string("ring descriptor: ") + what;
+    return false;
+  };
+  if (rings < 1 || rings > 32) return fail("rings must be in [1, 32]");
+  if (angle_bins < 2 || angle_bins > 64) return fail("angle_bins must be in [2, 64]");
+  if (!(radius_px >= 1.0) || !(radius_px <= 128.0)) return fail("radius_px must be in [1, 128]");
+  if (!(radius_sigmas >= 1.0) || !(radius_sigmas <= 64.0)) return fail("radius_sigmas must be in [1, 64]");
+  if (!(weight_sigma > 0.0) || !std::isfinite(weight_sigma)) return fail("weight_sigma must be > 0");
+  if (samples < 5 || samples > 101) return fail("samples must be in [5, 101]");
+  if (!(clamp > 0.0) || !(clamp <= 1.0)) return fail("clamp must be in (0, 1]");
+  return true;
+}
+
+RingDescriptorOptions paper_ring_options() {
+  RingDescriptorOptions o;
+  o.variant = RingVariant::kPaper;
+  o.rings = 8;
+  o.angle_bins = 8;
+  o.radius_px = 8.0;
+  o.equal_area_rings = false;
+  o.soft_rings = false;
+  o.soft_angles = false;
+  o.weight_sigma = 0.5;  // a = 4 px
+  return o;
+}
+
+RingDescriptorOptions radial_ring_options() { return RingDescriptorOptions{}; }
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+constexpr float kTwoPi = 2.0f * kPi;
+
+// atan2 in (−π, π], max error ≈ 1e-4 rad (minimax polynomial on [0, 1]); 0 for (0, 0).
+inline float fast_atan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.0f) return 0.0f;
+  const float a = mn / mx, s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0) r = kPi - r;
+  if (y < 0) r = -r;
+  return r;
+}
+
+// One sample of the disc, in units of the radius R: offset, ring votes, weight and its radial direction.
+struct Sample {
+  float ux, uy;       // offset / R
+  float phi;          // direction keypoint -> sample (radial), radians
+  int ring0, ring1;   // ring votes (ring1 = -1: none)
+  float w0, w1;       // weight of each ring vote, Gaussian and area element included
+};
+
+std::vector<Sample> make_template(const RingDescriptorOptions& o) {
+  std::vector<Sample> t;
+  const int n = o.rings;
+  auto add = [&](float ux, float uy, float area) {
+    const float r = std::sqrt(ux * ux + uy * uy);
+    if (r > 1.0f) return;
+    const float g = area * std::exp(-r * r / (2.0f * static_cast<float>(o.weight_sigma * o.weight_sigma)));
+    const float rc = (o.equal_area_rings ? r * r : r) * n;  // ring coordinate in [0, n]
+    Sample s{ux, uy, fast_atan2(uy, ux), 0, -1, g, 0.0f};
+    if (o.soft_rings) {
+      const float c = rc - 0.5f;
+      const int r0 = static_cast<int>(std::floor(c));
+      const float f = c - r0;
+      if (r0 < 0) {
+        s.ring0 = 0;
+      } else if (r0 >= n - 1) {
+        s.ring0 = n - 1;
+      } else {
+        s.ring0 = r0;
+        s.ring1 = r0 + 1;
+        s.w0 = g * (1.0f - f);
+        s.w1 = g * f;
+      }
+    } else {
+      s.ring0 = std::min(n - 1, static_cast<int>(rc));
+    }
+    t.push_back(s);
+  };
+  if (o.variant == RingVariant::kPaper) {
+    // Integer pixel offsets within radius_px (the paper's disc on the pixel grid).
+    const int rad = static_cast<int>(std::floor(o.radius_px));
+    for (int dy = -rad; dy <= rad; ++dy)
+      for (int dx = -rad; dx <= rad; ++dx)
+        add(static_cast<float>(dx / o.radius_px), static_cast<float>(dy / o.radius_px), 1.0f);
+  } else if (o.polar_sampling) {
+    const int nr = std::max(2, o.samples / 2), na = 2 * o.samples;
+    for (int j = 0; j < nr; ++j) {
+      const float r = (j + 0.5f) / nr;
+      for (int m = 0; m < na; ++m) {
+        const float th = kTwoPi * m / na;
+        add(r * std::cos(th), r * std::sin(th), r);  // area element ∝ r (constant factors cancel in normalise)
+      }
+    }
+  } else {
+    const float step = 2.0f / (o.samples - 1);
+    for (int iy = 0; iy < o.samples; ++iy)
+      for (int ix = 0; ix < o.samples; ++ix) add(-1.0f + ix * step, -1.0f + iy * step, 1.0f);
+  }
+  return t;
+}
+
+// Central-difference gradients of one pyramid level.
+struct Gradient {
+  cv::Mat gx, gy;
+};
+
+Gradient gradient_of(const cv::Mat& img) {
+  Gradient g;
+  g.gx = cv::Mat::zeros(img.size(), CV_32F);
+  g.gy = cv::Mat::zeros(img.size(), CV_32F);
+  const int rows = img.rows, cols = img.cols;
+  tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, rows - 1), 32), [&](const tbb::blocked_range<int>& rr) {
+    for (int y = rr.begin(); y < rr.end(); ++y) {
+      const float* up = img.ptr<float>(y - 1);
+      const float* mid = img.ptr<float>(y);
+      const float* dn = img.ptr<float>(y + 1);
+      float* ox = g.gx.ptr<float>(y);
+      float* oy = g.gy.ptr<float>(y);
+      for (int x = 1; x < cols - 1; ++x) {
+        ox[x] = 0.5f * (mid[x + 1] - mid[x - 1]);
+        oy[x] = 0.5f * (dn[x] - up[x]);
+      }
+    }
+  });
+  return g;
+}
+
+void normalise(float* d, int n, float clamp) {
+  double ss = 0;
+  for (int i = 0; i < n; ++i) ss += double(d[i]) * d[i];
+  if (!(ss > 1e-30)) {
+    std::fill(d, d + n, 0.0f);
+    return;
+  }
+  float inv = static_cast<float>(1.0 / std::sqrt(ss));
+  ss = 0;
+  for (int i = 0; i < n; ++i) {
+    d[i] = std::min(d[i] * inv, clamp);
+    ss += double(d[i]) * d[i];
+  }
+  inv = static_cast<float>(1.0 / std::sqrt(ss));
+  for (int i = 0; i < n; ++i) d[i] *= inv;
+}
+
+}  // namespace
+
+cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps, const RingDescriptorOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  const int dim = o.dimension();
+  cv::Mat out = cv::Mat::zeros(static_cast<int>(kps.size()), dim, CV_32F);
+  if (kps.empty() || ss.empty()) return out;
+  const int s = ss.layers_per_octave;
+  const int n_levels = s + 3;
+  const double sub_offset = ss.first_octave < 0 ? -0.25 : 0.0;
+  const int input_octave = ss.first_octave < 0 ? 1 : 0;  // octave whose pixels are input pixels
+
+  // Which pyramid level each keypoint samples.
+  std::vector<int> level(kps.size());
+  for (size_t i = 0; i < kps.size(); ++i) {
+    if (o.variant == RingVariant::kPaper) {
+      level[i] = std::min<int>(input_octave, static_cast<int>(ss.gaussian.size()) - 1) * n_levels;
+    } else {
+      const int l = std::clamp(static_cast<int>(std::lround(kps[i].layer + kps[i].layer_offset)), 0, n_levels - 1);
+      level[i] = kps[i].octave * n_levels + l;
+    }
+  }
+  std::vector<int> used(level);
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  std::vector<Gradient> grads(ss.gaussian.size() * n_levels);
+  tbb::parallel_for(0, static_cast<int>(used.size()), [&](int j) {
+    const int id = used[j];
+    grads[id] = gradient_of(ss.gaussian[id / n_levels][id % n_levels]);
+  });
+
+  const std::vector<Sample> tmpl = make_template(o);
+  const int bins = o.angle_bins;
+  const float bin_scale = bins / kTwoPi;
+  tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(kps.size()), 16), [&](const tbb::blocked_range<int>& range) {
+    std::vector<float> hist(dim);
+    for (int i = range.begin(); i < range.end(); ++i) {
+      const DogKeypoint& k = kps[i];
+      const int id = level[i];
+      const int oc = id / n_levels;
+      const double scale = ss.octave_scale(oc);
+      const Gradient& g = grads[id];
+      const int rows = g.gx.rows, cols = g.gx.cols;
+      std::fill(hist.begin(), hist.end(), 0.0f);
+      if (o.variant == RingVariant::kPaper) {
+        // Integer pixels around the rounded keypoint, absolute orientation, hard bins, then sort each ring.
+        const int cx = static_cast<int>(std::lround((k.x - sub_offset) / scale));
+        const int cy = static_cast<int>(std::lround((k.y - sub_offset) / scale));
+        const float radius = static_cast<float>(o.radius_px / scale);
+        for (const Sample& t : tmpl) {
+          const int x = cx + static_cast<int>(std::lround(t.ux * radius));
+          const int y = cy + static_cast<int>(std::lround(t.uy * radius));
+          if (x < 1 || y < 1 || x >= cols - 1 || y >= rows - 1) continue;
+          const float gx = g.gx.at<float>(y, x), gy = g.gy.at<float>(y, x);
+          const float mag = std::sqrt(gx * gx + gy * gy);
+          if (mag == 0.0f) continue;
+          float a = fast_atan2(gy, gx);
+          if (a < 0) a += kTwoPi;
+          const int b = std::min(bins - 1, static_cast<int>(a * bin_scale));
+          hist[t.ring0 * bins + b] += t.w0 * mag;
+        }
+        for (int r = 0; r < o.rings; ++r)
+          std::sort(hist.begin() + r * bins, hist.begin() + (r + 1) * bins, std::greater<float>());
+      } else {
+        const float kx = static_cast<float>((k.x - sub_offset) / scale), ky = static_cast<float>((k.y - sub_offset) / scale);
+        const float sigma_oct = static_cast<float>(ss.sigma * std::pow(2.0, (k.layer + k.layer_offset) / s));
+        const float radius = static_cast<float>(o.radius_sigmas) * sigma_oct;
+        for (const Sample& t : tmpl) {
+          const float x = kx + t.ux * radius, y = ky + t.uy * radius;
+          const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+          if (x0 < 1 || y0 < 1 || x0 >= cols - 2 || y0 >= rows - 2) continue;
+          const float fx = x - x0, fy = y - y0;
+          const float* gx0 = g.gx.ptr<float>(y0) + x0;
+          const float* gx1 = g.gx.ptr<float>(y0 + 1) + x0;
+          const float* gy0 = g.gy.ptr<float>(y0) + x0;
+          const float* gy1 = g.gy.ptr<float>(y0 + 1) + x0;
+          const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+          const float gx = w00 * gx0[0] + w01 * gx0[1] + w10 * gx1[0] + w11 * gx1[1];
+          const float gy = w00 * gy0[0] + w01 * gy0[1] + w10 * gy1[0] + w11 * gy1[1];
+          const float mag = std::sqrt(gx * gx + gy * gy);
+          if (mag == 0.0f) continue;
+          float a = fast_atan2(gy, gx) - t.phi;  // orientation relative to the radial direction
+          if (a < 0) a += kTwoPi;
+          if (a >= kTwoPi) a -= kTwoPi;
+          if (o.soft_angles) {
+            const float c = a * bin_scale - 0.5f;
+            int b0 = static_cast<int>(std::floor(c));
+            const float f = c - b0;
+            int b1 = b0 + 1;
+            if (b0 < 0) b0 += bins;
+            if (b1 >= bins) b1 -= bins;
+            hist[t.ring0 * bins + b0] += t.w0 * mag * (1 - f);
+            hist[t.ring0 * bins + b1] += t.w0 * mag * f;
+            if (t.ring1 >= 0) {
+              hist[t.ring1 * bins + b0] += t.w1 * mag * (1 - f);
+              hist[t.ring1 * bins + b1] += t.w1 * mag * f;
+            }
+          } else {
+            const int b = std::min(bins - 1, static_cast<int>(a * bin_scale));
+            hist[t.ring0 * bins + b] += t.w0 * mag;
+            if (t.ring1 >= 0) hist[t.ring1 * bins + b] += t.w1 * mag;
+          }
+        }
+      }
+      float* row = out.ptr<float>(i);
+      std::copy(hist.begin(), hist.end(), row);
+      normalise(row, dim, static_cast<float>(o.clamp));
+    }
+  });
+  return out;
+}
+
+}  // namespace vinav

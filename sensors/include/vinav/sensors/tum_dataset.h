@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "vinav/sensors/errors.h"
@@ -22,6 +23,10 @@ struct TumDatasetOptions {
   double max_difference_s = 0.02;  ///< colour/depth association window
   double depth_scale = 5000.0;
   int width = 640, height = 480;   ///< expected image size, checked when an image is loaded
+  /// groundtruth.txt is read as the TUM scripts read it (sorted, a repeated stamp: the later line wins; the real
+  /// fr2_desk groundtruth repeats one stamp); false makes a repeated or decreasing stamp an error.
+  bool groundtruth_tum_tool_semantics = true;
+  bool IsValid(std::string* error) const;
 };
 
 struct TumDataset {

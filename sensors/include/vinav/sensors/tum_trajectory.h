@@ -31,4 +31,11 @@ TumTrajectory read_tum_trajectory(const std::filesystem::path& path, const TumRe
 void write_tum_trajectory(const std::filesystem::path& path, const std::vector<StampedPose>& poses,
                           const std::string& frame, const std::string& comment = "");
 
+/// The double that the 9-decimal text of t parses to: what stamps_s would hold after a write/read round trip.
+double tum_stamp_seconds(Timestamp t);
+
+/// An in-memory trajectory (e.g. a run's estimate) with stamps_s derived by tum_stamp_seconds, so that it is
+/// evaluated exactly as the same poses written to a file and read back.
+TumTrajectory make_tum_trajectory(std::vector<StampedPose> poses, std::string frame = "");
+
 }  // namespace vinav

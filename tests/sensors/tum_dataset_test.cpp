@@ -1,0 +1,243 @@
+// Tests of the TUM RGB-D folder reader and of RgbdFrame's image loading, on the real 20-frame excerpt and on
+// broken copies of it.
+#include "vinav/sensors/tum_dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "temp_files.h"
+#include "test_utils.h"
+#include "vinav/sensors/time.h"
+
+namespace vinav {
+namespace {
+
+using test::TempDir;
+
+const std::filesystem::path kExcerpt = test::data_path("tum_fr1_xyz_20");
+
+TEST(TumDataset, LoadsTheRealExcerpt) {
+  const TumDataset ds = load_tum_dataset(kExcerpt);
+  ASSERT_EQ(ds.frames.size(), 20u);
+  EXPECT_EQ(ds.unpaired_rgb, 0);
+  EXPECT_EQ(ds.unpaired_depth, 0);
+  EXPECT_EQ(format_ns_as_seconds(ds.frames.front().t_rgb), "1305031102.175304000");
+  EXPECT_EQ(format_ns_as_seconds(ds.frames.front().t_depth), "1305031102.160407000");
+  EXPECT_EQ(format_ns_as_seconds(ds.frames.back().t_rgb), "1305031102.911185000");
+  EXPECT_EQ(format_ns_as_seconds(ds.frames.back().t_depth), "1305031102.926851000");
+  for (size_t k = 0; k < ds.frames.size(); ++k) {
+    EXPECT_LT(std::abs(ds.frames[k].t_rgb - ds.frames[k].t_depth), 20000000) << k;
+    if (k) EXPECT_GT(ds.frames[k].t_rgb, ds.frames[k - 1].t_rgb);
+  }
+  ASSERT_TRUE(ds.groundtruth.has_value());
+  EXPECT_EQ(ds.groundtruth->poses.size(), 277u);
+  EXPECT_EQ(ds.accelerometer.size(), 1381u);
+  EXPECT_EQ(format_ns_as_seconds(ds.accelerometer.front().t), "1305031101.161629000");
+  EXPECT_NEAR(ds.accelerometer.front().accel.norm(), 9.82, 0.05);  // gravity, m/s^2
+
+  const cv::Mat rgb = ds.frames[0].rgb();
+  EXPECT_EQ(rgb.type(), CV_8UC3);
+  EXPECT_EQ(rgb.cols, 640);
+  EXPECT_EQ(rgb.rows, 480);
+  const cv::Mat depth = ds.frames[0].depth();
+  ASSERT_EQ(depth.type(), CV_32F);
+  const cv::Mat raw = cv::imread(ds.frames[0].depth_path.string(), cv::IMREAD_UNCHANGED);
+  int valid = 0;
+  for (int v = 0; v < raw.rows; ++v)
+    for (int u = 0; u < raw.cols; ++u) {
+      const float z = depth.at<float>(v, u);
+      ASSERT_FLOAT_EQ(z, raw.at<uint16_t>(v, u) / 5000.0f);
+      if (z > 0) {
+        ++valid;
+        ASSERT_GT(z, 0.3f);
+        ASSERT_LT(z, 6.0f);
+      }
+    }
+  EXPECT_GT(valid, 640 * 480 / 2);
+}
+
+TEST(TumDataset, DepthScaleAndAssociationWindowAreOptions) {
+  TumDatasetOptions o;
+  o.depth_scale = 1000.0;
+  const TumDataset ds = load_tum_dataset(kExcerpt, o);
+  const cv::Mat raw = cv::imread(ds.frames[3].depth_path.string(), cv::IMREAD_UNCHANGED);
+  EXPECT_FLOAT_EQ(ds.frames[3].depth().at<float>(240, 320), raw.at<uint16_t>(240, 320) / 1000.0f);
+  o.max_difference_s = 0.005;  // tighter window: fewer pairs, the rest counted as unpaired
+  const TumDataset tight = load_tum_dataset(kExcerpt, o);
+  EXPECT_LT(tight.frames.size(), 20u);
+  EXPECT_EQ(tight.unpaired_rgb, 20 - static_cast<int>(tight.frames.size()));
+  EXPECT_EQ(tight.unpaired_depth, tight.unpaired_rgb);
+  o.depth_scale = -1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THROW(load_tum_dataset(kExcerpt, o), InputError);
+}
+
+/// A copy of the excerpt's text files with absolute image paths, so that single lines can be broken.
+struct BrokenCopy {
+  TempDir dir;
+  std::string rgb, depth, gt, acc;
+  BrokenCopy() {
+    rgb = test::read_file(kExcerpt / "rgb.txt");
+    depth = test::read_file(kExcerpt / "depth.txt");
+    gt = test::read_file(kExcerpt / "groundtruth.txt");
+    acc = test::read_file(kExcerpt / "accelerometer.txt");
+    std::filesystem::copy(kExcerpt / "rgb", dir.path() / "rgb");
+    std::filesystem::copy(kExcerpt / "depth", dir.path() / "depth");
+  }
+  std::filesystem::path write() {
+    dir.write("rgb.txt", rgb);
+    dir.write("depth.txt", depth);
+    dir.write("groundtruth.txt", gt);
+    dir.write("accelerometer.txt", acc);
+    return dir.path();
+  }
+};
+
+/// Replaces the n-th line (1-based) of text.
+std::string replace_line(const std::string& text, int n, const std::string& line) {
+  size_t start = 0;
+  for (int k = 1; k < n; ++k) start = text.find('\n', start) + 1;
+  const size_t end = text.find('\n', start);
+  return text.substr(0, start) + line + text.substr(end);
+}
+
+void expect_input_error(const std::filesystem::path& root, const std::string& file, int line,
+                        const std::string& needle) {
+  try {
+    load_tum_dataset(root);
+    ADD_FAILURE() << "no error, expected " << needle;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), root / file) << e.what();
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(TumDataset, MissingFolderAndFiles) {
+  EXPECT_THROW(load_tum_dataset("/nonexistent/vinav_tum"), InputError);
+  BrokenCopy c;
+  const auto root = c.write();
+  std::filesystem::remove(root / "depth.txt");
+  expect_input_error(root, "depth.txt", 0, "file not found");
+  c.write();
+  std::filesystem::remove(root / "groundtruth.txt");
+  std::filesystem::remove(root / "accelerometer.txt");
+  const TumDataset ds = load_tum_dataset(root);  // both optional
+  EXPECT_EQ(ds.frames.size(), 20u);
+  EXPECT_FALSE(ds.groundtruth.has_value());
+  EXPECT_TRUE(ds.accelerometer.empty());
+}
+
+TEST(TumDataset, BadLinesNameFileAndLine) {
+  {
+    BrokenCopy c;
+    c.rgb = replace_line(c.rgb, 6, "1305031102.275326");
+    expect_input_error(c.write(), "rgb.txt", 6, "expected 2 fields");
+  }
+  {
+    BrokenCopy c;
+    c.depth = replace_line(c.depth, 5, "13050311O2.226738 depth/1305031102.226738.png");
+    expect_input_error(c.write(), "depth.txt", 5, "is not a decimal number");
+  }
+  {
+    BrokenCopy c;
+    c.rgb = replace_line(c.rgb, 7, "1305031102.175304 rgb/1305031102.175304.png");  // back in time
+    expect_input_error(c.write(), "rgb.txt", 7, "is earlier than the stamp of line 6");
+  }
+  {
+    BrokenCopy c;
+    c.rgb = replace_line(c.rgb, 5, "1305031102.175304 rgb/1305031102.175304.png");
+    expect_input_error(c.write(), "rgb.txt", 5, "duplicates the stamp of line 4");
+  }
+  {
+    BrokenCopy c;
+    c.rgb = replace_line(c.rgb, 9, "1305031102.375329 rgb/missing.png");
+    expect_input_error(c.write(), "rgb.txt", 9, "rgb/missing.png not found");
+  }
+  {
+    BrokenCopy c;
+    c.acc = replace_line(c.acc, 10, "1305031101.168000 0.09 nan -5.93");
+    expect_input_error(c.write(), "accelerometer.txt", 10, "'nan' is not finite");
+  }
+  {
+    BrokenCopy c;
+    c.gt = replace_line(c.gt, 12, "1305031101.2559 1.3800 0.6185 1.6972 0.6522 0.6187 -0.2952");
+    expect_input_error(c.write(), "groundtruth.txt", 12, "expected 8 fields");
+  }
+}
+
+TEST(TumDataset, SkipBadCountsAndGoesOn) {
+  BrokenCopy c;
+  c.rgb = replace_line(c.rgb, 9, "1305031102.375329 rgb/missing.png");
+  c.acc = replace_line(c.acc, 10, "1305031101.168000 0.09 inf -5.93");
+  const auto root = c.write();
+  TumDatasetOptions o;
+  o.policy.skip_bad = true;
+  const TumDataset ds = load_tum_dataset(root, o);
+  EXPECT_EQ(ds.skipped.skipped, 2);
+  EXPECT_NE(ds.skipped.first_reason.find("rgb.txt:9:"), std::string::npos) << ds.skipped.first_reason;
+  EXPECT_EQ(ds.frames.size(), 19u);
+  EXPECT_EQ(ds.unpaired_depth, 1);
+  EXPECT_EQ(ds.accelerometer.size(), 1380u);
+}
+
+TEST(TumDataset, GroundtruthDuplicateStampAsTheTumTools) {
+  BrokenCopy c;
+  c.gt = replace_line(c.gt, 13, "1305031101.2459 9 9 9 0 0 0 1");  // line 12 has 1305031101.2459
+  const auto root = c.write();
+  const TumDataset ds = load_tum_dataset(root);
+  EXPECT_EQ(ds.groundtruth->poses.size(), 276u);
+  EXPECT_EQ(ds.groundtruth->poses[8].p.x(), 9.0);  // the later line wins
+  TumDatasetOptions strict;
+  strict.groundtruth_tum_tool_semantics = false;
+  EXPECT_THROW(load_tum_dataset(root, strict), InputError);
+}
+
+// RgbdFrame::rgb()/depth(): undecodable files, wrong size and wrong type are InputErrors naming the file.
+TEST(RgbdFrame, ImageErrors) {
+  TempDir dir;
+  RgbdFrame f;
+  f.rgb_path = dir.write("garbage.png", "this is not a png at all");
+  f.depth_path = f.rgb_path;
+  EXPECT_THROW(f.rgb(), InputError);
+  try {
+    f.depth();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), f.rgb_path);
+    EXPECT_NE(std::string(e.what()).find("failed to decode"), std::string::npos) << e.what();
+  }
+  // Wrong size.
+  f.rgb_path = dir.path() / "small.png";
+  cv::imwrite(f.rgb_path.string(), cv::Mat(240, 320, CV_8UC3, cv::Scalar(1, 2, 3)));
+  try {
+    f.rgb();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("320x240, expected 640x480"), std::string::npos) << e.what();
+  }
+  f.expected_width = 320;
+  f.expected_height = 240;
+  EXPECT_EQ(f.rgb().cols, 320);
+  // Wrong type: an 8-bit image as depth, a 16-bit grey image as colour.
+  f.depth_path = f.rgb_path;
+  try {
+    f.depth();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("16-bit single channel"), std::string::npos) << e.what();
+  }
+  f.rgb_path = dir.path() / "grey16.png";
+  cv::imwrite(f.rgb_path.string(), cv::Mat(240, 320, CV_16UC1, cv::Scalar(1000)));
+  EXPECT_THROW(f.rgb(), InputError);
+  f.depth_path = f.rgb_path;
+  EXPECT_FLOAT_EQ(f.depth().at<float>(10, 10), 0.2f);
+  // Missing.
+  f.rgb_path = dir.path() / "gone.png";
+  EXPECT_THROW(f.rgb(), InputError);
+}
+
+}  // namespace
+}  // namespace vinav

@@ -1,0 +1,115 @@
+// Sparse RGB-D visual odometry: features → matches → RANSAC + absolute orientation → reprojection refinement
+// against the keyframes nearest in pose; emits T_w_c and the frame-to-frame motion as PoseMeasurements.
+//
+// Per frame (FrameToKeyframe, the default, DESIGN.md "What a sparse RGB-D VO needs"):
+//  1. features on the colour image; keypoints undistorted and back-projected with the registered depth;
+//  2. descriptor matching (Lowe ratio) against the keyframe nearest in pose to the predicted pose, RANSAC over
+//     3-point samples with a closed-form refit → an initial T_w_c (the latest keyframe is tried when the nearest fails);
+//  3. the world points of the `local_keyframes` keyframes nearest in pose to that estimate are projected into the
+//     image and matched to the keypoints near their projection (descriptor ratio test among those candidates);
+//  4. motion-only refinement of T_w_c by Huber-weighted reprojection error of those points, without the current
+//     frame's depth (Kinect depth errors act like a bias, far above σz, so depth residuals hurt);
+//  5. a new keyframe when the nearest keyframe is far in pose or shares too few inliers.
+// FrameToFrame matches against the previous frame only and skips 3-4 (the classic pipeline).
+// A frame that fails keeps the last good pose (status and reason say why) and the next frame starts from there.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "vinav/frontend/camera_geometry.h"
+#include "vinav/frontend/features.h"
+#include "vinav/frontend/keyframe_map.h"
+#include "vinav/frontend/matching.h"
+#include "vinav/frontend/pose_refinement.h"
+#include "vinav/frontend/ransac.h"
+#include "vinav/sensors/camera.h"
+#include "vinav/sensors/types.h"
+
+namespace vinav {
+
+enum class VoMode { FrameToFrame, FrameToKeyframe };
+/// "frame_to_frame" | "frame_to_keyframe"; false for an unknown name.
+bool parse_vo_mode(const std::string& name, VoMode* mode);
+const char* to_string(VoMode mode);
+
+struct VoOptions {
+  VoMode mode = VoMode::FrameToKeyframe;   ///< frame_to_keyframe (default) or frame_to_frame
+  MatchOptions matching;                   ///< descriptor matching for the initial guess (Lowe ratio 0.8)
+  DepthSamplingOptions depth;              ///< how depth is read at a keypoint
+  RansacOptions ransac;                    ///< 3-point RANSAC + refit
+  double pixel_sigma = 1.0;                ///< keypoint noise (px) entering the 3-D point σ of RANSAC
+  bool refine = true;                      ///< steps 3-4 (FrameToKeyframe only)
+  PoseRefinementOptions refinement;        ///< motion-only reprojection refinement
+  int local_keyframes = 5;                 ///< keyframes nearest in pose whose points enter the refinement
+  double guided_radius_px = 10.0;          ///< search radius around a projected keyframe point
+  double guided_ratio = 0.8;               ///< descriptor ratio among the candidates in that radius
+  double guided_distance_factor = 2.0;     ///< and distance <= factor × median distance of the RANSAC inliers
+  double rotation_weight_m_per_rad = 0.5;  ///< pose distance = |Δp| + w·angle, for "nearest in pose"
+  double keyframe_translation_m = 0.10;    ///< new keyframe when the nearest one is farther than this ...
+  double keyframe_rotation_rad = 0.15;     ///< ... or rotated more than this ...
+  int keyframe_min_inliers = 100;          ///< ... or fewer RANSAC inliers against it than this ...
+  double keyframe_min_inlier_ratio = 0.25; ///< ... or inliers / its points with depth below this
+  int max_keyframes = 0;                   ///< 0 = keep all; else forget the keyframe farthest in pose
+  bool constant_velocity_prediction = true;///< predict with the last motion to choose the nearest keyframe
+  bool IsValid(std::string* error) const;
+};
+
+/// What one frame cost and produced (frames.csv, summary.json).
+struct VoFrameStats {
+  int keypoints = 0, keypoints_with_depth = 0;
+  int matches = 0;            ///< descriptor matches against the reference keyframe (initial step)
+  int ransac_inliers = 0;
+  int observations = 0;       ///< 2-D/3-D pairs given to the refinement
+  int inliers = 0;            ///< final inliers (refinement, or RANSAC when not refined)
+  double rmse_px = 0.0;       ///< reprojection RMS of the final inliers (px)
+  double ms_detect = 0, ms_describe = 0, ms_geometry = 0, ms_match = 0, ms_ransac = 0, ms_refine = 0, ms_total = 0;
+  bool keyframe = false;      ///< this frame became a keyframe
+  bool refined = false;       ///< the reprojection refinement was applied
+  int reference_keyframe = -1;///< id of the keyframe matched in step 2
+  int local_keyframes = 0;    ///< keyframes whose points entered the refinement
+  int keyframes_in_map = 0;
+};
+
+struct VoFrameResult {
+  Timestamp t = 0;
+  PoseMeasurement absolute;   ///< T_w_c (t_ref == t_cur); when not Ok: the last good pose, with status/reason
+  bool has_relative = false;  ///< false for the first frame and for failed frames
+  PoseMeasurement relative;   ///< T_prev_cur from the previous good frame (t_ref) to this one
+  VoFrameStats stats;
+  bool ok() const { return absolute.ok(); }
+};
+
+class VisualOdometry {
+ public:
+  /// Throws std::invalid_argument when options or camera are invalid, or extractor is null.
+  VisualOdometry(const CameraModel& camera, const VoOptions& options, std::unique_ptr<FeatureExtractor> extractor,
+                 const Pose& T_w_c0 = Pose());
+
+  /// Features + process_features. rgb: CV_8UC3 BGR (or grey); depth: CV_32F metres, 0 = invalid.
+  VoFrameResult process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth);
+  /// For callers that extract features elsewhere (e.g. on another thread): the same as process().
+  VoFrameResult process_features(Timestamp t, FeatureSet features, const cv::Mat& depth);
+  /// A frame that could not even be read (status ImageError etc.): reported with the last good pose.
+  VoFrameResult report_failure(Timestamp t, PoseMeasurement::Status status, const std::string& reason);
+
+  const FeatureExtractor& extractor() const { return *extractor_; }
+  const KeyframeMap& map() const { return map_; }
+  const VoOptions& options() const { return options_; }
+  const CameraModel& camera() const { return camera_; }
+  /// The last good pose T_w_c.
+  const Pose& pose() const { return T_w_c_; }
+
+ private:
+  struct Initial;
+  CameraModel camera_;
+  VoOptions options_;
+  std::unique_ptr<FeatureExtractor> extractor_;
+  KeyframeMap map_;
+  Pose T_w_c_;                 // last good pose
+  Pose T_w_c_prev_;            // the good pose before it (for constant-velocity prediction)
+  Timestamp t_last_good_ = 0;
+  int good_frames_ = 0;
+};
+
+}  // namespace vinav

@@ -1,0 +1,142 @@
+// Gauss-Newton / IRLS motion-only pose refinement on reprojection errors.
+#include "vinav/frontend/pose_refinement.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "vinav/frontend/pose_covariance.h"
+
+namespace vinav {
+
+bool PoseRefinementOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (max_iterations < 1 || rounds < 1) return fail("refinement: max_iterations and rounds must be >= 1");
+  if (!(huber_px > 0) || !(outlier_px > 0)) return fail("refinement: huber_px and outlier_px must be > 0");
+  if (!(min_depth_m > 0)) return fail("refinement: min_depth_m must be > 0");
+  if (min_observations < 4) return fail("refinement: min_observations must be >= 4");
+  if (!(max_correction_m > 0) || !(max_correction_rad > 0)) return fail("refinement: max corrections must be > 0");
+  return true;
+}
+
+namespace {
+
+struct Linearisation {
+  Mat6 H = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  double cost = 0, sq = 0;  // robust cost, plain squared residuals of the used inliers
+  int used = 0;
+};
+
+/// Builds JᵀWJ and JᵀWr at T for the active observations.
+Linearisation linearise(const Pose& T, const std::vector<Vec3>& x_w, const std::vector<Eigen::Vector2d>& uv,
+                        const std::vector<double>& weight, const std::vector<char>& active, const CameraModel& cam,
+                        const PoseRefinementOptions& o, bool with_jacobian) {
+  Linearisation L;
+  const Mat3 Rt = T.q.toRotationMatrix().transpose();
+  for (size_t i = 0; i < x_w.size(); ++i) {
+    if (!active[i]) continue;
+    const Vec3 xc = Rt * (x_w[i] - T.p);
+    if (xc.z() < o.min_depth_m) continue;
+    const double iz = 1.0 / xc.z();
+    const Eigen::Vector2d r = uv[i] - Eigen::Vector2d(cam.fx * xc.x() * iz + cam.cx, cam.fy * xc.y() * iz + cam.cy);
+    const double e = r.norm();
+    const double w_h = e <= o.huber_px ? 1.0 : o.huber_px / e;
+    const double w = w_h * (weight.empty() ? 1.0 : weight[i]);
+    L.cost += (weight.empty() ? 1.0 : weight[i]) * (e <= o.huber_px ? e * e : 2 * o.huber_px * e - o.huber_px * o.huber_px);
+    L.sq += e * e;
+    ++L.used;
+    if (!with_jacobian) continue;
+    Eigen::Matrix<double, 2, 3> Jp;
+    Jp << cam.fx * iz, 0, -cam.fx * xc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * xc.y() * iz * iz;
+    // x_c = Exp(−dθ)·R̂ᵀ·(X − p̂ − dp):  ∂x_c/∂dp = −R̂ᵀ,  ∂x_c/∂dθ = [x_c]×;  r = uv − π(x_c).
+    Eigen::Matrix<double, 3, 6> Jx;
+    Jx.leftCols<3>() = -Rt;
+    Jx.rightCols<3>() = skew(xc);
+    const Eigen::Matrix<double, 2, 6> J = -Jp * Jx;
+    L.H.noalias() += w * J.transpose() * J;
+    L.g.noalias() += w * J.transpose() * r;
+  }
+  return L;
+}
+
+}  // namespace
+
+PoseRefinementResult refine_pose_reprojection(const Pose& T0, const std::vector<Vec3>& x_w,
+                                              const std::vector<Eigen::Vector2d>& uv, const CameraModel& cam,
+                                              const PoseRefinementOptions& o, const std::vector<double>& weight) {
+  PoseRefinementResult out;
+  out.T_w_c = T0;
+  out.observations = static_cast<int>(x_w.size());
+  out.inlier.assign(x_w.size(), 0);
+  auto fail = [&](std::string reason) {
+    out.ok = false;
+    out.reason = std::move(reason);
+    out.T_w_c = T0;
+    return out;
+  };
+  if (uv.size() != x_w.size() || (!weight.empty() && weight.size() != x_w.size()))
+    return fail("refinement: input sizes differ");
+  std::vector<char> active(x_w.size(), 0);
+  for (size_t i = 0; i < x_w.size(); ++i)
+    active[i] = x_w[i].allFinite() && uv[i].allFinite() && (weight.empty() || (weight[i] > 0 && std::isfinite(weight[i])));
+  Pose T = T0;
+  int total_iterations = 0;
+  for (int round = 0; round < o.rounds; ++round) {
+    double lambda = 1e-4;
+    Linearisation L = linearise(T, x_w, uv, weight, active, cam, o, true);
+    if (L.used < o.min_observations)
+      return fail("refinement: too few observations (" + std::to_string(L.used) + ")");
+    for (int it = 0; it < o.max_iterations; ++it, ++total_iterations) {
+      Mat6 A = L.H;
+      A.diagonal() *= (1.0 + lambda);
+      const Vec6 dx = A.ldlt().solve(-L.g);
+      if (!dx.allFinite()) return fail("refinement: non-finite step");
+      const Pose Tn = T.boxplus(dx);
+      const Linearisation Ln = linearise(Tn, x_w, uv, weight, active, cam, o, true);
+      if (Ln.used >= o.min_observations && Ln.cost <= L.cost) {
+        T = Tn;
+        L = Ln;
+        lambda = std::max(1e-7, lambda * 0.3);
+        if (dx.head<3>().norm() < 1e-7 && dx.tail<3>().norm() < 1e-8) break;
+      } else {
+        lambda *= 10.0;
+        if (lambda > 1e4) break;
+      }
+    }
+    // Drop outliers for the next round (and for the final inlier set).
+    const Mat3 Rt = T.q.toRotationMatrix().transpose();
+    for (size_t i = 0; i < x_w.size(); ++i) {
+      if (!active[i]) continue;
+      const Vec3 xc = Rt * (x_w[i] - T.p);
+      if (xc.z() < o.min_depth_m) {
+        active[i] = 0;
+        continue;
+      }
+      const Eigen::Vector2d r = uv[i] - cam.project(xc);
+      if (r.norm() > o.outlier_px) active[i] = 0;
+    }
+  }
+  const Linearisation L = linearise(T, x_w, uv, weight, active, cam, o, true);
+  out.iterations = total_iterations;
+  out.inliers = L.used;
+  if (L.used < o.min_observations) return fail("refinement: too few inliers (" + std::to_string(L.used) + ")");
+  if ((T.p - T0.p).norm() > o.max_correction_m || rotation_angle(T.q, T0.q) > o.max_correction_rad)
+    return fail("refinement: moved too far from the initial pose");
+  const std::optional<Mat6> info_inv = invert_information(L.H);
+  if (!info_inv) return fail("refinement: singular information matrix");
+  // σ̂² of unit weight from the Huber-weighted residuals, floored (as for the rigid fit) to stay positive.
+  const double dof = std::max(1, 2 * L.used - 6);
+  const double s2 = std::max(0.1, L.cost / dof);
+  out.cov = *info_inv * s2;
+  out.rmse_px = std::sqrt(L.sq / L.used);
+  for (size_t i = 0; i < x_w.size(); ++i) out.inlier[i] = active[i];
+  out.T_w_c = T;
+  out.ok = T.p.allFinite() && T.q.coeffs().allFinite() && out.cov.allFinite();
+  if (!out.ok) return fail("refinement: non-finite result");
+  return out;
+}
+
+}  // namespace vinav

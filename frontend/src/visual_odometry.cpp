@@ -1,0 +1,360 @@
+// Sparse RGB-D visual odometry (frame-to-keyframe with reprojection refinement, or frame-to-frame).
+#include "vinav/frontend/visual_odometry.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "vinav/frontend/pose_covariance.h"
+
+namespace vinav {
+
+bool parse_vo_mode(const std::string& name, VoMode* mode) {
+  if (name == "frame_to_keyframe") *mode = VoMode::FrameToKeyframe;
+  else if (name == "frame_to_frame") *mode = VoMode::FrameToFrame;
+  else return false;
+  return true;
+}
+
+const char* to_string(VoMode mode) {
+  return mode == VoMode::FrameToFrame ? "frame_to_frame" : "frame_to_keyframe";
+}
+
+bool VoOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(matching.ratio > 0 && matching.ratio <= 1)) return fail("vo: matching.ratio must be in (0, 1]");
+  if (!depth.IsValid(error) || !ransac.IsValid(error) || !refinement.IsValid(error)) return false;
+  if (!(pixel_sigma > 0)) return fail("vo: pixel_sigma must be > 0");
+  if (local_keyframes < 1) return fail("vo: local_keyframes must be >= 1");
+  if (!(guided_radius_px > 0)) return fail("vo: guided_radius_px must be > 0");
+  if (!(guided_ratio > 0 && guided_ratio <= 1)) return fail("vo: guided_ratio must be in (0, 1]");
+  if (!(guided_distance_factor > 0)) return fail("vo: guided_distance_factor must be > 0");
+  if (!(rotation_weight_m_per_rad >= 0)) return fail("vo: rotation_weight_m_per_rad must be >= 0");
+  if (!(keyframe_translation_m > 0) || !(keyframe_rotation_rad > 0))
+    return fail("vo: keyframe_translation_m and keyframe_rotation_rad must be > 0");
+  if (keyframe_min_inliers < 0) return fail("vo: keyframe_min_inliers must be >= 0");
+  if (!(keyframe_min_inlier_ratio >= 0 && keyframe_min_inlier_ratio < 1))
+    return fail("vo: keyframe_min_inlier_ratio must be in [0, 1)");
+  if (max_keyframes < 0) return fail("vo: max_keyframes must be >= 0 (0 = unlimited)");
+  return true;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+/// Uniform grid over the undistorted keypoints of the current frame, for radius queries.
+class KeypointGrid {
+ public:
+  KeypointGrid(const std::vector<KeypointGeometry>& g, double cell) : cell_(cell) {
+    if (g.empty()) return;
+    double u_min = g[0].uv.x(), u_max = u_min, v_min = g[0].uv.y(), v_max = v_min;
+    for (const auto& k : g) {
+      u_min = std::min(u_min, k.uv.x()), u_max = std::max(u_max, k.uv.x());
+      v_min = std::min(v_min, k.uv.y()), v_max = std::max(v_max, k.uv.y());
+    }
+    u0_ = u_min, v0_ = v_min;
+    cols_ = static_cast<int>((u_max - u_min) / cell_) + 1;
+    rows_ = static_cast<int>((v_max - v_min) / cell_) + 1;
+    cells_.assign(static_cast<size_t>(cols_) * rows_, {});
+    for (size_t i = 0; i < g.size(); ++i) cells_[index(cell_of(g[i].uv.x() - u0_), cell_of(g[i].uv.y() - v0_))].push_back(static_cast<int>(i));
+  }
+  template <typename F>
+  void for_each_near(const Eigen::Vector2d& uv, double r, F&& f) const {
+    if (cells_.empty()) return;
+    const int c0 = std::max(0, cell_of(uv.x() - r - u0_)), c1 = std::min(cols_ - 1, cell_of(uv.x() + r - u0_));
+    const int r0 = std::max(0, cell_of(uv.y() - r - v0_)), r1 = std::min(rows_ - 1, cell_of(uv.y() + r - v0_));
+    for (int rr = r0; rr <= r1; ++rr)
+      for (int cc = c0; cc <= c1; ++cc)
+        for (int i : cells_[index(cc, rr)]) f(i);
+  }
+
+ private:
+  int cell_of(double x) const { return static_cast<int>(std::floor(x / cell_)); }
+  size_t index(int c, int r) const { return static_cast<size_t>(r) * cols_ + c; }
+  double cell_, u0_ = 0, v0_ = 0;
+  int cols_ = 0, rows_ = 0;
+  std::vector<std::vector<int>> cells_;
+};
+
+double descriptor_distance(const cv::Mat& a, int ia, const cv::Mat& b, int ib, int norm_type) {
+  if (norm_type == cv::NORM_HAMMING) return cv::norm(a.row(ia), b.row(ib), cv::NORM_HAMMING);
+  const float* pa = a.ptr<float>(ia);
+  const float* pb = b.ptr<float>(ib);
+  double s = 0;
+  for (int k = 0; k < a.cols; ++k) {
+    const double d = static_cast<double>(pa[k]) - pb[k];
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+/// Rotates the [dp; dθ] covariance of T_kf_c into that of T_w_c = T_w_kf · T_kf_c (T_w_kf error-free).
+Mat6 covariance_to_world(const Mat6& cov_kf, const Pose& T_w_kf) {
+  Mat6 A = Mat6::Identity();
+  A.topLeftCorner<3, 3>() = T_w_kf.q.toRotationMatrix();
+  return A * cov_kf * A.transpose();
+}
+
+}  // namespace
+
+VisualOdometry::VisualOdometry(const CameraModel& camera, const VoOptions& options,
+                               std::unique_ptr<FeatureExtractor> extractor, const Pose& T_w_c0)
+    : camera_(camera),
+      options_(options),
+      extractor_(std::move(extractor)),
+      map_(options.mode == VoMode::FrameToFrame ? 1 : options.max_keyframes),
+      T_w_c_(T_w_c0),
+      T_w_c_prev_(T_w_c0) {
+  std::string error;
+  if (!camera_.IsValid(&error)) throw std::invalid_argument("camera: " + error);
+  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!extractor_) throw std::invalid_argument("vo: no feature extractor");
+}
+
+VoFrameResult VisualOdometry::report_failure(Timestamp t, PoseMeasurement::Status status, const std::string& reason) {
+  VoFrameResult r;
+  r.t = t;
+  r.absolute.t_ref = r.absolute.t_cur = t;
+  r.absolute.q = T_w_c_.q;
+  r.absolute.p = T_w_c_.p;
+  r.absolute.status = status;
+  r.absolute.reason = reason.empty() ? std::string(to_string(status)) : reason;
+  r.stats.keyframes_in_map = map_.size();
+  return r;
+}
+
+VoFrameResult VisualOdometry::process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth) {
+  if (rgb.empty()) return report_failure(t, PoseMeasurement::Status::ImageError, "empty colour image");
+  return process_features(t, extractor_->extract(rgb), depth);
+}
+
+VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features, const cv::Mat& depth) {
+  const auto t_start = Clock::now();
+  const VoOptions& o = options_;
+  VoFrameStats st;
+  st.ms_detect = features.ms_detect;
+  st.ms_describe = features.ms_describe;
+  st.keypoints = static_cast<int>(features.keypoints.size());
+  auto finish_failure = [&](PoseMeasurement::Status s, const std::string& reason, int matches = 0, int inliers = 0) {
+    VoFrameResult r = report_failure(t, s, reason);
+    st.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
+    st.keyframes_in_map = map_.size();
+    r.stats = st;
+    r.absolute.matches = matches;
+    r.absolute.inliers = inliers;
+    return r;
+  };
+  if (features.keypoints.empty())
+    return finish_failure(PoseMeasurement::Status::TooFewMatches, "no features detected (blank or textureless image)");
+  if (depth.empty() || depth.type() != CV_32FC1)
+    return finish_failure(PoseMeasurement::Status::NoDepth, "depth image missing or not CV_32F metres");
+  if (features.descriptors.rows != st.keypoints)
+    return finish_failure(PoseMeasurement::Status::ImageError, "descriptor count differs from keypoint count");
+
+  auto t0 = Clock::now();
+  std::vector<KeypointGeometry> geom = compute_keypoint_geometry(features.keypoints, depth, camera_, o.depth);
+  st.keypoints_with_depth = count_with_depth(geom);
+  st.ms_geometry = ms_since(t0);
+  if (st.keypoints_with_depth == 0)
+    return finish_failure(PoseMeasurement::Status::NoDepth, "no keypoint has valid depth in [" +
+                                                                std::to_string(camera_.depth_min) + ", " +
+                                                                std::to_string(camera_.depth_max) + "] m");
+
+  VoFrameResult res;
+  res.t = t;
+  res.absolute.t_ref = res.absolute.t_cur = t;
+
+  // First frame: it defines the world (T_w_c0) and becomes the first keyframe.
+  if (map_.empty()) {
+    st.keyframe = true;
+    map_.add(t, T_w_c_, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
+    res.absolute.q = T_w_c_.q;
+    res.absolute.p = T_w_c_.p;
+    res.absolute.cov = Mat6::Identity() * 1e-12;  // the anchor of the trajectory: known by definition
+    st.keyframes_in_map = map_.size();
+    st.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
+    res.stats = st;
+    t_last_good_ = t;
+    T_w_c_prev_ = T_w_c_;
+    ++good_frames_;
+    return res;
+  }
+
+  // Step 2: initial pose from the keyframe nearest to the prediction (then the newest one), RANSAC.
+  Pose predicted = T_w_c_;
+  if (o.constant_velocity_prediction && good_frames_ >= 2) predicted = T_w_c_ * (T_w_c_prev_.inverse() * T_w_c_);
+  std::vector<int> candidates = map_.nearest(predicted, 1, o.rotation_weight_m_per_rad);
+  if (candidates.empty() || candidates[0] != map_.size() - 1) candidates.push_back(map_.size() - 1);
+  RansacResult best;
+  std::vector<cv::DMatch> best_matches;
+  std::vector<int> best_pair_match;  // pair index -> match index
+  int ref = -1;
+  bool have_first_failure = false;
+  RansacResult first_failure;
+  for (int c : candidates) {
+    const Keyframe& kf = map_[c];
+    t0 = Clock::now();
+    std::vector<cv::DMatch> matches = match_features(features, kf.features, o.matching);
+    st.ms_match += ms_since(t0);
+    t0 = Clock::now();
+    std::vector<Vec3> x_ref, x_cur;
+    std::vector<double> sigma;
+    std::vector<int> pair_match;
+    for (size_t m = 0; m < matches.size(); ++m) {
+      const KeypointGeometry& gc = geom[matches[m].queryIdx];
+      const KeypointGeometry& gr = kf.geometry[matches[m].trainIdx];
+      if (!gc.has_depth || !gr.has_depth) continue;
+      x_ref.push_back(gr.x_c);
+      x_cur.push_back(gc.x_c);
+      const double sr = point_sigma(gr.x_c, camera_, o.pixel_sigma), sc = point_sigma(gc.x_c, camera_, o.pixel_sigma);
+      sigma.push_back(std::sqrt(sr * sr + sc * sc));
+      pair_match.push_back(static_cast<int>(m));
+    }
+    RansacResult r = ransac_rigid_motion(x_ref, x_cur, sigma, o.ransac);
+    r.measurement.matches = static_cast<int>(matches.size());
+    st.ms_ransac += ms_since(t0);
+    if (r.measurement.ok()) {
+      best = std::move(r);
+      best_matches = std::move(matches);
+      best_pair_match = std::move(pair_match);
+      ref = c;
+      break;
+    }
+    if (!have_first_failure) first_failure = std::move(r), have_first_failure = true;
+  }
+  if (ref < 0) {
+    const PoseMeasurement& m = first_failure.measurement;
+    return finish_failure(m.status, m.reason, m.matches, m.inliers);
+  }
+  const Keyframe& ref_kf = map_[ref];
+  st.reference_keyframe = ref_kf.id;
+  st.matches = best.measurement.matches;
+  st.ransac_inliers = best.measurement.inliers;
+  Pose T_w_c = ref_kf.T_w_c * best.T_ref_cur;
+  Mat6 cov = covariance_to_world(best.measurement.cov, ref_kf.T_w_c);
+  int inliers = best.measurement.inliers;
+
+  // Steps 3-4: guided matching of the nearest keyframes' points, reprojection refinement.
+  std::vector<Vec3> obs_x;
+  std::vector<Eigen::Vector2d> obs_uv;
+  if (o.mode == VoMode::FrameToKeyframe && o.refine) {
+    t0 = Clock::now();
+    std::vector<double> inlier_dist;
+    for (size_t k = 0; k < best_pair_match.size(); ++k)
+      if (best.inlier[k]) inlier_dist.push_back(best_matches[best_pair_match[k]].distance);
+    std::nth_element(inlier_dist.begin(), inlier_dist.begin() + inlier_dist.size() / 2, inlier_dist.end());
+    const double gate = o.guided_distance_factor * inlier_dist[inlier_dist.size() / 2];
+    const KeypointGrid grid(geom, o.guided_radius_px);
+    const double r2 = o.guided_radius_px * o.guided_radius_px;
+    const Pose T_c_w = T_w_c.inverse();
+    const std::vector<int> local = map_.nearest(T_w_c, o.local_keyframes, o.rotation_weight_m_per_rad);
+    std::vector<std::pair<double, int>> claim(geom.size());
+    for (int li : local) {
+      const Keyframe& kf = map_[li];
+      std::fill(claim.begin(), claim.end(), std::make_pair(1e300, -1));
+      for (size_t i = 0; i < kf.geometry.size(); ++i) {
+        if (!kf.geometry[i].has_depth) continue;
+        const Vec3 xc = T_c_w * kf.x_w[i];
+        if (xc.z() < o.refinement.min_depth_m) continue;
+        const Eigen::Vector2d uv = camera_.project(xc);
+        double d1 = 1e300, d2 = 1e300;
+        int j1 = -1;
+        grid.for_each_near(uv, o.guided_radius_px, [&](int j) {
+          if ((geom[j].uv - uv).squaredNorm() > r2) return;
+          const double d = descriptor_distance(features.descriptors, j, kf.features.descriptors, static_cast<int>(i),
+                                               features.norm_type);
+          if (d < d1) d2 = d1, d1 = d, j1 = j;
+          else if (d < d2) d2 = d;
+        });
+        if (j1 < 0 || d1 > gate || !(d1 < o.guided_ratio * d2 || d2 >= 1e300)) continue;
+        if (d1 < claim[j1].first) claim[j1] = {d1, static_cast<int>(i)};
+      }
+      int used = 0;
+      for (size_t j = 0; j < claim.size(); ++j)
+        if (claim[j].second >= 0) {
+          obs_x.push_back(kf.x_w[claim[j].second]);
+          obs_uv.push_back(geom[j].uv);
+          ++used;
+        }
+      if (used > 0) ++st.local_keyframes;
+    }
+    st.ms_match += ms_since(t0);
+    t0 = Clock::now();
+    st.observations = static_cast<int>(obs_x.size());
+    const PoseRefinementResult ref_result = refine_pose_reprojection(T_w_c, obs_x, obs_uv, camera_, o.refinement);
+    st.ms_refine = ms_since(t0);
+    if (ref_result.ok) {
+      T_w_c = ref_result.T_w_c;
+      cov = ref_result.cov;
+      inliers = ref_result.inliers;
+      st.rmse_px = ref_result.rmse_px;
+      st.refined = true;
+    }
+  }
+  if (!st.refined) {
+    // Reprojection RMS of the RANSAC inliers at the final pose, for the record.
+    const Pose T_c_w = T_w_c.inverse();
+    double sq = 0;
+    int n = 0;
+    for (size_t k = 0; k < best_pair_match.size(); ++k) {
+      if (!best.inlier[k]) continue;
+      const cv::DMatch& m = best_matches[best_pair_match[k]];
+      const Vec3 xc = T_c_w * ref_kf.x_w[m.trainIdx];
+      if (xc.z() <= 0) continue;
+      sq += (camera_.project(xc) - geom[m.queryIdx].uv).squaredNorm();
+      ++n;
+    }
+    st.rmse_px = n > 0 ? std::sqrt(sq / n) : 0.0;
+  }
+  st.inliers = inliers;
+  if (!T_w_c.p.allFinite() || !T_w_c.q.coeffs().allFinite() || !cov.allFinite())
+    return finish_failure(PoseMeasurement::Status::Degenerate, "non-finite pose estimate", st.matches, inliers);
+
+  // Step 5: keyframe decision.
+  bool new_keyframe = o.mode == VoMode::FrameToFrame;
+  if (!new_keyframe) {
+    const std::vector<int> nearest = map_.nearest(T_w_c, 1, o.rotation_weight_m_per_rad);
+    const Keyframe& nk = map_[nearest[0]];
+    new_keyframe = (nk.T_w_c.p - T_w_c.p).norm() > o.keyframe_translation_m ||
+                   rotation_angle(nk.T_w_c.q, T_w_c.q) > o.keyframe_rotation_rad ||
+                   st.ransac_inliers < o.keyframe_min_inliers ||
+                   st.ransac_inliers < o.keyframe_min_inlier_ratio * ref_kf.points_with_depth;
+  }
+
+  // Outputs.
+  res.absolute.q = T_w_c.q;
+  res.absolute.p = T_w_c.p;
+  res.absolute.cov = cov;
+  res.absolute.matches = st.matches;
+  res.absolute.inliers = inliers;
+  res.has_relative = true;
+  res.relative.t_ref = t_last_good_;
+  res.relative.t_cur = t;
+  const Pose T_prev_cur = T_w_c_.inverse() * T_w_c;
+  res.relative.q = T_prev_cur.q;
+  res.relative.p = T_prev_cur.p;
+  res.relative.cov = covariance_in_frame(cov, T_w_c_);
+  res.relative.matches = st.matches;
+  res.relative.inliers = inliers;
+
+  if (new_keyframe) {
+    st.keyframe = true;
+    map_.add(t, T_w_c, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
+  }
+  T_w_c_prev_ = T_w_c_;
+  T_w_c_ = T_w_c;
+  t_last_good_ = t;
+  ++good_frames_;
+  st.keyframes_in_map = map_.size();
+  st.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
+  res.stats = st;
+  return res;
+}
+
+}  // namespace vinav

@@ -80,8 +80,8 @@ Eigen::VectorXd FadingEstimator::update_groups(const Eigen::VectorXd& nu, const 
   if (HPhi.rows() != m || HPhi.cols() != n || P_plus.cols() != n)
     throw std::invalid_argument("FadingEstimator::update_groups: HPhi / P_plus sizes do not match");
   for (const FadingGroup& g : groups)
-    if (g.begin < 0 || g.size <= 0 || g.begin + g.size > n)
-      throw std::invalid_argument("FadingEstimator::update_groups: group outside the state");
+    for (int i : g.states)
+      if (i < 0 || i >= n) throw std::invalid_argument("FadingEstimator::update_groups: group outside the state");
   track(nu, S0, weight);
   Eigen::VectorXd lambdas = Eigen::VectorXd::Ones(static_cast<int>(groups.size()));
   if (options_.mode == FadingOptions::Mode::Off) return lambdas;
@@ -93,8 +93,13 @@ Eigen::VectorXd FadingEstimator::update_groups(const Eigen::VectorXd& nu, const 
   }
   for (size_t gi = 0; gi < groups.size(); ++gi) {
     const FadingGroup& g = groups[gi];
-    const Eigen::MatrixXd G = HPhi.middleCols(g.begin, g.size);
-    const Eigen::MatrixXd Mg = G * P_plus.block(g.begin, g.begin, g.size, g.size) * G.transpose();
+    const int gs = static_cast<int>(g.states.size());
+    Eigen::MatrixXd G(m, gs), Pg(gs, gs);
+    for (int a = 0; a < gs; ++a) {
+      G.col(a) = HPhi.col(g.states[a]);
+      for (int b = 0; b < gs; ++b) Pg(a, b) = P_plus(g.states[a], g.states[b]);
+    }
+    const Eigen::MatrixXd Mg = G * Pg * G.transpose();
     std::vector<int> idx;
     for (int i = 0; i < m; ++i)
       if (Mg(i, i) >= 0.01 * S0(i, i)) idx.push_back(i);
@@ -117,7 +122,7 @@ void apply_group_fading(Eigen::MatrixXd& A, const std::vector<FadingGroup>& grou
     throw std::invalid_argument("apply_group_fading: one lambda per group expected");
   Eigen::VectorXd s = Eigen::VectorXd::Ones(A.rows());
   for (size_t gi = 0; gi < groups.size(); ++gi)
-    s.segment(groups[gi].begin, groups[gi].size).setConstant(std::sqrt(lambdas[static_cast<int>(gi)]));
+    for (int i : groups[gi].states) s[i] = std::sqrt(lambdas[static_cast<int>(gi)]);
   A = s.asDiagonal() * A * s.asDiagonal();
 }
 

@@ -144,7 +144,7 @@ TEST(Fading, PerGroupFindsTheInflatedBlock) {
   const int n = 4;
   Eigen::MatrixXd HPhi = Eigen::MatrixXd::Identity(n, n), P = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd R = 0.25 * Eigen::MatrixXd::Identity(n, n), Q = Eigen::MatrixXd::Zero(n, n);
-  const std::vector<FadingGroup> groups{{0, 2}, {2, 2}};
+  const std::vector<FadingGroup> groups{{{0, 1}}, {{2, 3}}};
   Eigen::MatrixXd S_true = HPhi * P * HPhi.transpose() + R;
   S_true.block(0, 0, 2, 2) *= 1.0;
   S_true.block(2, 2, 2, 2) = 4.0 * P.block(2, 2, 2, 2) + R.block(2, 2, 2, 2);
@@ -175,7 +175,7 @@ TEST(Fading, PerGroupFindsTheInflatedBlock) {
 
 TEST(Fading, ApplyGroupFadingScalesCrossTermsBySqrt) {
   Eigen::MatrixXd A = Eigen::MatrixXd::Ones(3, 3);
-  apply_group_fading(A, {{0, 1}, {1, 1}}, Eigen::Vector2d(4.0, 9.0));
+  apply_group_fading(A, {{{0}}, {{1}}}, Eigen::Vector2d(4.0, 9.0));
   EXPECT_NEAR(A(0, 0), 4.0, 1e-12);
   EXPECT_NEAR(A(1, 1), 9.0, 1e-12);
   EXPECT_NEAR(A(0, 1), 6.0, 1e-12);

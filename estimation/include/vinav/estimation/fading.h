@@ -29,10 +29,9 @@ struct FadingOptions {
 bool parse_fading_mode(const std::string& text, FadingOptions::Mode* mode);
 const char* to_string(FadingOptions::Mode mode);
 
-/// A block of consecutive error states [begin, begin + size) that gets its own fading factor (per-group mode).
+/// A set of error-state indices that gets its own fading factor (per-group mode), e.g. pose = δp and φ.
 struct FadingGroup {
-  int begin = 0;
-  int size = 0;
+  std::vector<int> states;
 };
 
 /// Keeps V across epochs and returns λ for one epoch (or for one block of innovation components).
@@ -47,7 +46,7 @@ class FadingEstimator {
                 const Eigen::MatrixXd& R, const Eigen::MatrixXd& M, double weight = 1.0);
 
   /// One factor per state group (DESIGN.md: "each λ from the innovation components that block drives").
-  /// HPhi = H Φ (m×n), P_plus = P⁺ of the previous epoch (n×n), groups partition (a subset of) the n states.
+  /// HPhi = H Φ (m×n), P_plus = P⁺ of the previous epoch (n×n), groups are disjoint subsets of the n states.
   /// Group g's share of the predicted innovation covariance is M_g = (HΦ)_g P⁺_gg (HΦ)_gᵀ; it drives the
   /// innovation components i with (M_g)_ii ≥ 1 % of (S₀)_ii. On those components (whitened by that block of S₀)
   /// λ_g = tr(S₀⁻¹ (V − HQHᵀ − βR − (M − M_g))) / tr(S₀⁻¹ M_g): the factor that makes the group's share explain

@@ -1,0 +1,69 @@
+// Loose visual-inertial coupling: pose measurement models (absolute, relative by clone, zero velocity) and the
+// bookkeeping that turns PoseMeasurements (camera frame, camera clock) into filter epochs (DESIGN.md "Loose coupling").
+//
+// Residual convention of every model: r = h(x̂) ⊟ z in the vinav sense (z = h(x̂) ⊞ r), so r ≈ H δx + noise.
+//   absolute:  z = T_w_b = T_w_vo · T_vo_c · T_c_b;  r = [p_z − p̂; Log(R̂ᵀ R_z)];  H = [I 0 0 0 0; 0 0 I 0 0]
+//   relative:  z = T_bref_bcur = T_b_c · T_cref_ccur · T_c_b, predicted T̂_clone⁻¹ T̂;
+//              H_p = [R̂_cᵀ on δp, −R̂_cᵀ on the clone δp, [p̂_rel]× on the clone φ],
+//              H_θ = [I on φ, −R̂_relᵀ on the clone φ]
+//   zero velocity: z = 0 = v;  r = −v̂;  H = [0 I 0 0 0].
+#pragma once
+
+#include <string>
+
+#include "vinav/estimation/filter.h"
+#include "vinav/sensors/types.h"
+
+namespace vinav {
+
+LinearMeasurement absolute_pose_measurement(const NavState& x, int error_dim, const Pose& T_w_b, const Mat6& cov);
+LinearMeasurement relative_pose_measurement(const NavState& x, const PoseClone& clone, int clone_index,
+                                            int error_dim, const Pose& T_bref_bcur, const Mat6& cov);
+LinearMeasurement zero_velocity_measurement(const NavState& x, int error_dim, double sigma_mps);
+
+/// T_w_b = T_w_c · T_b_c⁻¹ and its [dp; dθ] covariance from that of T_w_c.
+void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b);
+/// T_bref_bcur = T_b_c · T_cref_ccur · T_b_c⁻¹ and its covariance.
+void camera_to_body_relative(const Pose& T_cref_ccur, const Mat6& cov_c, const Pose& T_b_c, Pose* T_bb,
+                             Mat6* cov_b);
+
+struct CouplingOptions {
+  enum class Mode { Absolute, Relative };
+  Mode mode = Mode::Absolute;
+  Pose T_b_c;                        ///< camera in body (identity for body-frame fixes)
+  double td_s = 0.0;                 ///< t_imu = t_cam + td
+  bool world_is_filter_world = false;  ///< true for fixes already in W (no anchoring); false for VO (anchored)
+  bool reanchor_after_failure = true;  ///< absolute: re-anchor T_w_vo at the first good frame after a failure
+  bool IsValid(std::string* error) const;
+};
+bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode);
+
+/// Turns PoseMeasurements into epochs. Call apply() with the filter propagated to imu_stamp(m).
+class LooseCoupling {
+ public:
+  explicit LooseCoupling(CouplingOptions options) : options_(options) {}
+  /// The stamp of a measurement on the IMU clock (t_cur + td).
+  Timestamp imu_stamp(const PoseMeasurement& m) const;
+  /// Applies one measurement at filter.time(): an update, an anchoring, or a coasting epoch (failed frame,
+  /// no reference clone). `anchored` is set when the epoch only (re-)anchored the VO world.
+  EpochReport apply(ErrorStateFilter& filter, const PoseMeasurement& m, bool* anchored = nullptr);
+  int reanchors() const { return reanchors_; }
+  const Pose& T_w_vo() const { return T_w_vo_; }
+
+ private:
+  EpochReport apply_absolute(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov, bool* anchored);
+  EpochReport apply_relative(ErrorStateFilter& f, const PoseMeasurement& m);
+
+  CouplingOptions options_;
+  Pose T_w_vo_;
+  bool have_anchor_ = false;
+  bool failed_since_anchor_ = false;
+  int reanchors_ = 0;
+  // Last absolute camera pose in the VO world (chaining relative VO output for absolute coupling).
+  bool have_last_ = false;
+  Timestamp last_t_ = 0;
+  Pose last_T_vo_c_;
+  Mat6 last_cov_ = Mat6::Identity();
+};
+
+}  // namespace vinav

@@ -1,0 +1,161 @@
+// Error-state AFEKF on the SINS: 15 error states, Φ/Q accumulated between epochs, robust Joseph updates, clones.
+//
+// Between two measurement epochs the nominal NavState is propagated at the IMU rate (Sins::step) and the filter
+// accumulates Φ = Π Φ_i and Q_acc (Φ_i Q_acc Φ_iᵀ + Q_i) without touching P. At an epoch (DESIGN.md "AFEKF,
+// precisely"): S₀ = H P⁻₀ Hᵀ + R with P⁻₀ = Φ P⁺ Φᵀ + Q_acc; the fading factor(s) from FadingEstimator;
+// P⁻ = Φ Λ½ P⁺ Λ½ Φᵀ + Q_acc; S, NIS; the robust rule (Huber-weighted R above χ²(dof, p_huber), a gross outlier
+// above χ²(dof, p_reject) rejected but never two epochs in a row); Joseph update; injection into the nominal state;
+// reset Jacobian; symmetrise and positive-definiteness check. All of that algebra lives in StateCovariance.
+//
+// Per-group fading scales the pose (δp, φ, and the clones), velocity and bias blocks of P⁺ before the transition
+// (cross-covariances by √(λᵢλⱼ)): the block whose share of H Φ P⁺ Φᵀ Hᵀ each λ was estimated from.
+//
+// Stochastic clones (relative coupling): the pose [δp, φ] at an earlier stamp is appended to the error state
+// (6 each); it does not move with Φ and its covariance is kept jointly with the 15 states.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "vinav/estimation/fading.h"
+#include "vinav/estimation/sins.h"
+#include "vinav/sensors/imu_params.h"
+
+namespace vinav {
+
+/// How an epoch whose NIS is large is treated (DESIGN.md step 5).
+struct RobustOptions {
+  enum class Mode { Off, Huber, HardGate };
+  Mode mode = Mode::Huber;                  ///< Off: every epoch applied as is; HardGate: reject above p_reject
+  double huber_probability = 0.99;          ///< c = χ²(dof, p): above it R is scaled by NIS / c
+  double reject_probability = 1.0 - 1e-9;   ///< gross outlier threshold
+  bool allow_consecutive_rejections = false;  ///< false: never reject two epochs in a row (Huber mode)
+  bool IsValid(std::string* error) const;
+};
+
+struct FilterOptions {
+  ImuNoiseParams imu;                 ///< densities and bias model (τ = 0: random walk)
+  double gyro_noise_scale = 1.0;      ///< × gyro white-noise density in Q (model mismatch is real: EuRoC needs ~3)
+  double accel_noise_scale = 1.0;     ///< × accel white-noise density in Q (EuRoC: ~10)
+  double q_scale = 1.0;               ///< × the whole Q (the "Q too small" experiment uses 0.01)
+  SinsOptions sins;                   ///< gravity model, Earth rate
+  FadingOptions fading;               ///< off = plain EKF through the same code
+  RobustOptions robust;
+  int max_clones = 4;                 ///< oldest clone dropped beyond this
+  bool IsValid(std::string* error) const;
+};
+
+/// Outcome of one measurement epoch, one row of filter.csv.
+struct EpochReport {
+  enum class Outcome { Applied, HuberWeighted, Rejected, Coasting };
+  enum class CovarianceStatus { Ok, NotFinite, NotPositiveDefinite };
+  Timestamp t = 0;
+  int dof = 0;                  ///< 0 for a coasting epoch
+  double nis0 = 0.0;            ///< before fading
+  double nis = 0.0;             ///< after fading (recorded for every epoch)
+  double weight = 1.0;          ///< Huber weight c / NIS (1 = plain)
+  Eigen::Vector3d lambdas = Eigen::Vector3d::Ones();  ///< pose, velocity, bias (all equal unless per-group)
+  Outcome outcome = Outcome::Applied;
+  CovarianceStatus covariance = CovarianceStatus::Ok;
+  Vec15 sigmas = Vec15::Zero();  ///< √diag(P) after the epoch
+  bool gated() const { return outcome == Outcome::Rejected; }
+};
+const char* to_string(EpochReport::Outcome outcome);
+
+/// The one place for covariance algebra: P (15 + 6·clones) private; propagate, update, inject, reset, check.
+class StateCovariance {
+ public:
+  void reset(const Mat15& P0);
+  int dim() const { return static_cast<int>(P_.rows()); }
+  const Eigen::MatrixXd& matrix() const { return P_; }
+  /// P ← Φ Λ½ P Λ½ Φᵀ + Q on the 15 states (clones: Φ = I, Q = 0); scale = √λ per state, size dim().
+  void propagate(const Mat15& Phi, const Mat15& Q, const Eigen::VectorXd& sqrt_scale);
+  /// Joseph form: P ← (I − KH) P (I − KH)ᵀ + K R Kᵀ; returns dx = K r. S is H P Hᵀ + R (already computed).
+  Eigen::VectorXd joseph_update(const Eigen::VectorXd& r, const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
+                                const Eigen::MatrixXd& S);
+  /// After injecting dx: P ← G P Gᵀ with G = I except Jr(δφ) on each rotation block (state and clones).
+  void apply_reset(const Eigen::VectorXd& dx);
+  /// Appends a clone of the current pose error [δp, φ] (fully correlated with the state).
+  void add_clone();
+  void remove_clone(int index);
+  /// Symmetrises and checks finiteness and positive definiteness.
+  EpochReport::CovarianceStatus symmetrize_and_check();
+  /// The reset Jacobian itself (for tests): identity with Jr(δφ) on the rotation blocks.
+  static Eigen::MatrixXd reset_jacobian(const Eigen::VectorXd& dx);
+
+ private:
+  Eigen::MatrixXd P_;
+};
+
+/// A stochastic clone: the pose of B in W at stamp t.
+struct PoseClone {
+  Timestamp t = 0;
+  Pose T_w_b;
+};
+
+/// A linearised measurement: residual r = z ⊟ h(x̂) (so r ≈ H δx + noise), Jacobian over the full error state.
+struct LinearMeasurement {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd H;  ///< r.size() × filter.error_dim()
+  Eigen::MatrixXd R;
+};
+
+class ErrorStateFilter {
+ public:
+  explicit ErrorStateFilter(FilterOptions options);
+  /// Starts at x0 (x0.t = first.t) with covariance P0; `first` is the IMU sample at x0.t.
+  void initialize(const NavState& x0, const Mat15& P0, const ImuSample& first);
+  bool initialized() const { return initialized_; }
+  /// Mechanizes from the last sample to s (s.t > last stamp), accumulating Φ and Q. No allocation.
+  void propagate(const ImuSample& s);
+  /// Mechanizes to t (last stamp < t <= next.t) with the IMU interpolated linearly between the last sample and next.
+  void propagate_to(Timestamp t, const ImuSample& next);
+
+  const NavState& state() const { return x_; }
+  Timestamp time() const { return x_.t; }
+  /// The current covariance of the 15 states (Φ P⁺ Φᵀ + Q_acc since the last epoch).
+  Mat15 covariance() const;
+  int error_dim() const { return 15 + 6 * static_cast<int>(clones_.size()); }
+  const std::vector<PoseClone>& clones() const { return clones_; }
+  /// Clones the current pose (stamp = time()); drops the oldest beyond max_clones.
+  void add_clone();
+  /// Index of the clone at stamp t (|dt| <= tol_ns), -1 if none.
+  int find_clone(Timestamp t, Timestamp tol_ns = 1000) const;
+  void remove_clones_before(Timestamp t);
+
+  /// One measurement epoch at time() (DESIGN.md steps 1–6); fading groups used for the per-group mode.
+  EpochReport update(const LinearMeasurement& m);
+  /// As update, but the epoch's V bookkeeping uses its own fading estimator (zero-velocity updates, other sizes).
+  EpochReport update_auxiliary(const LinearMeasurement& m);
+  /// An epoch without a measurement: P ← Φ P Φᵀ + Q, reported as Coasting.
+  EpochReport coast();
+
+  const FilterOptions& options() const { return options_; }
+  const Sins& sins() const { return sins_; }
+  /// The transition accumulated since the last epoch (tests and benchmarks).
+  const Mat15& accumulated_phi() const { return phi_acc_; }
+  const Mat15& accumulated_q() const { return q_acc_; }
+  const StateCovariance& posterior() const { return cov_; }
+
+ private:
+  EpochReport run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool use_fading);
+  void finish_epoch();
+  Vec15 sigmas() const;
+
+  FilterOptions options_;
+  Sins sins_;
+  ProcessNoise noise_;
+  NavState x_;
+  ImuSample last_;
+  Mat15 phi_acc_ = Mat15::Identity();
+  Mat15 q_acc_ = Mat15::Zero();
+  PhiStep step_;
+  StateCovariance cov_;  ///< P⁺ at the last epoch (or the initial P)
+  std::vector<PoseClone> clones_;
+  FadingEstimator fading_, fading_aux_;
+  bool last_rejected_ = false;
+  bool initialized_ = false;
+};
+
+}  // namespace vinav

@@ -1,0 +1,182 @@
+// Loose coupling: absolute and relative pose models, camera-to-body conversion, anchoring and clones.
+#include "vinav/estimation/coupling.h"
+
+#include <cmath>
+
+namespace vinav {
+
+LinearMeasurement absolute_pose_measurement(const NavState& x, int n, const Pose& T_w_b, const Mat6& cov) {
+  LinearMeasurement m;
+  m.r = x.pose().boxminus(T_w_b);
+  m.H = Eigen::MatrixXd::Zero(6, n);
+  m.H.block<3, 3>(0, kDp).setIdentity();
+  m.H.block<3, 3>(3, kPhi).setIdentity();
+  m.R = cov;
+  return m;
+}
+
+LinearMeasurement relative_pose_measurement(const NavState& x, const PoseClone& clone, int ci, int n,
+                                            const Pose& T_bb, const Mat6& cov) {
+  const Pose pred = clone.T_w_b.inverse() * x.pose();
+  const Mat3 Rc = clone.T_w_b.q.toRotationMatrix();
+  const Mat3 Rrel = pred.q.toRotationMatrix();
+  const int c = 15 + 6 * ci;
+  LinearMeasurement m;
+  m.r = pred.boxminus(T_bb);
+  m.H = Eigen::MatrixXd::Zero(6, n);
+  m.H.block<3, 3>(0, kDp) = Rc.transpose();
+  m.H.block<3, 3>(0, c) = -Rc.transpose();
+  m.H.block<3, 3>(0, c + 3) = skew(pred.p);
+  m.H.block<3, 3>(3, kPhi).setIdentity();
+  m.H.block<3, 3>(3, c + 3) = -Rrel.transpose();
+  m.R = cov;
+  return m;
+}
+
+LinearMeasurement zero_velocity_measurement(const NavState& x, int n, double sigma) {
+  LinearMeasurement m;
+  m.r = -x.v;
+  m.H = Eigen::MatrixXd::Zero(3, n);
+  m.H.block<3, 3>(0, kDv).setIdentity();
+  m.R = Eigen::MatrixXd::Identity(3, 3) * sigma * sigma;
+  return m;
+}
+
+void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b) {
+  const Pose T_c_b = T_b_c.inverse();
+  *T_w_b = T_w_c * T_c_b;
+  // T_w_c ⊞ d · T_c_b: δp = dp − R_w_c [p_c_b]× dθ, δθ = R_c_bᵀ dθ.
+  Mat6 J = Mat6::Zero();
+  J.block<3, 3>(0, 0).setIdentity();
+  J.block<3, 3>(0, 3) = -T_w_c.q.toRotationMatrix() * skew(T_c_b.p);
+  J.block<3, 3>(3, 3) = T_c_b.q.toRotationMatrix().transpose();
+  *cov_b = J * cov_c * J.transpose();
+}
+
+void camera_to_body_relative(const Pose& T_cc, const Mat6& cov_c, const Pose& T_b_c, Pose* T_bb, Mat6* cov_b) {
+  const Pose T_c_b = T_b_c.inverse();
+  *T_bb = T_b_c * T_cc * T_c_b;
+  // T_b_c (T_cc ⊞ d) T_c_b: δp = R_b_c dp − R_b_c R_cc [p_c_b]× dθ, δθ = R_c_bᵀ dθ = R_b_c dθ.
+  const Mat3 Rbc = T_b_c.q.toRotationMatrix();
+  Mat6 J = Mat6::Zero();
+  J.block<3, 3>(0, 0) = Rbc;
+  J.block<3, 3>(0, 3) = -Rbc * T_cc.q.toRotationMatrix() * skew(T_c_b.p);
+  J.block<3, 3>(3, 3) = Rbc;
+  *cov_b = J * cov_c * J.transpose();
+}
+
+bool CouplingOptions::IsValid(std::string* error) const {
+  if (!std::isfinite(td_s) || std::abs(td_s) > 1.0) {
+    if (error) *error = "coupling td_s must be finite and within ±1 s";
+    return false;
+  }
+  return true;
+}
+
+bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
+  if (text == "absolute") *mode = CouplingOptions::Mode::Absolute;
+  else if (text == "relative") *mode = CouplingOptions::Mode::Relative;
+  else return false;
+  return true;
+}
+
+Timestamp LooseCoupling::imu_stamp(const PoseMeasurement& m) const {
+  return m.t_cur + static_cast<Timestamp>(std::llround(options_.td_s * 1e9));
+}
+
+EpochReport LooseCoupling::apply(ErrorStateFilter& f, const PoseMeasurement& m, bool* anchored) {
+  if (anchored) *anchored = false;
+  if (!m.ok()) {
+    failed_since_anchor_ = true;
+    have_last_ = false;
+    return f.coast();
+  }
+  if (options_.mode == CouplingOptions::Mode::Relative) return apply_relative(f, m);
+  Pose T_vo_c(m.q, m.p);
+  Mat6 cov = m.cov;
+  if (!m.is_absolute()) {
+    // Chain VO motion onto the last absolute camera pose; without one, the chain (and the anchor) restarts.
+    if (have_last_ && std::llabs(last_t_ - m.t_ref) <= 1000) {
+      T_vo_c = last_T_vo_c_ * Pose(m.q, m.p);
+      cov = last_cov_ + m.cov;  // first-order, ignores the rotation of the relative covariance
+    } else {
+      failed_since_anchor_ = true;
+      T_vo_c = Pose(m.q, m.p);
+    }
+  }
+  have_last_ = true;
+  last_t_ = m.t_cur;
+  last_T_vo_c_ = T_vo_c;
+  last_cov_ = cov;
+  return apply_absolute(f, T_vo_c, cov, anchored);
+}
+
+EpochReport LooseCoupling::apply_absolute(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov_c,
+                                          bool* anchored) {
+  if (!options_.world_is_filter_world &&
+      (!have_anchor_ || (options_.reanchor_after_failure && failed_since_anchor_))) {
+    // Anchor: the VO world is placed so that this frame coincides with the filter's camera pose.
+    T_w_vo_ = f.state().pose() * options_.T_b_c * T_vo_c.inverse();
+    if (have_anchor_) ++reanchors_;
+    have_anchor_ = true;
+    failed_since_anchor_ = false;
+    if (anchored) *anchored = true;
+    return f.coast();
+  }
+  Pose T_w_c = options_.world_is_filter_world ? T_vo_c : T_w_vo_ * T_vo_c;
+  Mat6 cov_w = cov_c;
+  if (!options_.world_is_filter_world) {
+    // Rotate the position block of the covariance from the VO world into W (rotation error is local).
+    Mat6 J = Mat6::Identity();
+    J.block<3, 3>(0, 0) = T_w_vo_.q.toRotationMatrix();
+    cov_w = J * cov_c * J.transpose();
+  }
+  Pose T_w_b;
+  Mat6 cov_b;
+  camera_to_body_absolute(T_w_c, cov_w, options_.T_b_c, &T_w_b, &cov_b);
+  return f.update(absolute_pose_measurement(f.state(), f.error_dim(), T_w_b, cov_b));
+}
+
+EpochReport LooseCoupling::apply_relative(ErrorStateFilter& f, const PoseMeasurement& m) {
+  const Timestamp td = imu_stamp(m) - m.t_cur;
+  Pose T_cc;
+  Mat6 cov_c;
+  Timestamp t_ref_imu;
+  if (m.is_absolute()) {
+    // Consecutive absolute poses become a relative motion (first-order covariance: sum of both).
+    if (!have_last_) {
+      have_last_ = true;
+      last_t_ = m.t_cur;
+      last_T_vo_c_ = Pose(m.q, m.p);
+      last_cov_ = m.cov;
+      EpochReport rep = f.coast();
+      f.add_clone();
+      return rep;
+    }
+    T_cc = last_T_vo_c_.inverse() * Pose(m.q, m.p);
+    cov_c = last_cov_ + m.cov;
+    t_ref_imu = last_t_ + td;
+    last_t_ = m.t_cur;
+    last_T_vo_c_ = Pose(m.q, m.p);
+    last_cov_ = m.cov;
+  } else {
+    T_cc = Pose(m.q, m.p);
+    cov_c = m.cov;
+    t_ref_imu = m.t_ref + td;
+  }
+  const int ci = f.find_clone(t_ref_imu);
+  EpochReport rep;
+  if (ci < 0) {
+    rep = f.coast();  // no clone at the reference frame (first frame, or after a failure)
+  } else {
+    Pose T_bb;
+    Mat6 cov_b;
+    camera_to_body_relative(T_cc, cov_c, options_.T_b_c, &T_bb, &cov_b);
+    rep = f.update(relative_pose_measurement(f.state(), f.clones()[ci], ci, f.error_dim(), T_bb, cov_b));
+    f.remove_clones_before(t_ref_imu);
+  }
+  f.add_clone();
+  return rep;
+}
+
+}  // namespace vinav

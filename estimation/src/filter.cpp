@@ -1,0 +1,326 @@
+// Error-state AFEKF: accumulation of Φ/Q, epochs with fading and robust Joseph updates, injection and reset.
+#include "vinav/estimation/filter.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "vinav/estimation/chi2.h"
+
+namespace vinav {
+
+bool RobustOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(huber_probability > 0.5 && huber_probability < 1.0)) return fail("robust huber_probability must be in (0.5, 1)");
+  if (!(reject_probability > huber_probability && reject_probability < 1.0))
+    return fail("robust reject_probability must be in (huber_probability, 1)");
+  return true;
+}
+
+bool FilterOptions::IsValid(std::string* error) const {
+  if (!imu.IsValid(error) || !sins.IsValid(error) || !fading.IsValid(error) || !robust.IsValid(error)) return false;
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(gyro_noise_scale > 0 && accel_noise_scale > 0 && q_scale > 0 && std::isfinite(q_scale) &&
+        std::isfinite(gyro_noise_scale) && std::isfinite(accel_noise_scale)))
+    return fail("noise scales must be finite and > 0");
+  if (max_clones < 1 || max_clones > 50) return fail("max_clones must be in [1, 50]");
+  return true;
+}
+
+const char* to_string(EpochReport::Outcome o) {
+  switch (o) {
+    case EpochReport::Outcome::Applied: return "applied";
+    case EpochReport::Outcome::HuberWeighted: return "huber";
+    case EpochReport::Outcome::Rejected: return "rejected";
+    case EpochReport::Outcome::Coasting: return "coasting";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// StateCovariance
+
+void StateCovariance::reset(const Mat15& P0) { P_ = P0; }
+
+void StateCovariance::propagate(const Mat15& Phi, const Mat15& Q, const Eigen::VectorXd& s) {
+  const int n = dim();
+  if (s.size() != n) throw std::invalid_argument("StateCovariance::propagate: scale size");
+  Eigen::MatrixXd A = s.asDiagonal() * P_ * s.asDiagonal();
+  Eigen::MatrixXd out(n, n);
+  const Mat15 Pxx = A.topLeftCorner<15, 15>();
+  out.topLeftCorner<15, 15>() = Phi * Pxx * Phi.transpose() + Q;
+  if (n > 15) {
+    out.topRightCorner(15, n - 15) = Phi * A.topRightCorner(15, n - 15);
+    out.bottomLeftCorner(n - 15, 15) = out.topRightCorner(15, n - 15).transpose();
+    out.bottomRightCorner(n - 15, n - 15) = A.bottomRightCorner(n - 15, n - 15);
+  }
+  P_.swap(out);
+}
+
+Eigen::VectorXd StateCovariance::joseph_update(const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
+                                               const Eigen::MatrixXd& R, const Eigen::MatrixXd& S) {
+  const int n = dim();
+  const Eigen::MatrixXd PHt = P_ * H.transpose();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  const Eigen::MatrixXd K = ldlt.solve(PHt.transpose()).transpose();
+  Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(n, n) - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  return K * r;
+}
+
+Eigen::MatrixXd StateCovariance::reset_jacobian(const Eigen::VectorXd& dx) {
+  const int n = static_cast<int>(dx.size());
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(n, n);
+  G.block<3, 3>(kPhi, kPhi) = so3_right_jacobian(dx.segment<3>(kPhi));
+  for (int c = 15; c + 6 <= n; c += 6) G.block<3, 3>(c + 3, c + 3) = so3_right_jacobian(dx.segment<3>(c + 3));
+  return G;
+}
+
+void StateCovariance::apply_reset(const Eigen::VectorXd& dx) {
+  const Eigen::MatrixXd G = reset_jacobian(dx);
+  P_ = G * P_ * G.transpose();
+}
+
+void StateCovariance::add_clone() {
+  const int n = dim();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n + 6, n);
+  J.topRows(n).setIdentity();
+  J.block<3, 3>(n, kDp).setIdentity();
+  J.block<3, 3>(n + 3, kPhi).setIdentity();
+  P_ = (J * P_ * J.transpose()).eval();
+}
+
+void StateCovariance::remove_clone(int index) {
+  const int n = dim(), c = 15 + 6 * index;
+  if (index < 0 || c + 6 > n) throw std::invalid_argument("StateCovariance::remove_clone: no such clone");
+  std::vector<int> keep;
+  for (int i = 0; i < n; ++i)
+    if (i < c || i >= c + 6) keep.push_back(i);
+  Eigen::MatrixXd out(n - 6, n - 6);
+  for (int a = 0; a < n - 6; ++a)
+    for (int b = 0; b < n - 6; ++b) out(a, b) = P_(keep[a], keep[b]);
+  P_.swap(out);
+}
+
+EpochReport::CovarianceStatus StateCovariance::symmetrize_and_check() {
+  P_ = (0.5 * (P_ + P_.transpose())).eval();
+  if (!P_.allFinite()) return EpochReport::CovarianceStatus::NotFinite;
+  const Eigen::LLT<Eigen::MatrixXd> llt(P_);
+  if (llt.info() != Eigen::Success) return EpochReport::CovarianceStatus::NotPositiveDefinite;
+  return EpochReport::CovarianceStatus::Ok;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// ErrorStateFilter
+
+namespace {
+SinsOptions with_bias_model(SinsOptions s, const ImuNoiseParams& imu) {
+  s.gyro_bias_tau_s = imu.gyro_bias_tau;
+  s.accel_bias_tau_s = imu.accel_bias_tau;
+  return s;
+}
+}  // namespace
+
+ErrorStateFilter::ErrorStateFilter(FilterOptions options)
+    : options_(options),
+      sins_(with_bias_model(options.sins, options.imu)),
+      noise_(ProcessNoise::from(options.imu, options.gyro_noise_scale, options.accel_noise_scale)),
+      fading_(options.fading),
+      fading_aux_(FadingOptions{}) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw std::invalid_argument("FilterOptions: " + error);
+  noise_.gyro_var_rate *= options_.q_scale;
+  noise_.accel_var_rate *= options_.q_scale;
+  noise_.bg_var_rate *= options_.q_scale;
+  noise_.ba_var_rate *= options_.q_scale;
+}
+
+void ErrorStateFilter::initialize(const NavState& x0, const Mat15& P0, const ImuSample& first) {
+  x_ = x0;
+  x_.t = first.t;
+  last_ = first;
+  cov_.reset(P0);
+  phi_acc_.setIdentity();
+  q_acc_.setZero();
+  clones_.clear();
+  fading_.reset();
+  fading_aux_.reset();
+  last_rejected_ = false;
+  initialized_ = true;
+}
+
+void ErrorStateFilter::propagate(const ImuSample& s) {
+  if (s.t <= last_.t) return;  // duplicate or older sample: nothing to integrate
+  sins_.step(x_, last_, s, &step_);
+  step_.apply_left(phi_acc_);
+  step_.apply_left(q_acc_);
+  q_acc_.transposeInPlace();
+  step_.apply_left(q_acc_);  // Φ (Φ Q)ᵀ = Φ Q Φᵀ for symmetric Q
+  noise_.add_step(step_.h, q_acc_);
+  last_ = s;
+}
+
+void ErrorStateFilter::propagate_to(Timestamp t, const ImuSample& next) {
+  if (t <= last_.t) return;
+  if (t >= next.t) {
+    propagate(next);
+    return;
+  }
+  const double s = static_cast<double>(t - last_.t) / static_cast<double>(next.t - last_.t);
+  ImuSample mid;
+  mid.t = t;
+  mid.gyro = last_.gyro + s * (next.gyro - last_.gyro);
+  mid.accel = last_.accel + s * (next.accel - last_.accel);
+  propagate(mid);
+}
+
+Mat15 ErrorStateFilter::covariance() const {
+  const Mat15 P = cov_.matrix().topLeftCorner<15, 15>();
+  return phi_acc_ * P * phi_acc_.transpose() + q_acc_;
+}
+
+Vec15 ErrorStateFilter::sigmas() const {
+  return cov_.matrix().diagonal().head<15>().cwiseMax(0.0).cwiseSqrt();
+}
+
+void ErrorStateFilter::finish_epoch() {
+  phi_acc_.setIdentity();
+  q_acc_.setZero();
+}
+
+void ErrorStateFilter::add_clone() {
+  if (!phi_acc_.isIdentity(0.0) || !q_acc_.isZero(0.0)) {
+    cov_.propagate(phi_acc_, q_acc_, Eigen::VectorXd::Ones(cov_.dim()));
+    finish_epoch();
+  }
+  cov_.add_clone();
+  clones_.push_back(PoseClone{x_.t, x_.pose()});
+  while (static_cast<int>(clones_.size()) > options_.max_clones) {
+    cov_.remove_clone(0);
+    clones_.erase(clones_.begin());
+  }
+}
+
+int ErrorStateFilter::find_clone(Timestamp t, Timestamp tol_ns) const {
+  for (int i = static_cast<int>(clones_.size()) - 1; i >= 0; --i)
+    if (std::llabs(clones_[i].t - t) <= tol_ns) return i;
+  return -1;
+}
+
+void ErrorStateFilter::remove_clones_before(Timestamp t) {
+  while (!clones_.empty() && clones_.front().t < t) {
+    cov_.remove_clone(0);
+    clones_.erase(clones_.begin());
+  }
+}
+
+EpochReport ErrorStateFilter::coast() {
+  cov_.propagate(phi_acc_, q_acc_, Eigen::VectorXd::Ones(cov_.dim()));
+  finish_epoch();
+  EpochReport rep;
+  rep.t = x_.t;
+  rep.outcome = EpochReport::Outcome::Coasting;
+  rep.covariance = cov_.symmetrize_and_check();
+  rep.sigmas = sigmas();
+  return rep;
+}
+
+EpochReport ErrorStateFilter::update(const LinearMeasurement& m) { return run_epoch(m, fading_, true); }
+EpochReport ErrorStateFilter::update_auxiliary(const LinearMeasurement& m) {
+  return run_epoch(m, fading_aux_, false);
+}
+
+EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool use_fading) {
+  const int n = error_dim(), dof = static_cast<int>(m.r.size());
+  if (m.H.rows() != dof || m.H.cols() != n || m.R.rows() != dof || m.R.cols() != dof)
+    throw std::invalid_argument("ErrorStateFilter::update: measurement sizes do not match the error state");
+  if (!m.r.allFinite() || !m.H.allFinite() || !m.R.allFinite())
+    throw std::invalid_argument("ErrorStateFilter::update: non-finite measurement");
+  EpochReport rep;
+  rep.t = x_.t;
+  rep.dof = dof;
+
+  // 1. Innovation statistics before fading. Φ and Q of the augmented state: clones do not move.
+  const Eigen::MatrixXd& Pp = cov_.matrix();  // P⁺ of the previous epoch
+  Eigen::MatrixXd HPhi(dof, n);
+  HPhi.leftCols<15>() = m.H.leftCols<15>() * phi_acc_;
+  if (n > 15) HPhi.rightCols(n - 15) = m.H.rightCols(n - 15);
+  const Eigen::MatrixXd Hx = m.H.leftCols<15>();
+  const Eigen::MatrixXd HQHt = Hx * q_acc_ * Hx.transpose();
+  const Eigen::MatrixXd S0 = HPhi * Pp * HPhi.transpose() + HQHt + m.R;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt0(S0);
+  rep.nis0 = m.r.dot(ldlt0.solve(m.r));
+
+  const double c_huber = chi2_quantile(options_.robust.huber_probability, dof);
+  const double c_reject = chi2_quantile(options_.robust.reject_probability, dof);
+  // 2-3. Fading. The epoch enters V with a preliminary Huber weight from NIS₀ (the final weight needs λ).
+  const double w0 =
+      options_.robust.mode == RobustOptions::Mode::Huber && rep.nis0 > c_huber ? c_huber / rep.nis0 : 1.0;
+  std::vector<FadingGroup> groups(3);
+  for (int i = 0; i < 3; ++i) {
+    groups[0].states.push_back(kDp + i);
+    groups[0].states.push_back(kPhi + i);
+    groups[1].states.push_back(kDv + i);
+  }
+  for (int i = kBg; i < 15; ++i) groups[2].states.push_back(i);
+  for (int i = 15; i < n; ++i) groups[0].states.push_back(i);
+  Eigen::VectorXd lambdas = Eigen::VectorXd::Ones(3);
+  if (use_fading) lambdas = fading.update_groups(m.r, S0, HQHt, m.R, HPhi, Pp, groups, w0);
+  rep.lambdas = lambdas.head<3>();
+  Eigen::VectorXd sqrt_scale = Eigen::VectorXd::Ones(n);
+  for (int g = 0; g < 3; ++g)
+    for (int i : groups[g].states) sqrt_scale[i] = std::sqrt(lambdas[g]);
+
+  // 4. Faded prediction, S and NIS.
+  cov_.propagate(phi_acc_, q_acc_, sqrt_scale);
+  finish_epoch();
+  const Eigen::MatrixXd& P = cov_.matrix();
+  Eigen::MatrixXd S = m.H * P * m.H.transpose() + m.R;
+  rep.nis = m.r.dot(S.ldlt().solve(m.r));
+
+  // 5. Robust rule.
+  Eigen::MatrixXd R = m.R;
+  bool reject = false;
+  switch (options_.robust.mode) {
+    case RobustOptions::Mode::Off: break;
+    case RobustOptions::Mode::HardGate: reject = rep.nis > c_reject; break;
+    case RobustOptions::Mode::Huber:
+      if (rep.nis > c_reject && (options_.robust.allow_consecutive_rejections || !last_rejected_)) {
+        reject = true;
+      } else if (rep.nis > c_huber) {
+        rep.weight = c_huber / rep.nis;
+        R = m.R / rep.weight;
+        S = m.H * P * m.H.transpose() + R;
+        rep.outcome = EpochReport::Outcome::HuberWeighted;
+      }
+      break;
+  }
+  last_rejected_ = reject;
+  if (reject) {
+    rep.outcome = EpochReport::Outcome::Rejected;
+    rep.covariance = cov_.symmetrize_and_check();
+    rep.sigmas = sigmas();
+    return rep;
+  }
+
+  // 6. Joseph update, injection, reset, check.
+  const Eigen::VectorXd dx = cov_.joseph_update(m.r, m.H, R, S);
+  x_ = x_.boxplus(dx.head<15>());
+  for (size_t c = 0; c < clones_.size(); ++c) {
+    const Vec6 d = dx.segment<6>(15 + 6 * static_cast<int>(c));
+    clones_[c].T_w_b = clones_[c].T_w_b.boxplus(d);
+  }
+  cov_.apply_reset(dx);
+  rep.covariance = cov_.symmetrize_and_check();
+  rep.sigmas = sigmas();
+  return rep;
+}
+
+}  // namespace vinav

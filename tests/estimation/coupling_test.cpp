@@ -1,0 +1,171 @@
+// Loose coupling: every measurement Jacobian against numeric differentiation, camera/body conversions,
+// anchoring, re-anchoring and relative updates through clones.
+#include "vinav/estimation/coupling.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_utils.h"
+
+namespace vinav {
+namespace {
+
+constexpr double kG = 9.80665;
+constexpr Timestamp kStep = 5'000'000;
+
+struct Aug {  // state + one clone, for numeric Jacobians over the 21-D error
+  NavState x;
+  Pose clone;
+};
+
+Aug aug_plus(const Aug& a, const Eigen::VectorXd& d) {
+  return Aug{a.x.boxplus(d.head<15>()), a.clone.boxplus(d.tail<6>())};
+}
+
+TEST(Coupling, AbsoluteJacobianMatchesNumeric) {
+  NavState x;
+  x.q = so3_exp(Vec3(0.4, -0.2, 1.3));
+  x.p = Vec3(1, -2, 0.5);
+  const Pose z = x.pose().boxplus((Vec6() << 0.01, 0.02, -0.01, 0.003, -0.002, 0.004).finished());
+  const LinearMeasurement m = absolute_pose_measurement(x, 15, z, Mat6::Identity());
+  std::function<Eigen::VectorXd(const NavState&)> h = [&](const NavState& s) -> Eigen::VectorXd {
+    return x.pose().boxminus(s.pose());
+  };
+  std::function<NavState(const NavState&, const Eigen::VectorXd&)> plus = [](const NavState& s,
+                                                                             const Eigen::VectorXd& d) {
+    return s.boxplus(d);
+  };
+  test::expect_jacobian_near("H_abs", m.H, test::numeric_jacobian<NavState>(h, plus, x, 15), 1e-6);
+  EXPECT_LT((m.r - x.pose().boxminus(z)).norm(), 1e-15);
+}
+
+TEST(Coupling, RelativeJacobianMatchesNumeric) {
+  Aug a;
+  a.x.q = so3_exp(Vec3(0.4, -0.2, 1.3));
+  a.x.p = Vec3(1, -2, 0.5);
+  a.clone = Pose(so3_exp(Vec3(-0.3, 0.5, 0.2)), Vec3(0.2, 0.1, -0.7));
+  const Pose pred = a.clone.inverse() * a.x.pose();
+  const LinearMeasurement m = relative_pose_measurement(a.x, PoseClone{0, a.clone}, 0, 21, pred, Mat6::Identity());
+  std::function<Eigen::VectorXd(const Aug&)> h = [&](const Aug& s) -> Eigen::VectorXd {
+    return pred.boxminus(s.clone.inverse() * s.x.pose());
+  };
+  std::function<Aug(const Aug&, const Eigen::VectorXd&)> plus = aug_plus;
+  test::expect_jacobian_near("H_rel", m.H, test::numeric_jacobian<Aug>(h, plus, a, 21), 1e-6);
+}
+
+TEST(Coupling, ZeroVelocityJacobian) {
+  NavState x;
+  x.v = Vec3(0.1, -0.2, 0.3);
+  const LinearMeasurement m = zero_velocity_measurement(x, 15, 0.01);
+  std::function<Eigen::VectorXd(const NavState&)> h = [&](const NavState& s) -> Eigen::VectorXd {
+    return s.v - x.v;
+  };
+  std::function<NavState(const NavState&, const Eigen::VectorXd&)> plus = [](const NavState& s,
+                                                                             const Eigen::VectorXd& d) {
+    return s.boxplus(d);
+  };
+  test::expect_jacobian_near("H_zupt", m.H, test::numeric_jacobian<NavState>(h, plus, x, 15), 1e-8);
+  EXPECT_LT((m.r + x.v).norm(), 1e-15);
+}
+
+TEST(Coupling, CameraToBodyConversionsAndTheirCovariances) {
+  const Pose T_b_c(so3_exp(Vec3(1.2, -0.3, 0.4)), Vec3(0.05, -0.02, 0.1));
+  const Pose T_w_c(so3_exp(Vec3(0.1, 0.7, -0.2)), Vec3(1, 2, 3));
+  Pose T_w_b;
+  Mat6 cov_b;
+  Eigen::Matrix<double, 6, 6> cov_c = Mat6::Identity();
+  camera_to_body_absolute(T_w_c, cov_c, T_b_c, &T_w_b, &cov_b);
+  EXPECT_LT((T_w_b * T_b_c).boxminus(T_w_c).norm(), 1e-12);
+  // Jacobian of the conversion, numerically: d ↦ (T_w_c ⊞ d) T_c_b ⊟ T_w_b.
+  std::function<Eigen::VectorXd(const Pose&)> fa = [&](const Pose& p) -> Eigen::VectorXd {
+    return T_w_b.boxminus(p * T_b_c.inverse());
+  };
+  std::function<Pose(const Pose&, const Eigen::VectorXd&)> plus = [](const Pose& p, const Eigen::VectorXd& d) {
+    return p.boxplus(d);
+  };
+  const Eigen::MatrixXd Ja = test::numeric_jacobian<Pose>(fa, plus, T_w_c, 6);
+  EXPECT_LT((cov_b - Ja * Ja.transpose()).cwiseAbs().maxCoeff(), 1e-8);
+  const Pose T_cc(so3_exp(Vec3(0.02, -0.05, 0.1)), Vec3(0.1, 0.0, -0.05));
+  Pose T_bb;
+  camera_to_body_relative(T_cc, cov_c, T_b_c, &T_bb, &cov_b);
+  EXPECT_LT((T_b_c * T_cc).boxminus(T_bb * T_b_c).norm(), 1e-12);
+  std::function<Eigen::VectorXd(const Pose&)> fr = [&](const Pose& p) -> Eigen::VectorXd {
+    return T_bb.boxminus(T_b_c * p * T_b_c.inverse());
+  };
+  const Eigen::MatrixXd Jr = test::numeric_jacobian<Pose>(fr, plus, T_cc, 6);
+  EXPECT_LT((cov_b - Jr * Jr.transpose()).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+Mat15 prior() {
+  Vec15 s;
+  s << Vec3::Constant(0.01), Vec3::Constant(0.05), Vec3::Constant(0.01), Vec3::Constant(1e-3), Vec3::Constant(0.05);
+  return s.cwiseAbs2().asDiagonal();
+}
+
+// A body moving at constant velocity (level); a camera rotated against the body; VO in its own world.
+struct MovingRig {
+  MovingRig(CouplingOptions::Mode mode, const Pose& T_vo_w) : f(FilterOptions{}), T_vo_w(T_vo_w) {
+    co.mode = mode;
+    co.T_b_c = Pose(so3_exp(Vec3(-M_PI / 2, 0, -M_PI / 2)), Vec3(0.1, 0, 0.05));
+    coupling = std::make_unique<LooseCoupling>(co);
+    NavState x;
+    x.v = v;
+    f.initialize(x, prior(), ImuSample{0, Vec3::Zero(), Vec3(0, 0, kG)});
+  }
+  Pose truth(Timestamp t) const { return Pose(Quat::Identity(), v * (t * 1e-9)); }
+  EpochReport frame(bool ok = true) {
+    for (int i = 0; i < 20; ++i) f.propagate(ImuSample{t += kStep, Vec3::Zero(), Vec3(0, 0, kG)});
+    PoseMeasurement m;
+    m.t_ref = m.t_cur = t;
+    const Pose T_vo_c = T_vo_w * truth(t) * co.T_b_c;
+    m.q = T_vo_c.q;
+    m.p = T_vo_c.p;
+    m.cov = Mat6::Identity() * 1e-6;
+    if (!ok) m.status = PoseMeasurement::Status::TooFewMatches;
+    return coupling->apply(f, m, &anchored);
+  }
+  Vec3 v = Vec3(0.5, 0.2, 0.0);
+  CouplingOptions co;
+  ErrorStateFilter f;
+  Pose T_vo_w;
+  std::unique_ptr<LooseCoupling> coupling;
+  Timestamp t = 0;
+  bool anchored = false;
+};
+
+TEST(Coupling, AbsoluteAnchorsTheVoWorldAndReanchorsAfterAFailure) {
+  MovingRig rig(CouplingOptions::Mode::Absolute, Pose(so3_exp(Vec3(0.3, -0.1, 2.0)), Vec3(4, -1, 2)));
+  EXPECT_EQ(rig.frame().outcome, EpochReport::Outcome::Coasting);
+  EXPECT_TRUE(rig.anchored);
+  for (int i = 0; i < 10; ++i) {
+    const EpochReport r = rig.frame();
+    EXPECT_EQ(r.dof, 6);
+    EXPECT_FALSE(rig.anchored);
+  }
+  EXPECT_LT((rig.f.state().p - rig.truth(rig.t).p).norm(), 1e-3);
+  EXPECT_EQ(rig.frame(false).outcome, EpochReport::Outcome::Coasting);
+  // VO restarts in a different world: the next good frame re-anchors instead of pulling the filter.
+  rig.T_vo_w = Pose(so3_exp(Vec3(0, 0, -1.0)), Vec3(0, 3, 0));
+  rig.frame();
+  EXPECT_TRUE(rig.anchored);
+  EXPECT_EQ(rig.coupling->reanchors(), 1);
+  for (int i = 0; i < 5; ++i) EXPECT_LT(rig.frame().nis, 30.0);
+  EXPECT_LT((rig.f.state().p - rig.truth(rig.t).p).norm(), 1e-3);
+}
+
+TEST(Coupling, RelativeUsesClonesAndIgnoresTheVoWorld) {
+  MovingRig rig(CouplingOptions::Mode::Relative, Pose(so3_exp(Vec3(0.3, -0.1, 2.0)), Vec3(4, -1, 2)));
+  EXPECT_EQ(rig.frame().outcome, EpochReport::Outcome::Coasting);  // first frame: only a clone
+  EXPECT_EQ(rig.f.clones().size(), 1u);
+  for (int i = 0; i < 10; ++i) {
+    const EpochReport r = rig.frame();
+    EXPECT_EQ(r.dof, 6);
+    EXPECT_EQ(r.outcome, EpochReport::Outcome::Applied);
+  }
+  EXPECT_LE(rig.f.clones().size(), 2u);
+  EXPECT_LT((rig.f.state().v - rig.v).norm(), 0.01);
+}
+
+}  // namespace
+}  // namespace vinav

@@ -1,0 +1,237 @@
+// Error-state filter: accumulated Φ/Q, reset Jacobian, Joseph update PD, robust rules, fading off ≡ EKF.
+#include "vinav/estimation/filter.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "test_utils.h"
+#include "vinav/estimation/chi2.h"
+#include "vinav/estimation/coupling.h"
+
+namespace vinav {
+namespace {
+
+constexpr double kG = 9.80665;
+constexpr Timestamp kStep = 5'000'000;
+
+ImuSample level(Timestamp t) { return ImuSample{t, Vec3::Zero(), Vec3(0, 0, kG)}; }
+
+Mat15 initial_P() {
+  Vec15 s;
+  s << Vec3::Constant(0.01), Vec3::Constant(0.05), Vec3::Constant(0.01), Vec3::Constant(1e-3), Vec3::Constant(0.05);
+  return s.cwiseAbs2().asDiagonal();
+}
+
+TEST(Filter, AccumulatedTransitionIsTheProductOfSteps) {
+  FilterOptions o;
+  ErrorStateFilter f(o);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n;
+  NavState x0;
+  x0.v = Vec3(0.3, -0.1, 0.2);
+  f.initialize(x0, initial_P(), level(0));
+  Sins sins(o.sins);
+  NavState x = f.state();
+  ImuSample a = level(0);
+  Mat15 Phi = Mat15::Identity(), Q = Mat15::Zero();
+  const ProcessNoise noise = ProcessNoise::from(o.imu);
+  for (int k = 1; k <= 50; ++k) {
+    ImuSample b{k * kStep, 0.1 * Vec3(n(rng), n(rng), n(rng)), Vec3(n(rng), n(rng), kG + n(rng))};
+    PhiStep step;
+    sins.step(x, a, b, &step);
+    Phi = step.matrix() * Phi;
+    Q = step.matrix() * Q * step.matrix().transpose();
+    noise.add_step(step.h, Q);
+    f.propagate(b);
+    a = b;
+  }
+  EXPECT_LT((f.accumulated_phi() - Phi).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((f.accumulated_q() - Q).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT(f.state().boxminus(x).norm(), 1e-12);
+  const Mat15 P = f.covariance();
+  EXPECT_LT((P - (Phi * initial_P() * Phi.transpose() + Q)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(Filter, ResetJacobianMatchesNumeric) {
+  std::mt19937 rng(2);
+  std::normal_distribution<double> n;
+  NavState x;
+  x.q = so3_exp(Vec3(0.3, -0.5, 1.0));
+  Eigen::VectorXd a(21);
+  for (int i = 0; i < 21; ++i) a[i] = 0.1 * n(rng);
+  // Error after the reset as a function of the error before it, at the injected dx (state + one clone).
+  const Pose clone(so3_exp(Vec3(0.2, 0.1, -0.4)), Vec3(1, 2, 3));
+  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> f = [&](const Eigen::VectorXd& e) -> Eigen::VectorXd {
+    Eigen::VectorXd out(21);
+    out.head<15>() = x.boxplus(a.head<15>()).boxminus(x.boxplus(e.head<15>()));
+    out.tail<6>() = clone.boxplus(a.tail<6>()).boxminus(clone.boxplus(e.tail<6>()));
+    return out;
+  };
+  std::function<Eigen::VectorXd(const Eigen::VectorXd&, const Eigen::VectorXd&)> plus =
+      [](const Eigen::VectorXd& v, const Eigen::VectorXd& d) -> Eigen::VectorXd { return v + d; };
+  const Eigen::MatrixXd J = test::numeric_jacobian<Eigen::VectorXd>(f, plus, a, 21, 1e-6);
+  test::expect_jacobian_near("reset", StateCovariance::reset_jacobian(a), J, 1e-6);
+}
+
+TEST(Filter, JosephUpdateKeepsPositiveDefinite) {
+  // An ill-conditioned P and very precise, repeated, suboptimally weighted measurements.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n;
+  Mat15 A = Mat15::Random();
+  Mat15 P0 = A * A.transpose() * 1e-6 + Mat15::Identity() * 1e-14;
+  P0(0, 0) += 1e4;
+  StateCovariance cov;
+  cov.reset(P0);
+  for (int k = 0; k < 200; ++k) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Random(6, 15);
+    Eigen::MatrixXd R = Eigen::MatrixXd::Identity(6, 6) * 1e-12;
+    Eigen::MatrixXd S = H * cov.matrix() * H.transpose() + R;
+    Eigen::VectorXd r(6);
+    for (int i = 0; i < 6; ++i) r[i] = n(rng) * 1e-6;
+    // Huber-like inflated R (4×), gain from the matching S.
+    cov.joseph_update(r, H, R * 4.0, S + R * 3.0);
+    ASSERT_EQ(cov.symmetrize_and_check(), EpochReport::CovarianceStatus::Ok) << "epoch " << k;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov.matrix());
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  // A matrix with a negative eigenvalue is reported, not hidden.
+  StateCovariance bad;
+  Mat15 B = Mat15::Identity();
+  B(3, 3) = -1;
+  bad.reset(B);
+  EXPECT_EQ(bad.symmetrize_and_check(), EpochReport::CovarianceStatus::NotPositiveDefinite);
+  B(3, 3) = std::nan("");
+  bad.reset(B);
+  EXPECT_EQ(bad.symmetrize_and_check(), EpochReport::CovarianceStatus::NotFinite);
+}
+
+// A still, level filter fed position fixes; returns the epoch report of a fix displaced by `offset`.
+struct StillRig {
+  explicit StillRig(FilterOptions o) : f(o) { f.initialize(NavState{}, initial_P(), level(0)); }
+  EpochReport fix(const Vec3& offset) {
+    for (int i = 0; i < 20; ++i) f.propagate(level(t += kStep));
+    Mat6 cov = Mat6::Identity() * 1e-4;
+    return f.update(absolute_pose_measurement(f.state(), f.error_dim(), Pose(Quat::Identity(), offset), cov));
+  }
+  ErrorStateFilter f;
+  Timestamp t = 0;
+};
+
+TEST(Filter, RobustRules) {
+  FilterOptions o;  // Huber mode by default
+  StillRig rig(o);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(rig.fix(Vec3::Zero()).outcome, EpochReport::Outcome::Applied);
+  // Moderate outlier: NIS between χ²(6, .99) and χ²(6, 1 - 1e-9) -> applied with the Huber weight c / NIS.
+  const double c = chi2_quantile(0.99, 6), g = chi2_quantile(1 - 1e-9, 6);
+  EpochReport moderate;  // find an offset in the band by scanning
+  for (double d = 0.02; d < 1.0; d += 0.005) {
+    StillRig r2(o);
+    for (int i = 0; i < 5; ++i) r2.fix(Vec3::Zero());
+    moderate = r2.fix(Vec3(d, 0, 0));
+    if (moderate.nis > c && moderate.nis < g) break;
+  }
+  ASSERT_GT(moderate.nis, c);
+  ASSERT_LT(moderate.nis, g);
+  EXPECT_EQ(moderate.outcome, EpochReport::Outcome::HuberWeighted);
+  EXPECT_NEAR(moderate.weight, c / moderate.nis, 1e-12);
+  // Gross outliers: the first is rejected, the next one (also gross) is applied with its Huber weight.
+  const EpochReport r1 = rig.fix(Vec3(5, 0, 0));
+  EXPECT_GT(r1.nis, g);
+  EXPECT_EQ(r1.outcome, EpochReport::Outcome::Rejected);
+  EXPECT_TRUE(r1.gated());
+  EXPECT_NEAR(rig.f.state().p.norm(), 0.0, 1e-3);  // rejected: state untouched
+  const EpochReport r2 = rig.fix(Vec3(5, 0, 0));
+  EXPECT_EQ(r2.outcome, EpochReport::Outcome::HuberWeighted);
+  EXPECT_GT(rig.f.state().p.x(), 0.001);
+  // Hard gate rejects both; Off applies both unweighted.
+  o.robust.mode = RobustOptions::Mode::HardGate;
+  StillRig hard(o);
+  hard.fix(Vec3::Zero());
+  EXPECT_EQ(hard.fix(Vec3(5, 0, 0)).outcome, EpochReport::Outcome::Rejected);
+  EXPECT_EQ(hard.fix(Vec3(5, 0, 0)).outcome, EpochReport::Outcome::Rejected);
+  o.robust.mode = RobustOptions::Mode::Off;
+  StillRig off(o);
+  off.fix(Vec3::Zero());
+  const EpochReport applied = off.fix(Vec3(5, 0, 0));
+  EXPECT_EQ(applied.outcome, EpochReport::Outcome::Applied);
+  EXPECT_EQ(applied.weight, 1.0);
+}
+
+TEST(Filter, FadingOffIsThePlainEkf) {
+  // One epoch by hand: P⁻ = Φ P Φᵀ + Q, K = P⁻Hᵀ S⁻¹, Joseph, injection.
+  FilterOptions o;
+  o.robust.mode = RobustOptions::Mode::Off;
+  ErrorStateFilter f(o);
+  NavState x0;
+  x0.v = Vec3(0.5, 0, 0);
+  f.initialize(x0, initial_P(), level(0));
+  for (int k = 1; k <= 40; ++k) f.propagate(ImuSample{k * kStep, Vec3(0.01, 0.02, -0.03), Vec3(0.1, 0, kG)});
+  const Mat15 Pm = f.covariance();
+  const NavState xm = f.state();
+  const Pose z(so3_exp(Vec3(0.01, -0.02, 0.005)), xm.p + Vec3(0.02, -0.01, 0.03));
+  const Mat6 R = Mat6::Identity() * 1e-4;
+  const LinearMeasurement m = absolute_pose_measurement(xm, 15, z, R);
+  const Eigen::MatrixXd S = m.H * Pm * m.H.transpose() + m.R;
+  const Eigen::MatrixXd K = Pm * m.H.transpose() * S.inverse();
+  const Eigen::VectorXd dx = K * m.r;
+  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(15, 15) - K * m.H;
+  Eigen::MatrixXd P = IKH * Pm * IKH.transpose() + K * m.R * K.transpose();
+  const Eigen::MatrixXd G = StateCovariance::reset_jacobian(dx);
+  P = G * P * G.transpose();
+  const EpochReport rep = f.update(m);
+  EXPECT_NEAR(rep.nis, m.r.dot(S.inverse() * m.r), 1e-9);
+  EXPECT_EQ(rep.lambdas, Eigen::Vector3d::Ones());
+  EXPECT_LT(f.state().boxminus(xm.boxplus(dx)).norm(), 1e-12);
+  EXPECT_LT((f.posterior().matrix() - P).cwiseAbs().maxCoeff(), 1e-14);
+
+  // Single fading clamped to λ_max = 1 runs the same code to the same numbers.
+  auto run = [](FadingOptions::Mode mode, double lambda_max) {
+    FilterOptions fo;
+    fo.fading.mode = mode;
+    fo.fading.lambda_max = lambda_max;
+    ErrorStateFilter flt(fo);
+    flt.initialize(NavState{}, initial_P(), level(0));
+    Timestamp t = 0;
+    std::mt19937 rng(9);
+    std::normal_distribution<double> n;
+    for (int e = 0; e < 10; ++e) {
+      for (int i = 0; i < 40; ++i) flt.propagate(ImuSample{t += kStep, 0.01 * Vec3(n(rng), n(rng), n(rng)),
+                                                           Vec3(n(rng), n(rng), kG + n(rng))});
+      flt.update(absolute_pose_measurement(flt.state(), 15, Pose(Quat::Identity(), Vec3(0.1 * e, 0, 0)),
+                                           Mat6::Identity() * 1e-4));
+    }
+    return flt.state();
+  };
+  const NavState a = run(FadingOptions::Mode::Off, 10), b = run(FadingOptions::Mode::Single, 1.0);
+  const NavState c = run(FadingOptions::Mode::Single, 10);
+  EXPECT_EQ(a.boxminus(b).norm(), 0.0);
+  EXPECT_GT(a.boxminus(c).norm(), 0.0);  // with room to fade, this sequence (a 10 cm/s ramp) does fade
+}
+
+TEST(Filter, CoastingReportsAndGrowsUncertainty) {
+  ErrorStateFilter f(FilterOptions{});
+  f.initialize(NavState{}, initial_P(), level(0));
+  for (int k = 1; k <= 200; ++k) f.propagate(level(k * kStep));
+  const EpochReport c = f.coast();
+  EXPECT_EQ(c.outcome, EpochReport::Outcome::Coasting);
+  EXPECT_EQ(c.dof, 0);
+  EXPECT_GT(c.sigmas[kDp], 0.01);
+  EXPECT_EQ(f.accumulated_phi(), Mat15::Identity());
+}
+
+TEST(Filter, OptionsValidation) {
+  FilterOptions o;
+  std::string err;
+  EXPECT_TRUE(o.IsValid(&err)) << err;
+  o.q_scale = 0;
+  EXPECT_FALSE(o.IsValid(&err));
+  o = {};
+  o.robust.reject_probability = 0.5;
+  EXPECT_FALSE(o.IsValid(&err));
+  EXPECT_THROW(ErrorStateFilter{o}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vinav

@@ -1,0 +1,52 @@
+// The loose-coupling driver: IMU samples and pose measurements (sorted) through the filter, each measurement
+// applied at its own stamp (IMU interpolated), zero-velocity updates on standstill; in-memory, no files.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vinav/estimation/alignment.h"
+#include "vinav/estimation/coupling.h"
+#include "vinav/estimation/filter.h"
+
+namespace vinav {
+
+struct FusionOptions {
+  FilterOptions filter;
+  CouplingOptions coupling;
+  bool zupt = false;                 ///< zero-velocity updates while the IMU detects standstill
+  double zupt_sigma_mps = 0.01;      ///< σ of the zero-velocity pseudo-measurement per axis
+  double zupt_period_s = 0.1;        ///< at most one zero-velocity update per period
+  StandstillOptions standstill;      ///< the detector of the zero-velocity updates
+  bool record_imu_rate = true;       ///< keep the body pose after every IMU sample (fused.tum)
+  bool IsValid(std::string* error) const;
+};
+
+struct FusionCounts {
+  int imu_samples = 0, epochs = 0, applied = 0, huber_weighted = 0, rejected = 0, coasting = 0, zupts = 0;
+  int skipped_measurements = 0;  ///< outside the IMU span or before the start
+};
+
+struct FusionOutput {
+  std::vector<StampedPose> body;           ///< T_w_b after every IMU sample (posterior at measurement stamps)
+  std::vector<EpochReport> epochs;         ///< every measurement epoch (visual or fix) in order
+  std::vector<NavState> epoch_states;      ///< the state right after each epoch
+  std::vector<Timestamp> epoch_camera_t;   ///< the measurement's camera stamp (t_cur) for each epoch
+  std::vector<EpochReport> zupt_epochs;    ///< zero-velocity updates, kept apart
+  FusionCounts counts;
+  int reanchors = 0;
+  double cpu_seconds = 0.0;                ///< time spent in the filter (no I/O)
+};
+
+/// Runs from x0 (x0.t inside the IMU span; samples before it are skipped) over the IMU log. Measurements must be
+/// sorted by t_cur; each is applied at t_cur + td. progress(t) is called about once per second of data (may be null).
+/// Throws std::runtime_error when the covariance loses positive definiteness (with the epoch's stamp).
+FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
+                              const FusionOptions& options, const NavState& x0, const Mat15& P0,
+                              const std::function<void(Timestamp)>& progress = {});
+
+/// The default initial covariance: σ_p, σ_v, σ_att (rad) per axis, bias sigmas from the IMU parameters.
+Mat15 initial_covariance(double sigma_p, double sigma_v, double sigma_att, const ImuNoiseParams& imu);
+
+}  // namespace vinav

@@ -1,0 +1,124 @@
+// Loose-coupling driver: IMU-rate propagation, measurements at their own stamps, zero-velocity updates.
+#include "vinav/estimation/fusion.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "vinav/sensors/time.h"
+
+namespace vinav {
+
+bool FusionOptions::IsValid(std::string* error) const {
+  if (!filter.IsValid(error) || !coupling.IsValid(error) || !standstill.IsValid(error)) return false;
+  if (!(zupt_sigma_mps > 0 && zupt_period_s >= 0)) {
+    if (error) *error = "zupt_sigma_mps must be > 0 and zupt_period_s >= 0";
+    return false;
+  }
+  return true;
+}
+
+Mat15 initial_covariance(double sp, double sv, double sa, const ImuNoiseParams& imu) {
+  Vec15 s;
+  s << Vec3::Constant(sp), Vec3::Constant(sv), Vec3::Constant(sa), Vec3::Constant(imu.gyro_bias_init_sigma),
+      Vec3::Constant(imu.accel_bias_init_sigma);
+  return s.cwiseAbs2().asDiagonal();
+}
+
+namespace {
+void count(FusionCounts& c, const EpochReport& r) {
+  ++c.epochs;
+  switch (r.outcome) {
+    case EpochReport::Outcome::Applied: ++c.applied; break;
+    case EpochReport::Outcome::HuberWeighted: ++c.huber_weighted; break;
+    case EpochReport::Outcome::Rejected: ++c.rejected; break;
+    case EpochReport::Outcome::Coasting: ++c.coasting; break;
+  }
+}
+void check(const EpochReport& r) {
+  if (r.covariance != EpochReport::CovarianceStatus::Ok)
+    throw std::runtime_error("filter covariance " +
+                             std::string(r.covariance == EpochReport::CovarianceStatus::NotFinite
+                                             ? "is not finite"
+                                             : "lost positive definiteness") +
+                             " at t = " + format_ns_as_seconds(r.t) + " s");
+}
+}  // namespace
+
+FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& meas,
+                              const FusionOptions& options, const NavState& x0, const Mat15& P0,
+                              const std::function<void(Timestamp)>& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("FusionOptions: " + error);
+  FusionOutput out;
+  if (imu.size() < 2) throw std::invalid_argument("run_loose_fusion: fewer than two IMU samples");
+  if (x0.t < imu.front().t || x0.t >= imu.back().t)
+    throw std::invalid_argument("run_loose_fusion: start " + format_ns_as_seconds(x0.t) +
+                                " s outside the IMU span");
+  const auto t_start = std::chrono::steady_clock::now();
+  ErrorStateFilter filter(options.filter);
+  LooseCoupling coupling(options.coupling);
+  StandstillDetector detector(options.standstill, options.filter.imu.rate_hz);
+
+  // The first sample at or after x0.t; if x0.t falls between samples, start from the interpolated one.
+  size_t k = 0;
+  while (k < imu.size() && imu[k].t < x0.t) ++k;
+  ImuSample first = imu[k];
+  if (imu[k].t != x0.t) {
+    const ImuSample& a = imu[k - 1];
+    const ImuSample& b = imu[k];
+    const double s = static_cast<double>(x0.t - a.t) / static_cast<double>(b.t - a.t);
+    first = ImuSample{x0.t, a.gyro + s * (b.gyro - a.gyro), a.accel + s * (b.accel - a.accel)};
+  } else {
+    ++k;
+  }
+  filter.initialize(x0, P0, first);
+  if (options.record_imu_rate) {
+    out.body.reserve(imu.size() - k + 1);
+    out.body.push_back(StampedPose{x0.t, x0.q, x0.p});
+  }
+  size_t mi = 0;
+  while (mi < meas.size() && coupling.imu_stamp(meas[mi]) <= x0.t) ++mi, ++out.counts.skipped_measurements;
+  const Timestamp zupt_period = static_cast<Timestamp>(options.zupt_period_s * 1e9);
+  Timestamp last_zupt = x0.t - zupt_period, last_progress = x0.t;
+  detector.push(first);
+
+  auto record_epoch = [&](const EpochReport& r, Timestamp t_cam) {
+    check(r);
+    count(out.counts, r);
+    out.epochs.push_back(r);
+    out.epoch_states.push_back(filter.state());
+    out.epoch_camera_t.push_back(t_cam);
+  };
+
+  for (; k < imu.size(); ++k) {
+    const ImuSample& s = imu[k];
+    // Every measurement stamped up to this sample: propagate to its stamp and apply it.
+    while (mi < meas.size() && coupling.imu_stamp(meas[mi]) <= s.t) {
+      filter.propagate_to(coupling.imu_stamp(meas[mi]), s);
+      record_epoch(coupling.apply(filter, meas[mi]), meas[mi].t_cur);
+      ++mi;
+    }
+    filter.propagate(s);
+    ++out.counts.imu_samples;
+    detector.push(s);
+    if (options.zupt && detector.is_static() && s.t - last_zupt >= zupt_period) {
+      const EpochReport r = filter.update_auxiliary(
+          zero_velocity_measurement(filter.state(), filter.error_dim(), options.zupt_sigma_mps));
+      check(r);
+      out.zupt_epochs.push_back(r);
+      ++out.counts.zupts;
+      last_zupt = s.t;
+    }
+    if (options.record_imu_rate) out.body.push_back(StampedPose{s.t, filter.state().q, filter.state().p});
+    if (progress && s.t - last_progress >= 1'000'000'000) {
+      progress(s.t);
+      last_progress = s.t;
+    }
+  }
+  out.counts.skipped_measurements += static_cast<int>(meas.size() - mi);
+  out.reanchors = coupling.reanchors();
+  out.cpu_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return out;
+}
+
+}  // namespace vinav

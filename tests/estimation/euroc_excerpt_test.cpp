@@ -1,0 +1,126 @@
+// The filter on 31 s of real EuRoC V1_01 data (tests/data/euroc_30s): converges to the state_20hz reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "test_utils.h"
+#include "vinav/estimation/fusion.h"
+#include "vinav/sensors/imu_csv.h"
+#include "vinav/sensors/state_csv.h"
+#include "vinav/sensors/tum_trajectory.h"
+
+namespace vinav {
+namespace {
+
+struct Excerpt {
+  std::vector<ImuSample> imu;
+  std::vector<PoseMeasurement> fixes;
+  std::vector<StateRecord> states;
+};
+
+const Excerpt& excerpt() {
+  static const Excerpt e = [] {
+    Excerpt x;
+    x.imu = read_imu_csv(test::data_path("euroc_30s/imu0.csv")).samples;
+    x.states = read_state_csv(test::data_path("euroc_30s/state_20hz.csv"));
+    const double sp = 0.01, sa = 0.5 * M_PI / 180;
+    for (const StampedPose& f : read_tum_trajectory(test::data_path("euroc_30s/fixes_1hz_seed1.tum")).poses) {
+      PoseMeasurement m;
+      m.t_ref = m.t_cur = f.t;
+      m.q = f.q;
+      m.p = f.p;
+      m.cov.setZero();
+      m.cov.diagonal() << sp * sp, sp * sp, sp * sp, sa * sa, sa * sa, sa * sa;
+      x.fixes.push_back(m);
+    }
+    return x;
+  }();
+  return e;
+}
+
+FusionOutput run(const FusionOptions& o, bool state_init) {
+  const Excerpt& e = excerpt();
+  NavState x0;
+  x0.t = e.fixes.front().t_cur;
+  x0.q = e.fixes.front().q;
+  x0.p = e.fixes.front().p;
+  if (state_init) {
+    const auto s = nearest_state(e.states, x0.t, 1'000'000);
+    x0.v = s->v;
+    x0.bg = s->bg;
+    x0.ba = s->ba;
+  } else {
+    x0.v = (e.fixes[1].p - e.fixes[0].p) / ((e.fixes[1].t_cur - e.fixes[0].t_cur) * 1e-9);
+  }
+  const Mat15 P0 = initial_covariance(0.01, state_init ? 0.02 : 0.3, 0.5 * M_PI / 180, o.filter.imu);
+  std::vector<PoseMeasurement> fixes(e.fixes.begin() + 1, e.fixes.end());
+  return run_loose_fusion(e.imu, fixes, o, x0, P0);
+}
+
+FusionOptions euroc_options() {
+  FusionOptions o;
+  o.coupling.world_is_filter_world = true;
+  o.filter.gyro_noise_scale = 3.0;
+  o.filter.accel_noise_scale = 10.0;
+  return o;
+}
+
+// RMS position error against state_20hz over rows after `after` (s from the first fix), no alignment.
+double rms_error(const FusionOutput& out, double after) {
+  const Excerpt& e = excerpt();
+  const Timestamp t0 = e.fixes.front().t_cur;
+  double sum = 0;
+  int n = 0;
+  size_t j = 0;
+  for (const StateRecord& s : e.states) {
+    if (s.t < t0 + static_cast<Timestamp>(after * 1e9) || s.t > e.fixes.back().t_cur) continue;
+    while (j + 1 < out.body.size() && out.body[j + 1].t <= s.t + 1000) ++j;
+    if (std::llabs(out.body[j].t - s.t) > 1000) continue;
+    sum += (out.body[j].p - s.p).squaredNorm();
+    ++n;
+  }
+  EXPECT_GE(n, 300);
+  return std::sqrt(sum / n);
+}
+
+TEST(EurocExcerpt, ConvergesFromTheFirstFixAlone) {
+  const FusionOutput out = run(euroc_options(), false);
+  EXPECT_EQ(out.counts.imu_samples + 1, static_cast<int>(out.body.size()));
+  EXPECT_EQ(out.counts.epochs, 30);
+  EXPECT_EQ(out.counts.rejected, 0);
+  // After 15 s the forward filter tracks the reference to a few centimetres (interpolating the fixes: ~4 cm).
+  const double rms = rms_error(out, 15.0);
+  EXPECT_LT(rms, 0.05) << rms;
+  std::printf("excerpt: rms after 15 s %.4f m\n", rms);
+  // The gyro bias is learnt from zero to within 2 mrad/s of the reference's.
+  const auto ref = nearest_state(excerpt().states, out.epochs.back().t, 1'000'000);
+  ASSERT_TRUE(ref.has_value());
+  EXPECT_LT((out.epoch_states.back().bg - ref->bg).norm(), 2e-3)
+      << out.epoch_states.back().bg.transpose() << " vs " << ref->bg.transpose();
+  double nis = 0;
+  for (size_t i = 10; i < out.epochs.size(); ++i) nis += out.epochs[i].nis / (out.epochs.size() - 10);
+  EXPECT_GT(nis, 2.0);
+  EXPECT_LT(nis, 15.0);
+}
+
+TEST(EurocExcerpt, FadingAndRelativeCouplingRunAndStayBounded) {
+  for (auto mode : {FadingOptions::Mode::Single, FadingOptions::Mode::PerGroup}) {
+    FusionOptions o = euroc_options();
+    o.filter.fading.mode = mode;
+    const FusionOutput out = run(o, true);
+    EXPECT_LT(rms_error(out, 5.0), 0.06) << to_string(mode);
+    for (const EpochReport& r : out.epochs) {
+      EXPECT_GE(r.lambdas.minCoeff(), 1.0);
+      EXPECT_LE(r.lambdas.maxCoeff(), o.filter.fading.lambda_max);
+    }
+  }
+  FusionOptions o = euroc_options();
+  o.coupling.mode = CouplingOptions::Mode::Relative;
+  const FusionOutput rel = run(o, true);
+  EXPECT_EQ(rel.counts.coasting, 1);  // only the first fix: it makes the first clone
+  EXPECT_GT(rel.counts.applied, 25);
+}
+
+}  // namespace
+}  // namespace vinav

@@ -1,0 +1,186 @@
+// Visual odometry on the committed 20-frame fr1_xyz excerpt, and its failure cases.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_utils.h"
+#include "vinav/frontend/absolute_orientation.h"
+#include "vinav/frontend/feature_factory.h"
+#include "vinav/frontend/visual_odometry.h"
+#include "vinav/sensors/association.h"
+#include "vinav/sensors/time.h"
+#include "vinav/sensors/tum_dataset.h"
+
+namespace vinav {
+namespace {
+
+CameraModel fr1() {
+  CameraModel c;  // config/cameras/tum_fr1.yaml (the loader lives in eval/, which this suite does not link)
+  c.name = "tum_fr1";
+  c.fx = 517.306408, c.fy = 516.469215, c.cx = 318.643040, c.cy = 255.313989;
+  c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
+  return c;
+}
+
+/// ATE RMSE as evaluate_ate.py: associate (0.02 s), rigid Umeyama/Horn alignment of positions, RMS error.
+double ate_rmse(const TumTrajectory& gt, const std::vector<StampedPose>& est, int* pairs) {
+  std::vector<double> est_s;
+  for (const auto& p : est) est_s.push_back(to_seconds(p.t));
+  const auto m = associate_stamps(gt.stamps_s, est_s, 0.0, 0.02);
+  std::vector<Vec3> a, b;
+  for (const auto& [ig, ie] : m) a.push_back(est[ie].p), b.push_back(gt.poses[ig].p);
+  *pairs = static_cast<int>(m.size());
+  const AbsoluteOrientationResult r = umeyama(a, b, false);
+  EXPECT_TRUE(r.ok) << r.reason;
+  return r.rmse;
+}
+
+struct Run {
+  std::vector<VoFrameResult> results;
+  std::vector<StampedPose> poses;
+};
+
+Run run(const TumDataset& ds, VoOptions o, const std::string& method = "default") {
+  FeatureOptions f;
+  f.method = method;
+  VisualOdometry vo(fr1(), o, make_feature_extractor(f));
+  Run r;
+  for (const auto& frame : ds.frames) {
+    r.results.push_back(vo.process(frame.t_rgb, frame.rgb(), frame.depth()));
+    if (r.results.back().ok()) r.poses.push_back({frame.t_rgb, r.results.back().absolute.q, r.results.back().absolute.p});
+  }
+  return r;
+}
+
+class VoOnExcerpt : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { ds_ = new TumDataset(load_tum_dataset(test::data_path("tum_fr1_xyz_20"))); }
+  static void TearDownTestSuite() { delete ds_; }
+  static TumDataset* ds_;
+};
+TumDataset* VoOnExcerpt::ds_ = nullptr;
+
+TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
+  ASSERT_EQ(ds_->frames.size(), 20u);
+  ASSERT_TRUE(ds_->groundtruth.has_value());
+  const Run r = run(*ds_, VoOptions{});
+  ASSERT_EQ(r.poses.size(), 20u) << "every frame should track";
+  int pairs = 0;
+  const double ate = ate_rmse(*ds_->groundtruth, r.poses, &pairs);
+  EXPECT_EQ(pairs, 20);
+  EXPECT_LT(ate, 0.010) << "ATE " << ate;
+  std::cout << "default VO on tum_fr1_xyz_20: ATE RMSE " << ate * 100 << " cm over " << pairs << " pairs\n";
+  // Per-frame contract: absolute stamps, relative motion consistent with consecutive absolute poses, finite PD cov.
+  for (size_t i = 0; i < r.results.size(); ++i) {
+    const VoFrameResult& f = r.results[i];
+    EXPECT_TRUE(f.absolute.is_absolute());
+    EXPECT_TRUE(f.absolute.cov.allFinite());
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(f.absolute.cov).eigenvalues().minCoeff(), 0.0);
+    EXPECT_GT(f.stats.keypoints, 100);
+    EXPECT_GE(f.stats.ms_total, f.stats.ms_detect);
+    if (i == 0) {
+      EXPECT_FALSE(f.has_relative);
+      EXPECT_TRUE(f.stats.keyframe);
+      continue;
+    }
+    ASSERT_TRUE(f.has_relative);
+    EXPECT_EQ(f.relative.t_ref, r.results[i - 1].t);
+    const Pose prev(r.results[i - 1].absolute.q, r.results[i - 1].absolute.p), cur(f.absolute.q, f.absolute.p);
+    const Pose rel = prev.inverse() * cur;
+    EXPECT_LT((rel.p - f.relative.p).norm(), 1e-9);
+    EXPECT_GT(f.stats.inliers, 30);
+    EXPECT_TRUE(f.stats.refined);
+    EXPECT_LT(f.stats.rmse_px, 2.5);
+  }
+}
+
+TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {
+  VoOptions o;
+  o.mode = VoMode::FrameToFrame;
+  const Run r = run(*ds_, o);
+  ASSERT_EQ(r.poses.size(), 20u);
+  int pairs = 0;
+  EXPECT_LT(ate_rmse(*ds_->groundtruth, r.poses, &pairs), 0.02);
+  for (const auto& f : r.results) EXPECT_TRUE(f.stats.keyframe);
+}
+
+TEST_F(VoOnExcerpt, BlankImageAndMissingDepthFailWithReasonAndTheRunGoesOn) {
+  FeatureOptions f;
+  VisualOdometry vo(fr1(), VoOptions{}, make_feature_extractor(f));
+  const auto& fr = ds_->frames;
+  ASSERT_TRUE(vo.process(fr[0].t_rgb, fr[0].rgb(), fr[0].depth()).ok());
+  const Pose after_first = vo.pose();
+  // A blank image.
+  const cv::Mat blank(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  VoFrameResult r = vo.process(fr[1].t_rgb, blank, fr[1].depth());
+  EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::TooFewMatches);
+  EXPECT_NE(r.absolute.reason.find("no features"), std::string::npos) << r.absolute.reason;
+  EXPECT_FALSE(r.has_relative);
+  EXPECT_TRUE(r.absolute.p.allFinite());
+  EXPECT_EQ(r.absolute.p, after_first.p);  // the last good pose
+  // No valid depth anywhere.
+  r = vo.process(fr[2].t_rgb, fr[2].rgb(), cv::Mat(480, 640, CV_32F, cv::Scalar(0.0f)));
+  EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::NoDepth);
+  EXPECT_NE(r.absolute.reason.find("depth"), std::string::npos);
+  EXPECT_GT(r.stats.keypoints, 0);
+  // An empty colour image.
+  r = vo.process(fr[3].t_rgb, cv::Mat(), fr[3].depth());
+  EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::ImageError);
+  // The run goes on from the last good pose: the next real frame tracks, relative to frame 0.
+  r = vo.process(fr[4].t_rgb, fr[4].rgb(), fr[4].depth());
+  ASSERT_TRUE(r.ok()) << r.absolute.reason;
+  ASSERT_TRUE(r.has_relative);
+  EXPECT_EQ(r.relative.t_ref, fr[0].t_rgb);
+}
+
+/// An extractor that returns fixed features: lets a test control the geometry exactly.
+class FixedExtractor final : public FeatureExtractor {
+ public:
+  explicit FixedExtractor(FeatureSet set) : set_(std::move(set)) {}
+  FeatureSet extract(const cv::Mat&) const override { return set_; }
+  std::string name() const override { return "fixed"; }
+
+ private:
+  FeatureSet set_;
+};
+
+TEST(VisualOdometry, CollinearPointsAreDegenerateNotACrash) {
+  // 60 distinct descriptors at keypoints along one image row, all at the same depth: the 3-D points are collinear.
+  FeatureSet set;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 1);
+  set.descriptors.create(60, 32, CV_32F);
+  for (int i = 0; i < 60; ++i) {
+    set.keypoints.emplace_back(40.f + 9.f * i, 240.f, 4.f);
+    for (int k = 0; k < 32; ++k) set.descriptors.at<float>(i, k) = u(rng);
+  }
+  VisualOdometry vo(fr1(), VoOptions{}, std::make_unique<FixedExtractor>(set));
+  const cv::Mat image(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  const cv::Mat depth(480, 640, CV_32F, cv::Scalar(2.0f));
+  ASSERT_TRUE(vo.process(0, image, depth).ok());
+  const VoFrameResult r = vo.process(33'000'000, image, depth);
+  EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::Degenerate);
+  EXPECT_NE(r.absolute.reason.find("collinear"), std::string::npos) << r.absolute.reason;
+  EXPECT_TRUE(r.absolute.p.allFinite() && r.absolute.q.coeffs().allFinite() && r.absolute.cov.allFinite());
+}
+
+TEST(VisualOdometry, OptionsValidate) {
+  VoOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.local_keyframes = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("local_keyframes"), std::string::npos);
+  o = VoOptions{};
+  o.ransac.min_inliers = 1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THROW(VisualOdometry(fr1(), o, make_feature_extractor(FeatureOptions{})), std::invalid_argument);
+  EXPECT_THROW(VisualOdometry(fr1(), VoOptions{}, nullptr), std::invalid_argument);
+  VoMode m;
+  EXPECT_TRUE(parse_vo_mode("frame_to_frame", &m));
+  EXPECT_EQ(m, VoMode::FrameToFrame);
+  EXPECT_FALSE(parse_vo_mode("loop_closure", &m));
+}
+
+}  // namespace
+}  // namespace vinav

@@ -1,0 +1,86 @@
+// One VO step of vinav against OpenCV's cv::rgbd::RgbdOdometry::compute on the same real frame pair
+// (../shared/data/tum_fr1_xyz frames 0 -> 1), in one process. Report the ratio of the medians.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/rgbd.hpp>
+
+#include "test_utils.h"
+#include "vinav/eval/config.h"
+#include "vinav/eval/vo_run.h"
+#include "vinav/sensors/tum_dataset.h"
+
+namespace vinav {
+namespace {
+
+struct Pair {
+  CameraModel camera;
+  cv::Mat rgb[2], grey[2], depth[2];
+  Timestamp t[2] = {0, 0};
+  bool ok = false;
+};
+
+const Pair& pair() {
+  static const Pair p = [] {
+    Pair q;
+    const auto root = test::shared_data_path("tum_fr1_xyz");
+    if (!std::filesystem::exists(root / "rgb.txt")) return q;
+    q.camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
+    const TumDataset ds = load_tum_dataset(root);
+    for (int i = 0; i < 2; ++i) {
+      q.rgb[i] = ds.frames[i].rgb();
+      cv::cvtColor(q.rgb[i], q.grey[i], cv::COLOR_BGR2GRAY);
+      q.depth[i] = ds.frames[i].depth();
+      q.t[i] = ds.frames[i].t_rgb;
+    }
+    q.ok = true;
+    return q;
+  }();
+  return p;
+}
+
+void BM_RgbdOdometry(benchmark::State& state) {
+  const Pair& p = pair();
+  if (!p.ok) return state.SkipWithError("no ../shared/data/tum_fr1_xyz");
+  const cv::Matx33d K(p.camera.fx, 0, p.camera.cx, 0, p.camera.fy, p.camera.cy, 0, 0, 1);
+  cv::Ptr<cv::rgbd::Odometry> odo = cv::rgbd::RgbdOdometry::create(cv::Mat(K));
+  cv::Mat Rt;
+  for (auto _ : state) {
+    odo->compute(p.grey[1], p.depth[1], cv::Mat(), p.grey[0], p.depth[0], cv::Mat(), Rt);
+    benchmark::DoNotOptimize(Rt.data);
+  }
+}
+BENCHMARK(BM_RgbdOdometry)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+/// A full vinav VO step on frame 1 (features + matching + RANSAC + refinement) after frame 0 made the keyframe.
+void vo_step(benchmark::State& state, const std::string& method, bool features_included) {
+  const Pair& p = pair();
+  if (!p.ok) return state.SkipWithError("no ../shared/data/tum_fr1_xyz");
+  const VoRunConfig c = default_vo_run_config(method);
+  const auto extractor = make_feature_extractor(c.features);
+  const FeatureSet f1 = extractor->extract(p.rgb[1]);
+  int inliers = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    VisualOdometry vo(p.camera, c.vo, make_feature_extractor(c.features));
+    vo.process(p.t[0], p.rgb[0], p.depth[0]);
+    FeatureSet copy = f1;
+    state.ResumeTiming();
+    const VoFrameResult r =
+        features_included ? vo.process(p.t[1], p.rgb[1], p.depth[1]) : vo.process_features(p.t[1], std::move(copy), p.depth[1]);
+    inliers = r.stats.inliers;
+    benchmark::DoNotOptimize(r.absolute.p.data());
+  }
+  state.counters["inliers"] = inliers;
+}
+
+void BM_VinavVoStep_Default(benchmark::State& s) { vo_step(s, "default", true); }
+void BM_VinavVoStep_Sift(benchmark::State& s) { vo_step(s, "sift", true); }
+void BM_VinavTrackingOnly_Default(benchmark::State& s) { vo_step(s, "default", false); }
+BENCHMARK(BM_VinavVoStep_Default)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_VinavVoStep_Sift)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_VinavTrackingOnly_Default)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+}  // namespace vinav

@@ -33,6 +33,9 @@ bool RingDescriptorOptions::IsValid(std::string* error) const {
   if (!(weight_sigma > 0.0) || !std::isfinite(weight_sigma)) return fail("weight_sigma must be > 0");
   if (samples < 5 || samples > 101) return fail("samples must be in [5, 101]");
   if (!(clamp > 0.0) || !(clamp <= 1.0)) return fail("clamp must be in (0, 1]");
+  if (harmonics < 0 || harmonics > 4) return fail("harmonics must be in [0, 4]");
+  if (harmonics > 0 && variant == RingVariant::kPaper) return fail("harmonics apply to the radial variant only");
+  if (!(harmonic_weight > 0.0) || !std::isfinite(harmonic_weight)) return fail("harmonic_weight must be > 0");
   return true;
 }
 
@@ -73,8 +76,10 @@ inline float fast_atan2(float y, float x) {
 struct Sample {
   float ux, uy;       // offset / R
   float phi;          // direction keypoint -> sample (radial), radians
+  float cphi, sphi;   // its cosine and sine
   int ring0, ring1;   // ring votes (ring1 = -1: none)
   float w0, w1;       // weight of each ring vote, Gaussian and area element included
+  float cs[4], sn[4];  // cos / sin of f·phi, f = 1 … 4
 };
 
 std::vector<Sample> make_template(const RingDescriptorOptions& o) {
@@ -85,7 +90,12 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o) {
     if (r > 1.0f) return;
     const float g = area * std::exp(-r * r / (2.0f * static_cast<float>(o.weight_sigma * o.weight_sigma)));
     const float rc = (o.equal_area_rings ? r * r : r) * n;  // ring coordinate in [0, n]
-    Sample s{ux, uy, fast_atan2(uy, ux), 0, -1, g, 0.0f};
+    const float phi = fast_atan2(uy, ux);
+    Sample s{ux, uy, phi, r > 0 ? ux / r : 1.0f, r > 0 ? uy / r : 0.0f, 0, -1, g, 0.0f, {}, {}};
+    for (int f = 0; f < 4; ++f) {
+      s.cs[f] = std::cos((f + 1) * s.phi);
+      s.sn[f] = std::sin((f + 1) * s.phi);
+    }
     if (o.soft_rings) {
       const float c = rc - 0.5f;
       const int r0 = static_cast<int>(std::floor(c));
@@ -128,26 +138,19 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o) {
   return t;
 }
 
-// Central-difference gradients of one pyramid level.
-struct Gradient {
-  cv::Mat gx, gy;
-};
-
-Gradient gradient_of(const cv::Mat& img) {
-  Gradient g;
-  g.gx = cv::Mat::zeros(img.size(), CV_32F);
-  g.gy = cv::Mat::zeros(img.size(), CV_32F);
+// Central-difference gradients of one pyramid level, interleaved (gx, gy) so a bilinear lookup touches 2 lines.
+cv::Mat gradient_of(const cv::Mat& img) {
+  cv::Mat g = cv::Mat::zeros(img.size(), CV_32FC2);
   const int rows = img.rows, cols = img.cols;
   tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, rows - 1), 32), [&](const tbb::blocked_range<int>& rr) {
     for (int y = rr.begin(); y < rr.end(); ++y) {
       const float* up = img.ptr<float>(y - 1);
       const float* mid = img.ptr<float>(y);
       const float* dn = img.ptr<float>(y + 1);
-      float* ox = g.gx.ptr<float>(y);
-      float* oy = g.gy.ptr<float>(y);
+      float* o = g.ptr<float>(y);
       for (int x = 1; x < cols - 1; ++x) {
-        ox[x] = 0.5f * (mid[x + 1] - mid[x - 1]);
-        oy[x] = 0.5f * (dn[x] - up[x]);
+        o[2 * x] = 0.5f * (mid[x + 1] - mid[x - 1]);
+        o[2 * x + 1] = 0.5f * (dn[x] - up[x]);
       }
     }
   });
@@ -197,7 +200,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   std::vector<int> used(level);
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
-  std::vector<Gradient> grads(ss.gaussian.size() * n_levels);
+  std::vector<cv::Mat> grads(ss.gaussian.size() * n_levels);
   tbb::parallel_for(0, static_cast<int>(used.size()), [&](int j) {
     const int id = used[j];
     grads[id] = gradient_of(ss.gaussian[id / n_levels][id % n_levels]);
@@ -205,17 +208,19 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
 
   const std::vector<Sample> tmpl = make_template(o);
   const int bins = o.angle_bins;
+  const int base = o.rings * bins, H = o.harmonics;
   const float bin_scale = bins / kTwoPi;
   tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(kps.size()), 16), [&](const tbb::blocked_range<int>& range) {
-    std::vector<float> hist(dim);
+    std::vector<float> hist(dim), cplx(2 * H * base);
     for (int i = range.begin(); i < range.end(); ++i) {
       const DogKeypoint& k = kps[i];
       const int id = level[i];
       const int oc = id / n_levels;
       const double scale = ss.octave_scale(oc);
-      const Gradient& g = grads[id];
-      const int rows = g.gx.rows, cols = g.gx.cols;
+      const cv::Mat& g = grads[id];
+      const int rows = g.rows, cols = g.cols;
       std::fill(hist.begin(), hist.end(), 0.0f);
+      std::fill(cplx.begin(), cplx.end(), 0.0f);
       if (o.variant == RingVariant::kPaper) {
         // Integer pixels around the rounded keypoint, absolute orientation, hard bins, then sort each ring.
         const int cx = static_cast<int>(std::lround((k.x - sub_offset) / scale));
@@ -225,7 +230,8 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
           const int x = cx + static_cast<int>(std::lround(t.ux * radius));
           const int y = cy + static_cast<int>(std::lround(t.uy * radius));
           if (x < 1 || y < 1 || x >= cols - 1 || y >= rows - 1) continue;
-          const float gx = g.gx.at<float>(y, x), gy = g.gy.at<float>(y, x);
+          const float* gp = g.ptr<float>(y) + 2 * x;
+          const float gx = gp[0], gy = gp[1];
           const float mag = std::sqrt(gx * gx + gy * gy);
           if (mag == 0.0f) continue;
           float a = fast_atan2(gy, gx);
@@ -241,44 +247,63 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
         const float radius = static_cast<float>(o.radius_sigmas) * sigma_oct;
         for (const Sample& t : tmpl) {
           const float x = kx + t.ux * radius, y = ky + t.uy * radius;
-          const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-          if (x0 < 1 || y0 < 1 || x0 >= cols - 2 || y0 >= rows - 2) continue;
+          if (!(x >= 1.0f && y >= 1.0f)) continue;
+          const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y ≥ 1
+          if (x0 >= cols - 2 || y0 >= rows - 2) continue;
           const float fx = x - x0, fy = y - y0;
-          const float* gx0 = g.gx.ptr<float>(y0) + x0;
-          const float* gx1 = g.gx.ptr<float>(y0 + 1) + x0;
-          const float* gy0 = g.gy.ptr<float>(y0) + x0;
-          const float* gy1 = g.gy.ptr<float>(y0 + 1) + x0;
+          const float* p0 = g.ptr<float>(y0) + 2 * x0;
+          const float* p1 = g.ptr<float>(y0 + 1) + 2 * x0;
           const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-          const float gx = w00 * gx0[0] + w01 * gx0[1] + w10 * gx1[0] + w11 * gx1[1];
-          const float gy = w00 * gy0[0] + w01 * gy0[1] + w10 * gy1[0] + w11 * gy1[1];
+          const float gx = w00 * p0[0] + w01 * p0[2] + w10 * p1[0] + w11 * p1[2];
+          const float gy = w00 * p0[1] + w01 * p0[3] + w10 * p1[1] + w11 * p1[3];
+          // The gradient in the radial frame of the sample: its angle is the orientation relative to the radial
+          // direction keypoint -> sample, which a rotation of the image leaves unchanged.
+          const float gr = gx * t.cphi + gy * t.sphi, gt = gy * t.cphi - gx * t.sphi;
           const float mag = std::sqrt(gx * gx + gy * gy);
           if (mag == 0.0f) continue;
-          float a = fast_atan2(gy, gx) - t.phi;  // orientation relative to the radial direction
+          float a = fast_atan2(gt, gr);
           if (a < 0) a += kTwoPi;
-          if (a >= kTwoPi) a -= kTwoPi;
+          // Vote v into (ring, bin): the plain histogram and, per harmonic, the real and imaginary parts.
+          auto vote = [&](int ring, int bin, float v) {
+            hist[ring * bins + bin] += v;
+            for (int f = 0; f < H; ++f) {
+              float* c = &cplx[2 * ((f * o.rings + ring) * bins + bin)];
+              c[0] += v * t.cs[f];
+              c[1] -= v * t.sn[f];
+            }
+          };
           if (o.soft_angles) {
-            const float c = a * bin_scale - 0.5f;
-            int b0 = static_cast<int>(std::floor(c));
-            const float f = c - b0;
+            const float c = a * bin_scale + 0.5f;  // in [0.5, bins + 0.5]
+            int b0 = static_cast<int>(c) - 1;       // floor(c) − 1: bin centres at (b + 0.5)
+            const float f = c - 1.0f - b0;
             int b1 = b0 + 1;
             if (b0 < 0) b0 += bins;
             if (b1 >= bins) b1 -= bins;
-            hist[t.ring0 * bins + b0] += t.w0 * mag * (1 - f);
-            hist[t.ring0 * bins + b1] += t.w0 * mag * f;
+            vote(t.ring0, b0, t.w0 * mag * (1 - f));
+            vote(t.ring0, b1, t.w0 * mag * f);
             if (t.ring1 >= 0) {
-              hist[t.ring1 * bins + b0] += t.w1 * mag * (1 - f);
-              hist[t.ring1 * bins + b1] += t.w1 * mag * f;
+              vote(t.ring1, b0, t.w1 * mag * (1 - f));
+              vote(t.ring1, b1, t.w1 * mag * f);
             }
           } else {
-            const int b = std::min(bins - 1, static_cast<int>(a * bin_scale));
-            hist[t.ring0 * bins + b] += t.w0 * mag;
-            if (t.ring1 >= 0) hist[t.ring1 * bins + b] += t.w1 * mag;
+            const int b = std::min(bins - 1, static_cast<int>(a * bin_scale));  // hard bin
+            vote(t.ring0, b, t.w0 * mag);
+            if (t.ring1 >= 0) vote(t.ring1, b, t.w1 * mag);
           }
         }
+        for (int j = 0; j < H * base; ++j)
+          hist[base + j] = std::sqrt(cplx[2 * j] * cplx[2 * j] + cplx[2 * j + 1] * cplx[2 * j + 1]);
       }
       float* row = out.ptr<float>(i);
       std::copy(hist.begin(), hist.end(), row);
-      normalise(row, dim, static_cast<float>(o.clamp));
+      normalise(row, base, static_cast<float>(o.clamp));
+      if (H > 0) {
+        normalise(row + base, H * base, static_cast<float>(o.clamp));
+        const float hw = static_cast<float>(o.harmonic_weight);
+        const float scale_plain = 1.0f / std::sqrt(1.0f + hw * hw), scale_h = hw * scale_plain;
+        for (int j = 0; j < base; ++j) row[j] *= scale_plain;
+        for (int j = base; j < dim; ++j) row[j] *= scale_h;
+      }
     }
   });
   return out;

@@ -10,14 +10,15 @@ namespace vinav {
 struct DogDetectorOptions {
   int octaves = 0;                   ///< 0 = as many as fit (smallest side of the top octave ≥ 2·border + 8)
   int layers_per_octave = 3;         ///< DoG layers searched per octave (SIFT's s); s + 3 Gaussians are built
-  double sigma = 1.6;                ///< blur of the first Gaussian of each octave, in that octave's pixels
+  double sigma = 0.8;                ///< blur of the first Gaussian of each octave, in that octave's pixels; 0.8 reaches
+                                     ///< the fine scales SIFT gets by upsampling, at a quarter of the pixels (SIFT: 1.6)
   double assumed_blur = 0.5;         ///< blur already present in the input image, pixels
   bool upsample = false;             ///< add an octave at twice the resolution (SIFT's default; slower)
-  double contrast_threshold = 0.04;  ///< |D(x̂)| ≥ contrast_threshold / layers_per_octave (image in [0, 1])
+  double contrast_threshold = 0.025; ///< |D(x̂)| ≥ contrast_threshold / layers_per_octave (image in [0, 1]; SIFT: 0.04)
   double edge_threshold = 10.0;      ///< principal-curvature ratio r: keep tr²/det < (r + 1)²/r
   int refine_iterations = 5;         ///< 3-D quadratic (x, y, scale) refinement steps
   int border = 5;                    ///< no extrema closer than this to an octave's border, octave pixels
-  int max_keypoints = 1500;          ///< strongest |D| kept (after bucketing); 0 = unlimited
+  int max_keypoints = 3000;          ///< strongest |D| kept (after bucketing); 0 = unlimited
   int grid_cols = 8, grid_rows = 6;  ///< bucketing: each cell keeps at most ceil(max_keypoints / cells) first;
                                      ///< the remaining budget is then filled by response; 0 = no bucketing
   bool IsValid(std::string* error) const;

@@ -274,10 +274,12 @@ MonteCarloResult run_monte_carlo(const World& world, const SimOptions& sim, cons
     };
     out.overall = summarise(-1);
     for (int pass = 0; pass < sim.loops; ++pass) out.per_pass.push_back(summarise(pass));
-    // First time the trailing-window average of the N-run NEES exceeds the upper bound.
+    // From when on the trailing-window average of the N-run NEES stays above the upper bound to the end.
+    // (The N-run average at neighbouring scans is strongly correlated, so a single excursion says little.)
     size_t begin = 0;
     double sum = 0.0;
     int count = 0;
+    double from = -1.0;
     for (size_t k = 0; k < n_scans; ++k) {
       if (std::isfinite(out.nees_mean[k])) {
         sum += out.nees_mean[k];
@@ -290,11 +292,13 @@ MonteCarloResult run_monte_carlo(const World& world, const SimOptions& sim, cons
         }
         ++begin;
       }
-      if (out.scan_t[k] - out.scan_t[0] >= options.window_s && count > 0 && sum / count > out.nees_upper) {
-        out.inconsistent_from_s = out.scan_t[begin];
-        break;
-      }
+      const bool above = count > 0 && sum / count > out.nees_upper;
+      if (!above)
+        from = -1.0;
+      else if (from < 0.0)
+        from = out.scan_t[k];
     }
+    out.inconsistent_from_s = from;
   }
   if (options.trace_run >= 0 && !out.run_results[options.trace_run].ok) out.trace = RunTrace{};
   out.wall_s = seconds_since(t0);

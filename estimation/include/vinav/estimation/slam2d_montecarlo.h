@@ -23,7 +23,7 @@ struct MonteCarloOptions {
   bool parallel = true;              ///< runs in parallel (TBB); results identical either way
   int trace_run = 0;                 ///< run whose full trajectory and map are kept for plots (-1: none)
   std::vector<Point2> control_points;  ///< evaluated at the true vehicle's closest approach, once per pass
-  double window_s = 10.0;            ///< moving-average window for the "inconsistent from" time [s]
+  double window_s = 10.0;            ///< trailing-average window of the "inconsistent from" time [s]
   bool IsValid(std::string* error) const;
 };
 
@@ -89,7 +89,9 @@ struct MonteCarloResult {
   double nees_lower = 0.0, nees_upper = 0.0;  ///< 95 % bounds of the N-run average NEES (N = ok runs)
   ConsistencySummary overall;
   std::vector<ConsistencySummary> per_pass;
-  double inconsistent_from_s = -1.0;  ///< first time the window-averaged NEES exceeds the upper bound (-1: never)
+  /// The time from which the trailing window_s average of the N-run NEES stays above the upper bound until the
+  /// end of the run (-1: it ends inside or below the bounds).
+  double inconsistent_from_s = -1.0;
   double time_rmse_pos = 0.0, time_rmse_phi = 0.0;  ///< RMS over all scans and runs
   double final_rmse_pos = 0.0, final_rmse_phi = 0.0;  ///< at the last scan
   double landmark_rmse = 0.0;      ///< over all final slots of all ok runs

@@ -68,7 +68,9 @@ std::string format_table(const RpeResult& r) {
       "RPE (evaluate_rpe.py --fixed_delta): delta {}, {} of {} estimate pairs kept (groundtruth within {:.9f} s)\n",
       delta_text(r.options), r.pairs(), r.candidate_pairs, r.gt_max_difference_s);
   return s + header() + row("RPE " + delta_text(r.options) + " trans (m)", r.trans) +
-         row("RPE " + delta_text(r.options) + " rot (deg)", r.rot_deg);
+         row("RPE " + delta_text(r.options) + " rot (deg)", r.rot_deg) +
+         fmt::format("(evaluate_rpe.py prints the rotational median unconverted, in radians: {:.6f})\n",
+                     r.rot_median_as_printed_by_script);
 }
 
 }  // namespace vinav

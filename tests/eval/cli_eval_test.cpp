@@ -52,6 +52,7 @@ TEST(CliEval, TableAndJsonReproduceTheScripts) {
   EXPECT_NE(r.out.find("786"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0.021217"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0.934480"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("in radians: 0.013982"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("3000 groundtruth poses"), std::string::npos) << r.err;
   const nlohmann::json j = nlohmann::json::parse(slurp(json));
   EXPECT_EQ(j["ate"]["compared_pose_pairs"], 786);

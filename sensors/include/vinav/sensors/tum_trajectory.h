@@ -12,7 +12,7 @@ namespace vinav {
 
 struct TumTrajectory {
   std::string frame;                ///< from a "# frame: <name>" header line, empty if none
-  std::vector<StampedPose> poses;   ///< in file order; stamps strictly increasing unless allow_unsorted
+  std::vector<StampedPose> poses;   ///< strictly increasing stamps (file order checked, or sorted by tum_tool_semantics)
   std::vector<double> stamps_s;     ///< each stamp exactly as the double the text parses to (for TUM-exact association)
   SkipReport skipped;
 };

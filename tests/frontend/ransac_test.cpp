@@ -1,6 +1,8 @@
 // RANSAC over 3-point samples: outliers, adaptive iterations, degenerate input, covariance.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <random>
 
 #include "vinav/frontend/pose_covariance.h"

@@ -99,12 +99,12 @@ void run_vo_and_fusion(RunCliOptions& o) {
     for (const auto& [reason, n] : run.failure_reasons()) std::printf("  failed %dx: %s\n", n, reason.c_str());
     if (!metrics.is_null()) {
       const auto& ate = metrics["ate"];
-      std::printf("ATE RMSE %.4f m (max %.4f m, %d pairs, se3 alignment)\n", ate["trans"]["rmse"].get<double>(),
-                  ate["trans"]["max"].get<double>(), ate["pairs"].get<int>());
+      std::printf("ATE RMSE %.4f m (max %.4f m, %d pairs, se3 alignment)\n", ate["trans_m"]["rmse"].get<double>(),
+                  ate["trans_m"]["max"].get<double>(), ate["compared_pose_pairs"].get<int>());
       if (!metrics["rpe_1s"].is_null()) {
         const auto& rpe = metrics["rpe_1s"];
-        std::printf("RPE 1 s: %.4f m / %.3f deg RMSE (%d pairs)\n", rpe["trans"]["rmse"].get<double>(),
-                    rpe["rot_deg"]["rmse"].get<double>(), rpe["pairs"].get<int>());
+        std::printf("RPE 1 s: %.4f m / %.3f deg RMSE (%d pairs)\n", rpe["trans_m"]["rmse"].get<double>(),
+                    rpe["rot_deg"]["rmse"].get<double>(), rpe["compared_pose_pairs"].get<int>());
       }
     } else if (!note.empty() && !o.quiet) {
       std::cerr << "vinav run: no metrics (" << note << ")\n";

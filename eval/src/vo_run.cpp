@@ -75,6 +75,8 @@ void read_vo(ConfigReader& s, VoOptions& vo) {
   s.get("refine", vo.refine);
   s.get("local_keyframes", vo.local_keyframes, 1, 100);
   s.get("guided_radius_px", vo.guided_radius_px, Bounds::positive());
+  s.get("guided_initial_radius_px", vo.guided_initial_radius_px, Bounds::non_negative());
+  s.get("guided_initial_min_inliers", vo.guided_initial_min_inliers, 3, 100000);
   s.get("guided_ratio", vo.guided_ratio, Bounds::open_closed(0, 1));
   s.get("guided_distance_factor", vo.guided_distance_factor, Bounds::positive());
   s.get("rotation_weight_m_per_rad", vo.rotation_weight_m_per_rad, Bounds::non_negative());

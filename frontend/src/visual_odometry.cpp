@@ -31,6 +31,8 @@ bool VoOptions::IsValid(std::string* error) const {
   if (!(pixel_sigma > 0)) return fail("vo: pixel_sigma must be > 0");
   if (local_keyframes < 1) return fail("vo: local_keyframes must be >= 1");
   if (!(guided_radius_px > 0)) return fail("vo: guided_radius_px must be > 0");
+  if (!(guided_initial_radius_px >= 0)) return fail("vo: guided_initial_radius_px must be >= 0 (0 = off)");
+  if (guided_initial_min_inliers < 3) return fail("vo: guided_initial_min_inliers must be >= 3");
   if (!(guided_ratio > 0 && guided_ratio <= 1)) return fail("vo: guided_ratio must be in (0, 1]");
   if (!(guided_distance_factor > 0)) return fail("vo: guided_distance_factor must be > 0");
   if (!(rotation_weight_m_per_rad >= 0)) return fail("vo: rotation_weight_m_per_rad must be >= 0");
@@ -99,6 +101,41 @@ Mat6 covariance_to_world(const Mat6& cov_kf, const Pose& T_w_kf) {
   Mat6 A = Mat6::Identity();
   A.topLeftCorner<3, 3>() = T_w_kf.q.toRotationMatrix();
   return A * cov_kf * A.transpose();
+}
+
+
+/// Matches the world points of a keyframe to the current keypoints near their projection at T_c_w: the best
+/// descriptor among the keypoints within radius, kept when below gate and better than ratio × the second best;
+/// one keyframe point per current keypoint (the closest descriptor wins). DMatch: queryIdx = current keypoint,
+/// trainIdx = keyframe keypoint.
+std::vector<cv::DMatch> guided_match(const Keyframe& kf, const Pose& T_c_w, const FeatureSet& features,
+                                     const std::vector<KeypointGeometry>& geom, const KeypointGrid& grid,
+                                     const CameraModel& camera, double radius, double ratio, double gate,
+                                     double min_depth, std::vector<std::pair<double, int>>* claim) {
+  const double r2 = radius * radius;
+  claim->assign(geom.size(), std::make_pair(1e300, -1));
+  for (size_t i = 0; i < kf.geometry.size(); ++i) {
+    if (!kf.geometry[i].has_depth) continue;
+    const Vec3 xc = T_c_w * kf.x_w[i];
+    if (xc.z() < min_depth) continue;
+    const Eigen::Vector2d uv = camera.project(xc);
+    double d1 = 1e300, d2 = 1e300;
+    int j1 = -1;
+    grid.for_each_near(uv, radius, [&](int j) {
+      if ((geom[j].uv - uv).squaredNorm() > r2) return;
+      const double d = descriptor_distance(features.descriptors, j, kf.features.descriptors, static_cast<int>(i),
+                                           features.norm_type);
+      if (d < d1) d2 = d1, d1 = d, j1 = j;
+      else if (d < d2) d2 = d;
+    });
+    if (j1 < 0 || d1 > gate || !(d1 < ratio * d2 || d2 >= 1e300)) continue;
+    if (d1 < (*claim)[j1].first) (*claim)[j1] = {d1, static_cast<int>(i)};
+  }
+  std::vector<cv::DMatch> out;
+  for (size_t j = 0; j < claim->size(); ++j)
+    if ((*claim)[j].second >= 0)
+      out.emplace_back(static_cast<int>(j), (*claim)[j].second, static_cast<float>((*claim)[j].first));
+  return out;
 }
 
 }  // namespace
@@ -195,12 +232,25 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   std::vector<cv::DMatch> best_matches;
   std::vector<int> best_pair_match;  // pair index -> match index
   int ref = -1;
-  bool have_first_failure = false;
+  bool have_first_failure = false, first_failure_guided = false;
   RansacResult first_failure;
+  // With a motion prediction, the keyframe's points are first matched around their predicted projection (cheap);
+  // full descriptor matching is the fallback when that gives no good RANSAC result.
+  const bool can_guide = o.guided_initial_radius_px > 0 && good_frames_ >= 2;
+  const KeypointGrid grid(geom, o.guided_radius_px);
+  std::vector<std::pair<double, int>> claim;
+  std::vector<std::pair<int, bool>> attempts;  // (candidate, guided)
   for (int c : candidates) {
+    if (can_guide) attempts.emplace_back(c, true);
+    attempts.emplace_back(c, false);
+  }
+  for (const auto& [c, guided] : attempts) {
     const Keyframe& kf = map_[c];
     t0 = Clock::now();
-    std::vector<cv::DMatch> matches = match_features(features, kf.features, o.matching);
+    std::vector<cv::DMatch> matches =
+        guided ? guided_match(kf, predicted.inverse(), features, geom, grid, camera_, o.guided_initial_radius_px,
+                              o.matching.ratio, 1e300, o.refinement.min_depth_m, &claim)
+               : match_features(features, kf.features, o.matching);
     st.ms_match += ms_since(t0);
     t0 = Clock::now();
     std::vector<Vec3> x_ref, x_cur;
@@ -219,14 +269,20 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     RansacResult r = ransac_rigid_motion(x_ref, x_cur, sigma, o.ransac);
     r.measurement.matches = static_cast<int>(matches.size());
     st.ms_ransac += ms_since(t0);
-    if (r.measurement.ok()) {
+    if (r.measurement.ok() && (!guided || r.measurement.inliers >= o.guided_initial_min_inliers)) {
+      st.guided_initial = guided;
       best = std::move(r);
       best_matches = std::move(matches);
       best_pair_match = std::move(pair_match);
       ref = c;
       break;
     }
-    if (!have_first_failure) first_failure = std::move(r), have_first_failure = true;
+    // Report the first full-matching failure (a guided attempt only falls back to it).
+    if (!have_first_failure || (first_failure_guided && !guided)) {
+      first_failure = std::move(r);
+      have_first_failure = true;
+      first_failure_guided = guided;
+    }
   }
   if (ref < 0) {
     const PoseMeasurement& m = first_failure.measurement;
@@ -250,39 +306,17 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
       if (best.inlier[k]) inlier_dist.push_back(best_matches[best_pair_match[k]].distance);
     std::nth_element(inlier_dist.begin(), inlier_dist.begin() + inlier_dist.size() / 2, inlier_dist.end());
     const double gate = o.guided_distance_factor * inlier_dist[inlier_dist.size() / 2];
-    const KeypointGrid grid(geom, o.guided_radius_px);
-    const double r2 = o.guided_radius_px * o.guided_radius_px;
     const Pose T_c_w = T_w_c.inverse();
     const std::vector<int> local = map_.nearest(T_w_c, o.local_keyframes, o.rotation_weight_m_per_rad);
-    std::vector<std::pair<double, int>> claim(geom.size());
     for (int li : local) {
       const Keyframe& kf = map_[li];
-      std::fill(claim.begin(), claim.end(), std::make_pair(1e300, -1));
-      for (size_t i = 0; i < kf.geometry.size(); ++i) {
-        if (!kf.geometry[i].has_depth) continue;
-        const Vec3 xc = T_c_w * kf.x_w[i];
-        if (xc.z() < o.refinement.min_depth_m) continue;
-        const Eigen::Vector2d uv = camera_.project(xc);
-        double d1 = 1e300, d2 = 1e300;
-        int j1 = -1;
-        grid.for_each_near(uv, o.guided_radius_px, [&](int j) {
-          if ((geom[j].uv - uv).squaredNorm() > r2) return;
-          const double d = descriptor_distance(features.descriptors, j, kf.features.descriptors, static_cast<int>(i),
-                                               features.norm_type);
-          if (d < d1) d2 = d1, d1 = d, j1 = j;
-          else if (d < d2) d2 = d;
-        });
-        if (j1 < 0 || d1 > gate || !(d1 < o.guided_ratio * d2 || d2 >= 1e300)) continue;
-        if (d1 < claim[j1].first) claim[j1] = {d1, static_cast<int>(i)};
+      const std::vector<cv::DMatch> m = guided_match(kf, T_c_w, features, geom, grid, camera_, o.guided_radius_px,
+                                                     o.guided_ratio, gate, o.refinement.min_depth_m, &claim);
+      for (const cv::DMatch& d : m) {
+        obs_x.push_back(kf.x_w[d.trainIdx]);
+        obs_uv.push_back(geom[d.queryIdx].uv);
       }
-      int used = 0;
-      for (size_t j = 0; j < claim.size(); ++j)
-        if (claim[j].second >= 0) {
-          obs_x.push_back(kf.x_w[claim[j].second]);
-          obs_uv.push_back(geom[j].uv);
-          ++used;
-        }
-      if (used > 0) ++st.local_keyframes;
+      if (!m.empty()) ++st.local_keyframes;
     }
     st.ms_match += ms_since(t0);
     t0 = Clock::now();

@@ -87,7 +87,7 @@ TEST(CliRun, WritesTheRunFolderAndPrintsMetrics) {
   EXPECT_TRUE(camera_hashed) << s["inputs"].dump();
   EXPECT_GT(s["timings"]["ms_total"]["median"].get<double>(), 0.0);
   EXPECT_GE(s["timings"]["ms_total"]["p99"].get<double>(), s["timings"]["ms_total"]["median"].get<double>());
-  EXPECT_LT(s["metrics"]["ate"]["trans"]["rmse"].get<double>(), 0.01);
+  EXPECT_LT(s["metrics"]["ate"]["trans_m"]["rmse"].get<double>(), 0.01);
   EXPECT_GT(s["wall_time_s"].get<double>(), 0.0);
   std::filesystem::remove_all(dir);
 }

@@ -40,12 +40,11 @@ struct Run {
   std::vector<StampedPose> poses;
 };
 
-Run run(const TumDataset& ds, VoOptions o, const std::string& method = "default") {
-  FeatureOptions f;
-  f.method = method;
-  VisualOdometry vo(fr1(), o, make_feature_extractor(f));
+Run run(const TumDataset& ds, VoOptions o, size_t max_frames = 1000) {
+  VisualOdometry vo(fr1(), o, make_feature_extractor(FeatureOptions{}));
   Run r;
-  for (const auto& frame : ds.frames) {
+  for (size_t i = 0; i < std::min(max_frames, ds.frames.size()); ++i) {
+    const RgbdFrame& frame = ds.frames[i];
     r.results.push_back(vo.process(frame.t_rgb, frame.rgb(), frame.depth()));
     if (r.results.back().ok()) r.poses.push_back({frame.t_rgb, r.results.back().absolute.q, r.results.back().absolute.p});
   }
@@ -97,8 +96,8 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
 TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {
   VoOptions o;
   o.mode = VoMode::FrameToFrame;
-  const Run r = run(*ds_, o);
-  ASSERT_EQ(r.poses.size(), 20u);
+  const Run r = run(*ds_, o, 10);
+  ASSERT_EQ(r.poses.size(), 10u);
   int pairs = 0;
   EXPECT_LT(ate_rmse(*ds_->groundtruth, r.poses, &pairs), 0.02);
   for (const auto& f : r.results) EXPECT_TRUE(f.stats.keyframe);

@@ -5,6 +5,8 @@
 //  1. features on the colour image; keypoints undistorted and back-projected with the registered depth;
 //  2. descriptor matching (Lowe ratio) against the keyframe nearest in pose to the predicted pose, RANSAC over
 //     3-point samples with a closed-form refit → an initial T_w_c (the latest keyframe is tried when the nearest fails);
+//     with a constant-velocity prediction the keyframe's points are matched near their predicted projection first,
+//     full descriptor matching being the fallback;
 //  3. the world points of the `local_keyframes` keyframes nearest in pose to that estimate are projected into the
 //     image and matched to the keypoints near their projection (descriptor ratio test among those candidates);
 //  4. motion-only refinement of T_w_c by Huber-weighted reprojection error of those points, without the current
@@ -42,7 +44,10 @@ struct VoOptions {
   bool refine = true;                      ///< steps 3-4 (FrameToKeyframe only)
   PoseRefinementOptions refinement;        ///< motion-only reprojection refinement
   int local_keyframes = 5;                 ///< keyframes nearest in pose whose points enter the refinement
-  double guided_radius_px = 10.0;          ///< search radius around a projected keyframe point
+  double guided_initial_radius_px = 40.0;  ///< step 2 with a motion prediction: match the keyframe's points within
+                                           ///< this radius of their predicted projection first (0 = always full matching)
+  int guided_initial_min_inliers = 40;     ///< ... and fall back to full matching below this many RANSAC inliers
+  double guided_radius_px = 10.0;          ///< step 3: search radius around a projected keyframe point
   double guided_ratio = 0.8;               ///< descriptor ratio among the candidates in that radius
   double guided_distance_factor = 2.0;     ///< and distance <= factor × median distance of the RANSAC inliers
   double rotation_weight_m_per_rad = 0.5;  ///< pose distance = |Δp| + w·angle, for "nearest in pose"
@@ -66,6 +71,7 @@ struct VoFrameStats {
   double ms_detect = 0, ms_describe = 0, ms_geometry = 0, ms_match = 0, ms_ransac = 0, ms_refine = 0, ms_total = 0;
   bool keyframe = false;      ///< this frame became a keyframe
   bool refined = false;       ///< the reprojection refinement was applied
+  bool guided_initial = false;///< step 2 used the prediction-guided matches (not full descriptor matching)
   int reference_keyframe = -1;///< id of the keyframe matched in step 2
   int local_keyframes = 0;    ///< keyframes whose points entered the refinement
   int keyframes_in_map = 0;

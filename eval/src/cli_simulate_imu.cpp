@@ -24,7 +24,7 @@ namespace {
 
 struct SimImuCli {
   std::string trajectory, out, imu_file, calibration_file, compare_accel, json_out;
-  double rate = 0.0, smoothing = 0.08, smoothing_weight = 1e-3, gravity = 9.81;
+  double rate = 0.0, compare_window = 0.0, smoothing = 0.08, smoothing_weight = 1e-3, gravity = 9.81;
   double td = std::numeric_limits<double>::quiet_NaN();
   int degree = 5;
   std::uint64_t seed = 1;
@@ -97,9 +97,11 @@ void run(const SimImuCli& c) {
   if (!c.compare_accel.empty()) {
     const auto acc = read_accelerometer(c.compare_accel);
     // Compared in the trajectory's own frame (the accelerometer is rigidly mounted near the camera).
-    const sim::AccelerometerFit f = sim::fit_accelerometer(spline, spline.t0(), acc, c.gravity);
+    const sim::AccelerometerFit f = sim::fit_accelerometer(spline, spline.t0(), acc, c.gravity, 0.1, 0.005, c.compare_window);
     const Vec3 rv = so3_log_matrix(f.R_s_x);
-    std::cout << "accelerometer comparison (" << c.compare_accel << "): " << f.samples << " samples\n"
+    std::cout << "accelerometer comparison (" << c.compare_accel << "): " << f.samples << " samples"
+              << (c.compare_window > 0 ? ", both averaged over " + std::to_string(c.compare_window) + " s" : std::string())
+              << "\n"
               << "  best time offset        " << f.time_offset_s << " s\n"
               << "  rotation sensor<-traj   " << rv.norm() * 180.0 / 3.14159265358979 << " deg about ["
               << rv.normalized().transpose() << "]\n"
@@ -107,7 +109,7 @@ void run(const SimImuCli& c) {
               << "  RMS residual            " << f.rms << " m/s^2\n"
               << "  RMS, orientation only   " << f.rms_gravity_only << " m/s^2 (same fit with a_w = 0)\n"
               << "  RMS about the mean      " << f.rms_about_mean << " m/s^2\n";
-    j["accelerometer_fit"] = {{"file", c.compare_accel}, {"samples", f.samples}, {"time_offset_s", f.time_offset_s},
+    j["accelerometer_fit"] = {{"file", c.compare_accel}, {"samples", f.samples}, {"window_s", c.compare_window}, {"time_offset_s", f.time_offset_s},
                               {"rotation_deg", rv.norm() * 180.0 / 3.14159265358979},
                               {"bias", {f.bias.x(), f.bias.y(), f.bias.z()}}, {"rms_mps2", f.rms},
                               {"rms_orientation_only_mps2", f.rms_gravity_only},
@@ -145,6 +147,9 @@ void add_simulate_imu_command(CLI::App& simulate) {
                   "A TUM accelerometer.txt: report how well the spline's specific force explains it (best constant "
                   "rotation, bias and time offset)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--compare-window", c->compare_window,
+                  "With --compare-accel: average both signals over this many seconds first (0: raw)")
+      ->capture_default_str();
   cmd->add_option("--json", c->json_out, "Write the spline, IMU and comparison figures as JSON");
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
   cmd->callback([c] { run(*c); });

@@ -198,11 +198,24 @@ KabschResult fit_rotation_bias(const std::vector<Vec3>& f, const std::vector<Vec
   return r;
 }
 
+// Centred moving average over window_s of values at times t (sorted), in place; 0 = no smoothing.
+void moving_average(const std::vector<double>& t, std::vector<Vec3>* v, double window_s) {
+  if (window_s <= 0 || v->empty()) return;
+  const std::vector<Vec3> in = *v;
+  size_t j0 = 0, j1 = 0;
+  Vec3 sum = Vec3::Zero();
+  for (size_t i = 0; i < t.size(); ++i) {
+    while (j1 < t.size() && t[j1] <= t[i] + 0.5 * window_s) sum += in[j1++];
+    while (t[j0] < t[i] - 0.5 * window_s) sum -= in[j0++];
+    (*v)[i] = sum / static_cast<double>(j1 - j0);
+  }
+}
+
 }  // namespace
 
 AccelerometerFit fit_accelerometer(const Trajectory& traj, Timestamp t0,
                                    const std::vector<std::pair<Timestamp, Vec3>>& accel, double gravity,
-                                   double max_offset_s, double step_s) {
+                                   double max_offset_s, double step_s, double window_s) {
   const Vec3 g_w(0, 0, -gravity);
   AccelerometerFit best;
   best.rms = std::numeric_limits<double>::infinity();
@@ -210,6 +223,7 @@ AccelerometerFit fit_accelerometer(const Trajectory& traj, Timestamp t0,
   for (int k = -steps; k <= steps; ++k) {
     const double off = k * step_s;
     std::vector<Vec3> f, fg, m;
+    std::vector<double> ts;
     // Keep only measurements whose shifted time is inside the trajectory for every offset of the grid, so all
     // offsets are compared on the same samples.
     for (const auto& [t, a] : accel) {
@@ -219,7 +233,11 @@ AccelerometerFit fit_accelerometer(const Trajectory& traj, Timestamp t0,
       f.push_back(st.q_w_b.conjugate() * (st.a_w - g_w));
       fg.push_back(st.q_w_b.conjugate() * (-g_w));
       m.push_back(a);
+      ts.push_back(tt);
     }
+    moving_average(ts, &f, window_s);
+    moving_average(ts, &fg, window_s);
+    moving_average(ts, &m, window_s);
     if (f.size() < 10) throw std::invalid_argument("fewer than 10 accelerometer samples inside the trajectory");
     const KabschResult r = fit_rotation_bias(f, m);
     if (r.rms < best.rms) {

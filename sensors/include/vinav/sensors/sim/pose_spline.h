@@ -70,9 +70,10 @@ struct AccelerometerFit {
 
 
 /// Throws std::invalid_argument when fewer than 10 measurements fall inside the trajectory.
-/// t0: stamp of trajectory time 0; max_offset_s/step_s: the time-offset grid (0 = no search).
+/// t0: stamp of trajectory time 0; max_offset_s/step_s: the time-offset grid (0 = no search); window_s > 0
+/// compares both signals after a centred moving average of that length (the band motion capture resolves).
 AccelerometerFit fit_accelerometer(const Trajectory& trajectory, Timestamp t0,
                                    const std::vector<std::pair<Timestamp, Vec3>>& accel, double gravity_mps2,
-                                   double max_offset_s = 0.1, double step_s = 0.005);
+                                   double max_offset_s = 0.1, double step_s = 0.005, double window_s = 0.0);
 
 }  // namespace vinav::sim

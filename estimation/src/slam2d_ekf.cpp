@@ -12,11 +12,19 @@ namespace vinav::slam2d {
 bool parse_fade_blocks(const std::string& text, FadeBlocks* blocks) {
   if (text == "whole") *blocks = FadeBlocks::Whole;
   else if (text == "vehicle") *blocks = FadeBlocks::Vehicle;
+  else if (text == "vehicle-block") *blocks = FadeBlocks::VehicleBlock;
   else return false;
   return true;
 }
 
-const char* to_string(FadeBlocks blocks) { return blocks == FadeBlocks::Whole ? "whole" : "vehicle"; }
+const char* to_string(FadeBlocks blocks) {
+  switch (blocks) {
+    case FadeBlocks::Whole: return "whole";
+    case FadeBlocks::Vehicle: return "vehicle";
+    case FadeBlocks::VehicleBlock: return "vehicle-block";
+  }
+  return "?";
+}
 
 bool FilterOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
@@ -141,6 +149,8 @@ double Ekf::fade(const Eigen::VectorXd& nu, const Eigen::MatrixXd& S0) {
   if (options_.fade_blocks == FadeBlocks::Whole) {
     P_ *= lambda;
     P_.topLeftCorner<3, 3>() -= (lambda - 1.0) * Q_acc_;
+  } else if (options_.fade_blocks == FadeBlocks::VehicleBlock) {
+    P_.topLeftCorner<3, 3>() = lambda * (P_.topLeftCorner<3, 3>() - Q_acc_) + Q_acc_;
   } else {
     const double s = std::sqrt(lambda);
     P_.topLeftCorner<3, 3>() = lambda * (P_.topLeftCorner<3, 3>() - Q_acc_) + Q_acc_;

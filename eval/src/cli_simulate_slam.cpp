@@ -69,7 +69,7 @@ void run_slam(const SlamArgs& a) {
   data.filter.fading.lambda_max = a.lambda_max;
   data.filter.fading.rho = a.rho;
   if (!slam2d::parse_fade_blocks(a.fade, &data.filter.fade_blocks))
-    throw std::invalid_argument("--fade must be whole or vehicle");
+    throw std::invalid_argument("--fade must be whole, vehicle or vehicle-block");
   std::string why;
   if (!data.filter.IsValid(&why)) throw std::invalid_argument("filter options: " + why);
   if (!data.sim.IsValid(&why)) throw std::invalid_argument("simulation options: " + why);
@@ -107,8 +107,8 @@ void run_slam(const SlamArgs& a) {
   if (!a.out.empty()) {
     if (!a.quiet) std::cerr << "simulate slam: writing " << a.out << "\n";
     write_slam_outputs(a.out, data, mc, result, info);
-    std::cout << "wrote " << a.out << ": summary.json timeseries.csv control_points.csv runs.csv trace.csv "
-                 "landmarks.csv map.png nees.png rmse.png\n";
+    std::cout << "wrote " << a.out << " (summary.json, CSVs" << (result.failed_runs < result.runs ? ", PNG plots" : "")
+              << ")\n";
   }
 }
 
@@ -125,9 +125,10 @@ void add_simulate_slam_command(CLI::App& simulate) {
       ->check(CLI::IsMember({"ekf", "afekf"}))
       ->capture_default_str();
   cmd->add_option("--fade", args->fade,
-                  "afekf: which blocks of the predicted covariance the fading factor scales: whole (all of P) or "
-                  "vehicle (vehicle block by lambda, its cross-covariances by sqrt(lambda), map block unchanged)")
-      ->check(CLI::IsMember({"whole", "vehicle"}))
+                  "afekf: which blocks of the predicted covariance the fading factor scales: whole (all of P), "
+                  "vehicle (vehicle block by lambda, its cross-covariances by sqrt(lambda), map block unchanged) or "
+                  "vehicle-block (the vehicle block alone, cross-covariances unchanged)")
+      ->check(CLI::IsMember({"whole", "vehicle", "vehicle-block"}))
       ->capture_default_str();
   cmd->add_option("--runs", args->runs, "number of Monte-Carlo runs N")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--seed", args->seed, "seed of run 0; run r uses seed + r")->capture_default_str();

@@ -202,9 +202,10 @@ void print_slam_report(std::ostream& out, const SlamStudyData& data, const slam2
                        const slam2d::MonteCarloResult& r, const SlamReportInfo& info) {
   const int ok = r.runs - r.failed_runs;
   const std::string filter_label =
-      info.filter_name == "afekf" ? fmt::format("AFEKF-SLAM (fading: {})", info.fade_blocks == "whole"
-                                                                                 ? "whole P"
-                                                                                 : "vehicle block + cross-covariances")
+      info.filter_name == "afekf"
+          ? fmt::format("AFEKF-SLAM (fading: {})", info.fade_blocks == "whole"     ? "whole P"
+                                                   : info.fade_blocks == "vehicle" ? "vehicle block + cross-covariances"
+                                                                                   : "vehicle block only")
                                   : std::string("EKF-SLAM");
   out << fmt::format("2-D SLAM Monte-Carlo: {}, {} runs (seeds {}..{}), {} loop(s), {} association\n", filter_label,
                      r.runs, info.seed, info.seed + r.runs - 1, data.sim.loops,

@@ -195,7 +195,9 @@ TEST(Slam2dEkf, FadingReactsToAnOverconfidentFilter) {
       const ScanReport r = ekf.process_scan(s.observations);
       EXPECT_GE(r.lambda, 1.0);
       EXPECT_LE(r.lambda, fopt.fading.lambda_max);
-      if (mode == FadingOptions::Mode::Off) EXPECT_EQ(r.lambda, 1.0);
+      if (mode == FadingOptions::Mode::Off) {
+        EXPECT_EQ(r.lambda, 1.0);
+      }
       if (r.associated > 0) {
         out.mean_lambda += r.lambda;
         ++epochs;
@@ -210,7 +212,7 @@ TEST(Slam2dEkf, FadingReactsToAnOverconfidentFilter) {
   };
   const Outcome ekf_bad = run(FadingOptions::Mode::Off, FadeBlocks::Whole, 0.05);
   EXPECT_GT(ekf_bad.mean_nees, 20.0);
-  for (FadeBlocks blocks : {FadeBlocks::Whole, FadeBlocks::Vehicle}) {
+  for (FadeBlocks blocks : {FadeBlocks::Whole, FadeBlocks::Vehicle, FadeBlocks::VehicleBlock}) {
     const Outcome good = run(FadingOptions::Mode::Single, blocks, 1.0);
     const Outcome bad = run(FadingOptions::Mode::Single, blocks, 0.05);
     std::printf("fade %s: mean lambda %.3f (true Q) vs %.3f (Q/20); NEES %.2f vs %.2f (EKF with Q/20: %.2f)\n",
@@ -223,12 +225,13 @@ TEST(Slam2dEkf, FadingReactsToAnOverconfidentFilter) {
 
 // A scan with a planted 1.5 m range error after a noise-free mapping phase (V ≈ 0 beforehand, so λ > 1):
 // whole-P fading scales the map block of the prior by λ; vehicle fading leaves it alone, scales the
-// cross-covariances by √λ and adds a positive semi-definite (λ − 1)(Pvv − Q_acc) to the vehicle block.
+// cross-covariances by √λ and adds a positive semi-definite (λ − 1)(Pvv − Q_acc) to the vehicle block;
+// vehicle-block fading changes the vehicle block alone, so the whole change of P is PSD.
 TEST(Slam2dEkf, FadedBlocksAreTheStatedOnes) {
   const World world = test::web_map();
   SimOptions quiet;
   quiet.control_noise = quiet.sensor_noise = false;
-  for (FadeBlocks blocks : {FadeBlocks::Whole, FadeBlocks::Vehicle}) {
+  for (FadeBlocks blocks : {FadeBlocks::Whole, FadeBlocks::Vehicle, FadeBlocks::VehicleBlock}) {
     FilterOptions fopt;
     fopt.known_association = true;
     fopt.fading.mode = FadingOptions::Mode::Single;
@@ -253,13 +256,23 @@ TEST(Slam2dEkf, FadedBlocksAreTheStatedOnes) {
         const Eigen::MatrixXd map_ratio_err = prior.bottomRightCorner(nm, nm) -
             (blocks == FadeBlocks::Whole ? r.lambda : 1.0) * before.bottomRightCorner(nm, nm);
         EXPECT_LT(map_ratio_err.cwiseAbs().maxCoeff(), 1e-12 * before.cwiseAbs().maxCoeff());
-        const double cross_scale = blocks == FadeBlocks::Whole ? r.lambda : std::sqrt(r.lambda);
+        const double cross_scale = blocks == FadeBlocks::Whole     ? r.lambda
+                                   : blocks == FadeBlocks::Vehicle ? std::sqrt(r.lambda)
+                                                                   : 1.0;
         EXPECT_LT((prior.topRightCorner(3, nm) - cross_scale * before.topRightCorner(3, nm)).cwiseAbs().maxCoeff(),
                   1e-12 * before.cwiseAbs().maxCoeff());
         const Eigen::Matrix3d added = prior.topLeftCorner<3, 3>() - before.topLeftCorner<3, 3>();
         EXPECT_GT(added.trace(), 0.0);
         EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(added).eigenvalues().minCoeff(),
                   -1e-12 * added.trace());
+        // Whole: λ·P − (λ−1)·diag(Q_acc) − P; vehicle-block: only the vehicle block: PSD. Vehicle (D P D − P) is
+        // indefinite as soon as the vehicle and the map are correlated.
+        const double min_eig =
+            Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(prior - before).eigenvalues().minCoeff();
+        if (blocks == FadeBlocks::Vehicle)
+          EXPECT_LT(min_eig, -1e-9) << "D P D - P should shrink some direction";
+        else
+          EXPECT_GT(min_eig, -1e-9 * before.cwiseAbs().maxCoeff()) << to_string(blocks);
         break;
       }
       ekf.process_scan(s.observations);

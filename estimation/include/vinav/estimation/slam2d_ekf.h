@@ -17,13 +17,15 @@
 //   P⁻ = Φ P⁺ Φᵀ + diag(Q_acc, 0)   exactly, and the faded prediction is
 //   whole P:  P⁻ = λ Φ P⁺ Φᵀ + diag(Q_acc, 0);
 //   vehicle:  P⁻ = D Φ P⁺ Φᵀ D + diag(Q_acc, 0),  D = diag(√λ I₃, I): the vehicle block by λ, its
-//             cross-covariances with the map by √λ, the map block unchanged (P stays positive definite).
+//             cross-covariances with the map by √λ, the map block unchanged (P stays positive definite);
+//   vehicle-block: P⁻ = Φ P⁺ Φᵀ + diag((λ − 1)(Φ P⁺ Φᵀ)_vv + Q_acc, 0): the vehicle block alone.
 // The innovation dimension changes from scan to scan (2 per associated landmark), so the estimator is fed the
 // dimension-normalised, S₀-whitened scalars: ν̄ = √(NIS₀/m), S̄₀ = 1, and tr(S₀⁻¹·)/m of H Q_acc Hᵀ, R and M;
 // V then tracks the running mean of NIS₀/m (1 when consistent) and λ = (V̄ − q̄ − β r̄) / m̄, which at a single
 // epoch equals the DESIGN.md trace ratio tr(S₀⁻¹N)/tr(S₀⁻¹M). M is H Φ P⁺ Φᵀ Hᵀ for whole-P fading; for vehicle
 // fading it is the vehicle block's share H_v (Φ P⁺ Φᵀ)_vv H_vᵀ, the rest (map block, cross terms) counted as
-// known, the same split as FadingEstimator::update_groups.
+// known, the same split as FadingEstimator::update_groups (exact for vehicle-block, where S is linear in λ; for
+// vehicle the cross terms actually scale by √λ).
 #pragma once
 
 #include <Eigen/Core>
@@ -37,8 +39,13 @@
 namespace vinav::slam2d {
 
 /// Which blocks of Φ P⁺ Φᵀ the fading factor scales.
-enum class FadeBlocks { Whole, Vehicle };
-/// "whole" | "vehicle"; false on anything else.
+///   Whole:        all of it (the classic strong-tracking form);
+///   Vehicle:      the vehicle block by λ and its cross-covariances with the map by √λ (D Φ P⁺ Φᵀ D);
+///   VehicleBlock: the vehicle block alone by λ, cross-covariances unchanged. Unlike Vehicle this only ever adds
+///                 uncertainty (the change is PSD, like extra process noise); D P D − P is indefinite when the
+///                 vehicle and the map are correlated, so Vehicle also shrinks some directions.
+enum class FadeBlocks { Whole, Vehicle, VehicleBlock };
+/// "whole" | "vehicle" | "vehicle-block"; false on anything else.
 bool parse_fade_blocks(const std::string& text, FadeBlocks* blocks);
 const char* to_string(FadeBlocks blocks);
 

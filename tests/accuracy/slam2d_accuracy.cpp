@@ -92,7 +92,9 @@ TEST(Slam2dAccuracy, MonteCarloFiftyRuns) {
                 cp_abs.y(), r.association.wrong, r.association.associated, r.wall_s);
     // Plain EKF-SLAM is over-confident on this simulator (the literature's finding): the 50-run NEES averaged over
     // the pass lies above the upper 95 % bound.
-    if (c.mode == FadingOptions::Mode::Off) EXPECT_GT(r.overall.mean_nees, r.nees_upper);
+    if (c.mode == FadingOptions::Mode::Off) {
+      EXPECT_GT(r.overall.mean_nees, r.nees_upper);
+    }
     if (c.blocks != slam2d::FadeBlocks::Whole || c.mode == FadingOptions::Mode::Off) {
       EXPECT_EQ(r.failed_runs, 0) << c.name;
       // Measured 6.64 m / 6.71 m (issue 8 note); a regression guard, not a goal.

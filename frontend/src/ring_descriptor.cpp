@@ -72,6 +72,18 @@ inline float fast_atan2(float y, float x) {
   return r;
 }
 
+// atan2 mapped to [0, 2π), written without branches so that a loop over it vectorises; 0 for (0, 0).
+inline float atan2_positive(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  const float a = mn / std::max(mx, 1e-30f), s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  r = ay > ax ? 1.57079637f - r : r;
+  r = x < 0 ? kPi - r : r;
+  r = y < 0 ? kTwoPi - r : r;
+  return r >= kTwoPi ? 0.0f : r;
+}
+
 // One sample of the disc, in units of the radius R: offset, ring votes, weight and its radial direction.
 struct Sample {
   float ux, uy;       // offset / R
@@ -79,10 +91,14 @@ struct Sample {
   float cphi, sphi;   // its cosine and sine
   int ring0, ring1;   // ring votes (ring1 = -1: none)
   float w0, w1;       // weight of each ring vote, Gaussian and area element included
-  float cs[4], sn[4];  // cos / sin of f·phi, f = 1 … 4
 };
 
-std::vector<Sample> make_template(const RingDescriptorOptions& o) {
+// cos / sin of f·phi, f = 1 … 4, of one sample (only read when harmonics are on; kept apart to keep Sample small).
+struct Harmonics {
+  float cs[4], sn[4];
+};
+
+std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Harmonics>* harmonics) {
   std::vector<Sample> t;
   const int n = o.rings;
   auto add = [&](float ux, float uy, float area) {
@@ -91,10 +107,11 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o) {
     const float g = area * std::exp(-r * r / (2.0f * static_cast<float>(o.weight_sigma * o.weight_sigma)));
     const float rc = (o.equal_area_rings ? r * r : r) * n;  // ring coordinate in [0, n]
     const float phi = fast_atan2(uy, ux);
-    Sample s{ux, uy, phi, r > 0 ? ux / r : 1.0f, r > 0 ? uy / r : 0.0f, 0, -1, g, 0.0f, {}, {}};
+    Sample s{ux, uy, phi, r > 0 ? ux / r : 1.0f, r > 0 ? uy / r : 0.0f, 0, -1, g, 0.0f};
+    Harmonics hs;
     for (int f = 0; f < 4; ++f) {
-      s.cs[f] = std::cos((f + 1) * s.phi);
-      s.sn[f] = std::sin((f + 1) * s.phi);
+      hs.cs[f] = std::cos((f + 1) * phi);
+      hs.sn[f] = std::sin((f + 1) * phi);
     }
     if (o.soft_rings) {
       const float c = rc - 0.5f;
@@ -114,6 +131,7 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o) {
       s.ring0 = std::min(n - 1, static_cast<int>(rc));
     }
     t.push_back(s);
+    if (harmonics) harmonics->push_back(hs);
   };
   if (o.variant == RingVariant::kPaper) {
     // Integer pixel offsets within radius_px (the paper's disc on the pixel grid).
@@ -206,12 +224,16 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
     grads[id] = gradient_of(ss.gaussian[id / n_levels][id % n_levels]);
   });
 
-  const std::vector<Sample> tmpl = make_template(o);
+  std::vector<Harmonics> tmpl_h;
+  const std::vector<Sample> tmpl = make_template(o, &tmpl_h);
   const int bins = o.angle_bins;
   const int base = o.rings * bins, H = o.harmonics;
   const float bin_scale = bins / kTwoPi;
   tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(kps.size()), 16), [&](const tbb::blocked_range<int>& range) {
     std::vector<float> hist(dim), cplx(2 * H * base);
+    const int n_tmpl = static_cast<int>(tmpl.size());
+    std::vector<float> buf_r(n_tmpl), buf_t(n_tmpl), buf_m(n_tmpl), buf_a(n_tmpl);
+    std::vector<int> buf_j(n_tmpl);
     for (int i = range.begin(); i < range.end(); ++i) {
       const DogKeypoint& k = kps[i];
       const int id = level[i];
@@ -245,31 +267,47 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
         const float kx = static_cast<float>((k.x - sub_offset) / scale), ky = static_cast<float>((k.y - sub_offset) / scale);
         const float sigma_oct = static_cast<float>(ss.sigma * std::pow(2.0, (k.layer + k.layer_offset) / s));
         const float radius = static_cast<float>(o.radius_sigmas) * sigma_oct;
-        for (const Sample& t : tmpl) {
+        // Pass 1: bilinear gradient at each sample inside the level, rotated into the sample's radial frame.
+        int n = 0;
+        for (int j = 0; j < n_tmpl; ++j) {
+          const Sample& t = tmpl[j];
           const float x = kx + t.ux * radius, y = ky + t.uy * radius;
           if (!(x >= 1.0f && y >= 1.0f)) continue;
           const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y ≥ 1
           if (x0 >= cols - 2 || y0 >= rows - 2) continue;
           const float fx = x - x0, fy = y - y0;
           const float* p0 = g.ptr<float>(y0) + 2 * x0;
-          const float* p1 = g.ptr<float>(y0 + 1) + 2 * x0;
+          const float* p1 = p0 + g.step1();
           const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
           const float gx = w00 * p0[0] + w01 * p0[2] + w10 * p1[0] + w11 * p1[2];
           const float gy = w00 * p0[1] + w01 * p0[3] + w10 * p1[1] + w11 * p1[3];
-          // The gradient in the radial frame of the sample: its angle is the orientation relative to the radial
-          // direction keypoint -> sample, which a rotation of the image leaves unchanged.
-          const float gr = gx * t.cphi + gy * t.sphi, gt = gy * t.cphi - gx * t.sphi;
-          const float mag = std::sqrt(gx * gx + gy * gy);
+          // In the radial frame of the sample, the gradient's angle is its orientation relative to the direction
+          // keypoint -> sample, which a rotation of the image leaves unchanged.
+          buf_r[n] = gx * t.cphi + gy * t.sphi;
+          buf_t[n] = gy * t.cphi - gx * t.sphi;
+          buf_j[n] = j;
+          ++n;
+        }
+        // Pass 2 (branch-free, vectorisable): magnitude and angle in [0, 2π).
+        for (int j = 0; j < n; ++j) {
+          const float gr = buf_r[j], gt = buf_t[j];
+          buf_m[j] = std::sqrt(gr * gr + gt * gt);
+          buf_a[j] = atan2_positive(gt, gr);
+        }
+        // Pass 3: votes.
+        for (int j = 0; j < n; ++j) {
+          const float mag = buf_m[j];
           if (mag == 0.0f) continue;
-          float a = fast_atan2(gt, gr);
-          if (a < 0) a += kTwoPi;
+          const Sample& t = tmpl[buf_j[j]];
+          const Harmonics& th = tmpl_h[buf_j[j]];
+          const float a = buf_a[j];
           // Vote v into (ring, bin): the plain histogram and, per harmonic, the real and imaginary parts.
           auto vote = [&](int ring, int bin, float v) {
             hist[ring * bins + bin] += v;
             for (int f = 0; f < H; ++f) {
               float* c = &cplx[2 * ((f * o.rings + ring) * bins + bin)];
-              c[0] += v * t.cs[f];
-              c[1] -= v * t.sn[f];
+              c[0] += v * th.cs[f];
+              c[1] -= v * th.sn[f];
             }
           };
           if (o.soft_angles) {

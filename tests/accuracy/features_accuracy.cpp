@@ -51,6 +51,9 @@ std::vector<Method> methods() {
   o.ring.harmonics = 1;
   m.push_back({"radial R=20σ 4x16 + 1st harmonic (128-D)", make(o), false});
   o = ours("radial", "auto");
+  o.ring.samples = 25;
+  m.push_back({"radial R=20σ 4x16, 25x25 samples (faster)", make(o), false});
+  o = ours("radial", "auto");
   o.ring.polar_sampling = true;
   m.push_back({"radial R=20σ 4x16 polar sampling", make(o), false});
   for (const char* pre : {"E", "H", "C_lambda"})

@@ -1,0 +1,121 @@
+// Speed of vinav's default extractor (grey, DoG, radial ring) against cv::SIFT detectAndCompute on the same real
+// frames, in one process; the ratio is printed at the end, beside correct matches per pair of both (k -> k+5 pairs
+// of tum_fr1_xyz judged as in tests/accuracy/features_accuracy.cpp), so speed is not bought by detecting less.
+// Run: make bench, or build-*/features_bench. Arg 0 = all threads, 1 = one thread (TBB and OpenCV).
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <opencv2/core/utility.hpp>
+
+#include "../accuracy/feature_study.h"
+#include "test_utils.h"
+
+namespace vinav {
+namespace {
+
+const std::vector<cv::Mat>& frames() {
+  static const std::vector<cv::Mat> f = [] {
+    std::vector<cv::Mat> v;
+    const auto list = study::load_frames(test::shared_data_path("tum_fr1_xyz"));
+    for (size_t i = 0; i < list.size() && v.size() < 10; i += 30) v.push_back(cv::imread(list[i].rgb));
+    return v;
+  }();
+  return f;
+}
+
+// "fast": the default with the disc sampled on 25 x 25 instead of 35 x 35 points (about half the describe time).
+std::shared_ptr<FeatureExtractor> extractor(const std::string& method) {
+  FeatureOptions o;
+  o.method = method == "fast" ? "radial" : method;
+  if (method == "fast") o.ring.samples = 25;
+  return std::shared_ptr<FeatureExtractor>(make_feature_extractor(o).release());
+}
+
+void run(benchmark::State& state, const std::string& method) {
+  const auto ex = extractor(method);
+  const int threads = state.range(0) == 1 ? 1 : cv::getNumberOfCPUs();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  const int cv_threads = cv::getNumThreads();
+  cv::setNumThreads(threads);
+  const auto& f = frames();
+  if (f.empty()) {
+    state.SkipWithError("no frames in ../shared/data/tum_fr1_xyz");
+    return;
+  }
+  size_t i = 0;
+  double keypoints = 0;
+  for (auto _ : state) {
+    const FeatureSet s = ex->extract(f[i++ % f.size()]);
+    keypoints += s.keypoints.size();
+    benchmark::DoNotOptimize(s.descriptors.data);
+  }
+  cv::setNumThreads(cv_threads);
+  state.counters["keypoints"] = keypoints / std::max<double>(1, state.iterations());
+  state.counters["threads"] = threads;
+}
+
+void BM_vinav_default(benchmark::State& s) { run(s, "default"); }
+void BM_vinav_fast(benchmark::State& s) { run(s, "fast"); }
+void BM_cv_sift(benchmark::State& s) { run(s, "sift"); }
+BENCHMARK(BM_vinav_default)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_vinav_fast)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_cv_sift)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Keeps every run's time so main() can print the ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& r : runs) {
+      // "BM_x/1/min_time:3.000" -> "BM_x/1"
+      std::string name = r.benchmark_name();
+      const auto cut = name.find("/min_time");
+      if (cut != std::string::npos) name.erase(cut);
+      ms[name] = r.GetAdjustedRealTime();
+      cpu_ms[name] = r.GetAdjustedCPUTime();
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  std::map<std::string, double> ms, cpu_ms;
+};
+
+}  // namespace
+}  // namespace vinav
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  vinav::RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  // Wall time for both thread settings; with one thread also CPU time, which a shared machine disturbs least.
+  for (const char* ours : {"BM_vinav_default", "BM_vinav_fast"})
+    for (const char* arg : {"/0", "/1"}) {
+      const std::string a = std::string(ours) + arg, b = std::string("BM_cv_sift") + arg;
+      if (!reporter.ms.count(a) || !reporter.ms.count(b)) continue;
+      std::printf("time ratio %s / cv::SIFT (%s): wall %.3f (%.1f vs %.1f ms per frame)", ours,
+                  arg[1] == '1' ? "one thread" : "all threads", reporter.ms[a] / reporter.ms[b], reporter.ms[a],
+                  reporter.ms[b]);
+      if (arg[1] == '1')
+        std::printf(", CPU %.3f (%.1f vs %.1f ms)", reporter.cpu_ms[a] / reporter.cpu_ms[b], reporter.cpu_ms[a],
+                    reporter.cpu_ms[b]);
+      std::printf("\n");
+    }
+  // Correct matches per pair on the same data, so the ratio is read at known matching quality.
+  using namespace vinav;
+  study::StudyOptions so;
+  so.root = test::shared_data_path("tum_fr1_xyz");
+  so.gaps = {5};
+  so.angles.clear();
+  so.verbose = false;
+  for (int k = 0; k <= 285; k += 57) so.ks.push_back(k);
+  const study::StudyResult r = study::run_study(
+      {{"default", extractor("default")}, {"fast", extractor("fast")}, {"sift", extractor("sift")}}, so);
+  const auto& t = r.by_gap.at(5);
+  std::printf("correct matches per pair (k -> k+5, k = 0, 57, ..., 285; %d pairs): vinav default %.1f (precision %.3f), "
+              "vinav fast %.1f (precision %.3f), cv::SIFT %.1f (precision %.3f)\n", t[0].pairs,
+              t[0].per_pair(t[0].correct), t[0].precision(), t[1].per_pair(t[1].correct), t[1].precision(),
+              t[2].per_pair(t[2].correct), t[2].precision());
+  benchmark::Shutdown();
+  return 0;
+}

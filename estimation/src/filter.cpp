@@ -2,6 +2,9 @@
 #include "vinav/estimation/filter.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -113,7 +116,14 @@ EpochReport::CovarianceStatus StateCovariance::symmetrize_and_check() {
   P_ = (0.5 * (P_ + P_.transpose())).eval();
   if (!P_.allFinite()) return EpochReport::CovarianceStatus::NotFinite;
   const Eigen::LLT<Eigen::MatrixXd> llt(P_);
-  if (llt.info() != Eigen::Success) return EpochReport::CovarianceStatus::NotPositiveDefinite;
+  if (llt.info() != Eigen::Success) {
+    if (std::getenv("VINAV_DEBUG_PD")) {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P_);
+      std::fprintf(stderr, "PD fail: dim %d eig min %.3e max %.3e diag min %.3e\n", dim(), es.eigenvalues().minCoeff(),
+                   es.eigenvalues().maxCoeff(), P_.diagonal().minCoeff());
+    }
+    return EpochReport::CovarianceStatus::NotPositiveDefinite;
+  }
   return EpochReport::CovarianceStatus::Ok;
 }
 
@@ -275,7 +285,9 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   if (use_fading) lambdas = fading.update_groups(m.r, S0, HQHt, m.R, HPhi, Pp, groups, w0);
   rep.lambdas = lambdas.head<3>();
   Eigen::VectorXd sqrt_scale = Eigen::VectorXd::Ones(n);
-  for (int g = 0; g < 3; ++g)
+  // With clones (relative coupling) absolute position and yaw are unobservable: fading their block each epoch would
+  // grow their variance geometrically (λᵏ) until P is numerically singular, so only velocity and biases fade then.
+  for (int g = (n > 15 ? 1 : 0); g < 3; ++g)
     for (int i : groups[g].states) sqrt_scale[i] = std::sqrt(lambdas[g]);
 
   // 4. Faded prediction, S and NIS.
@@ -283,7 +295,11 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   finish_epoch();
   const Eigen::MatrixXd& P = cov_.matrix();
   Eigen::MatrixXd S = m.H * P * m.H.transpose() + m.R;
-  rep.nis = m.r.dot(S.ldlt().solve(m.r));
+  {
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+    rep.nis = m.r.dot(ldlt.solve(m.r));
+    rep.log_det_s = ldlt.vectorD().array().log().sum();
+  }
 
   // 5. Robust rule.
   Eigen::MatrixXd R = m.R;

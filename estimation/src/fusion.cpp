@@ -88,6 +88,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     out.epochs.push_back(r);
     out.epoch_states.push_back(filter.state());
     out.epoch_camera_t.push_back(t_cam);
+    if (options.record_covariance) out.epoch_covariances.push_back(filter.covariance());
   };
 
   for (; k < imu.size(); ++k) {

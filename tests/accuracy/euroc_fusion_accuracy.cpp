@@ -303,7 +303,13 @@ TEST(EurocFusion, FadingUnderProcessModelMismatch) {
       o.filter.q_scale = c.q;
       const FusionOutput out = run(o, measurements(fx), true, c.jump ? &jumped : nullptr);
       print_case(c.label, m, out, fx.front().t, fx.back().t, t_jump, t_jump + 20'000'000'000LL);
-      EXPECT_LT(ate(out.body, fx.front().t, fx.back().t), 0.5) << "diverged";
+      EXPECT_LT(ate(out.body, fx.front().t, fx.back().t), 0.5) << "diverged: " << c.label << ", " << name(m);
+      if (m == FadingOptions::Mode::Off) {  // the plain EKF without the robust rule, for comparison
+        o.filter.robust.mode = RobustOptions::Mode::Off;
+        const FusionOutput plain = run(o, measurements(fx), true, c.jump ? &jumped : nullptr);
+        print_case(c.label, m, plain, fx.front().t, fx.back().t, t_jump, t_jump + 20'000'000'000LL);
+        std::printf("  (the line above: robust update off)\n");
+      }
     }
   }
 }

@@ -8,7 +8,9 @@
 // reset Jacobian; symmetrise and positive-definiteness check. All of that algebra lives in StateCovariance.
 //
 // Per-group fading scales the pose (δp, φ, and the clones), velocity and bias blocks of P⁺ before the transition
-// (cross-covariances by √(λᵢλⱼ)): the block whose share of H Φ P⁺ Φᵀ Hᵀ each λ was estimated from.
+// (cross-covariances by √(λᵢλⱼ)): the block whose share of H Φ P⁺ Φᵀ Hᵀ each λ was estimated from. While clones
+// exist (relative coupling) the pose block and the clones are not faded: absolute position and yaw are unobservable
+// there, and fading them every epoch grows their variance as λᵏ until P is numerically singular (measured on EuRoC).
 //
 // Stochastic clones (relative coupling): the pose [δp, φ] at an earlier stamp is appended to the error state
 // (6 each); it does not move with Φ and its covariance is kept jointly with the 15 states.
@@ -54,6 +56,7 @@ struct EpochReport {
   int dof = 0;                  ///< 0 for a coasting epoch
   double nis0 = 0.0;            ///< before fading
   double nis = 0.0;             ///< after fading (recorded for every epoch)
+  double log_det_s = 0.0;       ///< ln det S (after fading): −2 ln L of the innovation = NIS + ln det S + m ln 2π
   double weight = 1.0;          ///< Huber weight c / NIS (1 = plain)
   Eigen::Vector3d lambdas = Eigen::Vector3d::Ones();  ///< pose, velocity, bias (all equal unless per-group)
   Outcome outcome = Outcome::Applied;

@@ -20,6 +20,7 @@ struct FusionOptions {
   double zupt_period_s = 0.1;        ///< at most one zero-velocity update per period
   StandstillOptions standstill;      ///< the detector of the zero-velocity updates
   bool record_imu_rate = true;       ///< keep the body pose after every IMU sample (fused.tum)
+  bool record_covariance = false;    ///< keep the 15×15 posterior of every epoch (NEES studies)
   bool IsValid(std::string* error) const;
 };
 
@@ -33,6 +34,7 @@ struct FusionOutput {
   std::vector<EpochReport> epochs;         ///< every measurement epoch (visual or fix) in order
   std::vector<NavState> epoch_states;      ///< the state right after each epoch
   std::vector<Timestamp> epoch_camera_t;   ///< the measurement's camera stamp (t_cur) for each epoch
+  std::vector<Mat15> epoch_covariances;    ///< the 15-state posterior of each epoch (only with record_covariance)
   std::vector<EpochReport> zupt_epochs;    ///< zero-velocity updates, kept apart
   FusionCounts counts;
   int reanchors = 0;

@@ -53,10 +53,10 @@ class SimCli : public ::testing::Test {
 
 TEST_F(SimCli, WorldWritesATumFolderThatReadsBack) {
   const fs::path out = dir_ / "line";
-  const CommandResult r = run("simulate world --scenario line --camera-hz 2 --seed 3 --quiet --out " + out.string());
+  const CommandResult r = run("simulate world --scenario line --camera-hz 1 --seed 3 --quiet --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const TumDataset ds = load_tum_dataset(out);
-  EXPECT_EQ(ds.frames.size(), 9u);  // 4 s at 2 Hz, both ends
+  EXPECT_EQ(ds.frames.size(), 5u);  // 4 s at 1 Hz, both ends
   EXPECT_EQ(ds.unpaired_rgb, 0);
   ASSERT_TRUE(ds.groundtruth.has_value());
   const cv::Mat rgb = ds.frames[3].rgb(), depth = ds.frames[3].depth();
@@ -108,7 +108,7 @@ TEST_F(SimCli, WorldRejectsBadInputWithAClearMessage) {
 TEST_F(SimCli, ImuFromATrajectoryFileMatchesTheWorldImu) {
   // The world's exact IMU, and `simulate imu` on the world's body ground truth: the same motion.
   const fs::path w = dir_ / "w";
-  ASSERT_EQ(run("simulate world --scenario polygon --duration 12 --camera-hz 1 --no-imu-noise --quiet --out " + w.string()).code, 0);
+  ASSERT_EQ(run("simulate world --scenario polygon --duration 12 --camera-hz 0.25 --no-imu-noise --quiet --out " + w.string()).code, 0);
   const fs::path imu_csv = dir_ / "imu.csv";
   const CommandResult r = run("simulate imu --trajectory " + (w / "groundtruth_body.tum").string() +
                               " --no-noise --quiet --smoothing 0.05 --out " + imu_csv.string());

@@ -148,13 +148,33 @@ CameraImuCalibration load_calibration(const std::filesystem::path& file) {
   return calib;
 }
 
+void read_pipeline(ConfigReader& r, PipelineConfig& config) {
+  read_file_or_inline(r, "camera", config.camera, config.sources, read_camera);
+  read_file_or_inline(r, "imu", config.imu, config.sources, read_imu);
+  read_file_or_inline(r, "calibration", config.calibration, config.sources, read_calibration);
+  read_feature_options(r.section("features"), config.features);
+  read_vo_options(r.section("vo"), config.vo);
+  FusionOptions& fusion = config.fusion;
+  read_filter_options(r.section("filter"), fusion.filter);
+  read_coupling_options(r.section("coupling"), fusion.coupling);
+  ConfigReader& fusion_section = r.section("fusion");
+  read_fusion_options(fusion_section, fusion);
+  read_alignment_options(r.section("alignment"), config.alignment);
+  // One fact, one place: the filter's IMU model is the imu section, the coupling's extrinsic the calibration.
+  fusion.filter.imu = config.imu;
+  fusion.coupling.T_b_c = config.calibration.T_b_c;
+  fusion.coupling.td_s = config.calibration.td_s;
+  std::string why;
+  if (!fusion.coupling.IsValid(&why)) throw InputError(r.file(), r.line("calibration"), "invalid calibration: " + why);
+  if (!fusion.filter.IsValid(&why)) throw InputError(r.file(), r.line("filter"), "invalid section 'filter': " + why);
+  check_valid(fusion_section, fusion, "fusion options");
+}
+
 PipelineConfig load_pipeline(const std::filesystem::path& file) {
   ConfigReader r = ConfigReader::open(file);
   PipelineConfig config;
   config.sources.push_back(file);
-  read_file_or_inline(r, "camera", config.camera, config.sources, read_camera);
-  read_file_or_inline(r, "imu", config.imu, config.sources, read_imu);
-  read_file_or_inline(r, "calibration", config.calibration, config.sources, read_calibration);
+  read_pipeline(r, config);
   r.finish();
   return config;
 }

@@ -5,6 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "vinav/estimation/alignment.h"
+#include "vinav/estimation/coupling.h"
+#include "vinav/estimation/filter.h"
+#include "vinav/estimation/fusion.h"
+#include "vinav/frontend/feature_factory.h"
+#include "vinav/frontend/visual_odometry.h"
 #include "vinav/sensors/camera.h"
 #include "vinav/sensors/imu_params.h"
 
@@ -14,12 +20,27 @@ class ConfigReader;
 
 /// Everything a run needs to know that is not data: sensors, calibration and every module's options.
 ///
-/// In a pipeline file, `camera`, `imu` and `calibration` are each either a path to a file of their own (relative to
-/// the pipeline file's folder) or the same keys inline as a map. A missing section or key keeps the struct default.
+/// A pipeline file (config/pipelines/*.yaml, every key in default.yaml) has the sections
+///   camera, imu, calibration   each a path to a file of its own (relative to the pipeline file's folder) or the
+///                              same keys inline as a map;
+///   features, vo               FeatureOptions, VoOptions;
+///   filter, coupling           fusion.filter, fusion.coupling (FilterOptions, CouplingOptions);
+///   fusion                     the rest of FusionOptions (zero-velocity updates, standstill, record_imu_rate);
+///   alignment                  AlignmentOptions (static coarse alignment at the start).
+/// Keys are the field names, nested as the structs are (vo.ransac.refit.method, filter.fading.mode ...).
+/// A missing section or key keeps the struct's default, so a file only needs what it changes; unknown keys,
+/// wrong types and out-of-range values are errors naming file, line and key.
+/// Each fact is written once: fusion.filter.imu is the imu section, fusion.coupling.T_b_c and .td_s are the
+/// calibration's (none of them is a key of filter / coupling); the filter takes the SINS bias time constants from
+/// the imu section itself.
 struct PipelineConfig {
   CameraModel camera;                 ///< config/cameras/*.yaml
   ImuNoiseParams imu;                 ///< config/imus/*.yaml
   CameraImuCalibration calibration;   ///< T_b_c and td
+  FeatureOptions features;            ///< frontend/feature_factory.h
+  VoOptions vo;                       ///< frontend/visual_odometry.h
+  FusionOptions fusion;               ///< estimation/fusion.h: filter, coupling, zero-velocity updates
+  AlignmentOptions alignment;         ///< estimation/alignment.h
 
   /// Every file read to build this config, the pipeline file first (for summary.json: hash each with config_hash).
   std::vector<std::filesystem::path> sources;
@@ -50,11 +71,29 @@ CameraImuCalibration load_calibration(const std::filesystem::path& file);
 /// Reads a pipeline file (config/pipelines/*.yaml); see config/pipelines/default.yaml for every key.
 PipelineConfig load_pipeline(const std::filesystem::path& file);
 
-/// The same readers over an open map, for composing: they read their keys, do not call finish().
-/// Each also validates the struct (IsValid) and throws InputError at the map's line when it is not.
+/// The same readers over an open map, for composing (e.g. a preset applied before the file's keys): they read
+/// their keys and validate the struct (IsValid, an InputError at the map's line when it fails); they do not call
+/// ConfigReader::finish(), the caller does once at the end.
 void read_camera(ConfigReader& reader, CameraModel& camera);
 void read_imu(ConfigReader& reader, ImuNoiseParams& imu);
 void read_calibration(ConfigReader& reader, CameraImuCalibration& calibration);
+void read_feature_options(ConfigReader& reader, FeatureOptions& options);
+void read_vo_options(ConfigReader& reader, VoOptions& options);
+/// Reads every key but imu (set by read_pipeline from the imu section); validated by read_pipeline.
+void read_filter_options(ConfigReader& reader, FilterOptions& options);
+/// Reads mode and flags; T_b_c and td_s are set by read_pipeline from the calibration section.
+void read_coupling_options(ConfigReader& reader, CouplingOptions& options);
+/// The `fusion` section: FusionOptions without filter and coupling (their own sections); validated by read_pipeline.
+void read_fusion_options(ConfigReader& reader, FusionOptions& options);
+void read_alignment_options(ConfigReader& reader, AlignmentOptions& options);
+/// Reads every section of a pipeline map into config (keys absent keep config's values), propagates imu and
+/// calibration into filter and coupling, and validates. Files named by path are added to config.sources.
+void read_pipeline(ConfigReader& reader, PipelineConfig& config);
+
+/// The configuration as a pipeline file: camera, imu and calibration inline, then every options key, with a
+/// comment on each when `comments`. Loading the text gives the same configuration back (numbers are written as
+/// the shortest text that reads back to the same value), so a run folder can keep the exact config it ran with.
+std::string to_yaml(const PipelineConfig& config, bool comments = true);
 
 /// FNV-1a 64-bit hash of the file's bytes as 16 lower-case hex digits (for summary.json). Throws InputError when
 /// the file cannot be read.

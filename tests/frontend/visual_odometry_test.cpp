@@ -1,6 +1,7 @@
 // Visual odometry on the committed 20-frame fr1_xyz excerpt, and its failure cases.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <random>
 
 #include "test_utils.h"
@@ -35,14 +36,14 @@ double ate_rmse(const TumTrajectory& gt, const std::vector<StampedPose>& est, in
   return r.rmse;
 }
 
-struct Run {
+struct VoRun {
   std::vector<VoFrameResult> results;
   std::vector<StampedPose> poses;
 };
 
-Run run(const TumDataset& ds, VoOptions o, size_t max_frames = 1000) {
+VoRun run_vo(const TumDataset& ds, VoOptions o, size_t max_frames = 1000) {
   VisualOdometry vo(fr1(), o, make_feature_extractor(FeatureOptions{}));
-  Run r;
+  VoRun r;
   for (size_t i = 0; i < std::min(max_frames, ds.frames.size()); ++i) {
     const RgbdFrame& frame = ds.frames[i];
     r.results.push_back(vo.process(frame.t_rgb, frame.rgb(), frame.depth()));
@@ -62,7 +63,7 @@ TumDataset* VoOnExcerpt::ds_ = nullptr;
 TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
   ASSERT_EQ(ds_->frames.size(), 20u);
   ASSERT_TRUE(ds_->groundtruth.has_value());
-  const Run r = run(*ds_, VoOptions{});
+  const VoRun r = run_vo(*ds_, VoOptions{});
   ASSERT_EQ(r.poses.size(), 20u) << "every frame should track";
   int pairs = 0;
   const double ate = ate_rmse(*ds_->groundtruth, r.poses, &pairs);
@@ -96,7 +97,7 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
 TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {
   VoOptions o;
   o.mode = VoMode::FrameToFrame;
-  const Run r = run(*ds_, o, 10);
+  const VoRun r = run_vo(*ds_, o, 10);
   ASSERT_EQ(r.poses.size(), 10u);
   int pairs = 0;
   EXPECT_LT(ate_rmse(*ds_->groundtruth, r.poses, &pairs), 0.02);

@@ -2,9 +2,6 @@
 #include "vinav/estimation/filter.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-#include <cstdio>
-#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -116,14 +113,7 @@ EpochReport::CovarianceStatus StateCovariance::symmetrize_and_check() {
   P_ = (0.5 * (P_ + P_.transpose())).eval();
   if (!P_.allFinite()) return EpochReport::CovarianceStatus::NotFinite;
   const Eigen::LLT<Eigen::MatrixXd> llt(P_);
-  if (llt.info() != Eigen::Success) {
-    if (std::getenv("VINAV_DEBUG_PD")) {
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P_);
-      std::fprintf(stderr, "PD fail: dim %d eig min %.3e max %.3e diag min %.3e\n", dim(), es.eigenvalues().minCoeff(),
-                   es.eigenvalues().maxCoeff(), P_.diagonal().minCoeff());
-    }
-    return EpochReport::CovarianceStatus::NotPositiveDefinite;
-  }
+  if (llt.info() != Eigen::Success) return EpochReport::CovarianceStatus::NotPositiveDefinite;
   return EpochReport::CovarianceStatus::Ok;
 }
 

@@ -75,7 +75,9 @@ TEST(CameraGeometry, PointSigmaGrowsWithDepthSquared) {
   const CameraModel cam = fr1();
   const double s1 = point_sigma(Vec3(0, 0, 1), cam, 1.0), s3 = point_sigma(Vec3(0, 0, 3), cam, 1.0);
   EXPECT_GT(s1, cam.depth_sigma(1.0));
-  EXPECT_GT(s3 / s1, 5.0);  // z² dominates at 3 m
+  // σz grows with z² (×9 from 1 to 3 m), the lateral term with z (×3): the sum grows in between.
+  EXPECT_GT(s3 / s1, 4.0);
+  EXPECT_LT(s3 / s1, 9.0);
 }
 
 TEST(KeyframeMap, NearestInPoseNotNewest) {

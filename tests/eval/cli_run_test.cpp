@@ -54,7 +54,8 @@ TEST(CliRun, WritesTheRunFolderAndPrintsMetrics) {
   const CliRun r = vinav("run --dataset " + kData + " --camera " + kCamera + " --max-frames 10 --out " + dir.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("ATE RMSE"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("RPE 1 s"), std::string::npos) << r.out;
+  // The 10 frames span 0.33 s: no RPE pair with a 1 s delta, so the run says why instead of printing RPE.
+  EXPECT_EQ(r.out.find("RPE 1 s"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("frames"), std::string::npos) << "progress on stderr: " << r.err;
 
   // vo.tum: T_w_c, "# frame: camera", one pose per good frame.

@@ -34,82 +34,6 @@ bool apply_vo_method(const std::string& name, FeatureOptions* f, VoOptions* vo) 
   return true;
 }
 
-namespace {
-
-template <typename T, typename Read>
-void file_or_inline(ConfigReader& r, const std::string& key, T& out, std::vector<std::filesystem::path>& sources,
-                    Read read, bool* present = nullptr) {
-  if (!r.has(key)) {
-    r.section(key);
-    return;
-  }
-  if (present) *present = true;
-  if (r.is_scalar(key)) {
-    std::filesystem::path path;
-    r.get_path(key, path);
-    ConfigReader sub = ConfigReader::open(path);
-    read(sub, out);
-    sub.finish();
-    sources.push_back(path);
-    return;
-  }
-  if (!r.is_map(key)) r.fail(key, "expected a file path or an inline map of keys");
-  read(r.section(key), out);
-}
-
-void read_features(ConfigReader& s, FeatureOptions& f) {
-  s.get("method", f.method, {"default", "paper", "radial", "sift", "orb"});
-  s.get("preprocessing", f.preprocessing, {"auto", "grey", "E", "H", "C_lambda"});
-  s.get("max_keypoints", f.detector.max_keypoints, 0, 100000);
-  s.get("contrast_threshold", f.detector.contrast_threshold, Bounds::positive());
-  s.get("opencv_max_features", f.opencv.max_features, 0, 100000);
-  s.get("sift_contrast_threshold", f.opencv.sift_contrast_threshold, Bounds::positive());
-}
-
-void read_vo(ConfigReader& s, VoOptions& vo) {
-  s.get_enum("mode", vo.mode, {{"frame_to_keyframe", VoMode::FrameToKeyframe}, {"frame_to_frame", VoMode::FrameToFrame}});
-  s.get("ratio", vo.matching.ratio, Bounds::open_closed(0, 1));
-  s.get("mutual_check", vo.matching.mutual_check);
-  s.get("bilinear_depth", vo.depth.bilinear);
-  s.get("pixel_sigma", vo.pixel_sigma, Bounds::positive());
-  s.get("refine", vo.refine);
-  s.get("local_keyframes", vo.local_keyframes, 1, 100);
-  s.get("guided_radius_px", vo.guided_radius_px, Bounds::positive());
-  s.get("guided_initial_radius_px", vo.guided_initial_radius_px, Bounds::non_negative());
-  s.get("guided_initial_min_inliers", vo.guided_initial_min_inliers, 3, 100000);
-  s.get("guided_ratio", vo.guided_ratio, Bounds::open_closed(0, 1));
-  s.get("guided_distance_factor", vo.guided_distance_factor, Bounds::positive());
-  s.get("rotation_weight_m_per_rad", vo.rotation_weight_m_per_rad, Bounds::non_negative());
-  s.get("keyframe_translation_m", vo.keyframe_translation_m, Bounds::positive());
-  s.get("keyframe_rotation_rad", vo.keyframe_rotation_rad, Bounds::positive());
-  s.get("keyframe_min_inliers", vo.keyframe_min_inliers, 0, 100000);
-  s.get("keyframe_min_inlier_ratio", vo.keyframe_min_inlier_ratio, Bounds::closed(0, 0.99));
-  s.get("max_keyframes", vo.max_keyframes, 0, 1000000);
-  s.get("constant_velocity_prediction", vo.constant_velocity_prediction);
-  ConfigReader& r = s.section("ransac");
-  r.get("confidence", vo.ransac.confidence, Bounds{0, 1, true, true});
-  r.get("max_iterations", vo.ransac.max_iterations, 1, 1000000);
-  r.get("min_iterations", vo.ransac.min_iterations, 1, 1000000);
-  r.get("inlier_sigmas", vo.ransac.inlier_sigmas, Bounds::positive());
-  r.get("min_threshold_m", vo.ransac.min_threshold_m, Bounds::non_negative());
-  r.get("min_matches", vo.ransac.min_matches, 3, 100000);
-  r.get("min_inliers", vo.ransac.min_inliers, 3, 100000);
-  r.get_enum("refit", vo.ransac.refit.method, {{"closed_form", AbsoluteOrientationMethod::ClosedForm},
-                                                {"paper", AbsoluteOrientationMethod::PaperAdjustment},
-                                                {"four_point", AbsoluteOrientationMethod::FourPoint}});
-  r.get("seed", vo.ransac.seed, 0, std::numeric_limits<long long>::max());
-  ConfigReader& p = s.section("refinement");
-  p.get("max_iterations", vo.refinement.max_iterations, 1, 1000);
-  p.get("rounds", vo.refinement.rounds, 1, 100);
-  p.get("huber_px", vo.refinement.huber_px, Bounds::positive());
-  p.get("outlier_px", vo.refinement.outlier_px, Bounds::positive());
-  p.get("min_observations", vo.refinement.min_observations, 4, 100000);
-  std::string why;
-  if (!vo.IsValid(&why)) throw InputError(s.file(), s.line(""), "invalid vo section: " + why);
-}
-
-}  // namespace
-
 VoRunConfig default_vo_run_config(const std::string& method) {
   VoRunConfig c;
   c.method = method;
@@ -118,23 +42,26 @@ VoRunConfig default_vo_run_config(const std::string& method) {
 }
 
 VoRunConfig load_vo_run_config(const std::filesystem::path& file, const std::string& method_override) {
+  // One file format for every command: the preset (`method:`) is applied first, then the pipeline reader of
+  // config.h reads every section (camera, imu, calibration, features, vo, filter, ...) over it.
   ConfigReader r = ConfigReader::open(file);
   VoRunConfig c;
-  c.sources.push_back(file);
-  std::vector<std::string> names = vo_method_names();
-  r.get("method", c.method, names);
+  r.get("method", c.method, vo_method_names());
   if (!method_override.empty()) c.method = method_override;
-  if (!apply_vo_method(c.method, &c.features, &c.vo))
+  PipelineConfig pipeline;
+  pipeline.sources.push_back(file);
+  if (!apply_vo_method(c.method, &pipeline.features, &pipeline.vo))
     throw InputError(file, r.line("method"), "unknown method '" + c.method + "'");
-  file_or_inline(r, "camera", c.camera, c.sources, read_camera, &c.has_camera);
-  ImuNoiseParams imu;  // read and validated here; the fusion part loads it for itself
-  file_or_inline(r, "imu", imu, c.sources, read_imu);
-  file_or_inline(r, "calibration", c.calibration, c.sources, read_calibration);
-  read_features(r.section("features"), c.features);
-  read_vo(r.section("vo"), c.vo);
+  c.has_camera = r.has("camera");
+  read_pipeline(r, pipeline);
   r.finish();
-  std::string why;
-  if (!c.features.IsValid(&why)) throw InputError(file, r.line("features"), "invalid features section: " + why);
+  // --method on the command line beats the file's keys for what the preset sets.
+  if (!method_override.empty()) apply_vo_method(method_override, &pipeline.features, &pipeline.vo);
+  c.camera = pipeline.camera;
+  c.calibration = pipeline.calibration;
+  c.features = pipeline.features;
+  c.vo = pipeline.vo;
+  c.sources = pipeline.sources;
   return c;
 }
 

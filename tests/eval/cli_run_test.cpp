@@ -107,7 +107,7 @@ TEST(CliRun, QuietIsSilentOnStderr) {
 
 TEST(CliRun, ConfigSectionsAreReadAndValidated) {
   const auto cfg = temp_path("pipeline.yaml");
-  std::ofstream(cfg) << "method: sift\ncamera: " << kCamera << "\nvo:\n  local_keyframes: 3\n  ransac:\n    refit: paper\n";
+  std::ofstream(cfg) << "method: sift\ncamera: " << kCamera << "\nvo:\n  local_keyframes: 3\n  ransac:\n    refit:\n      method: paper\n";
   const VoRunConfig c = load_vo_run_config(cfg);
   EXPECT_TRUE(c.has_camera);
   EXPECT_EQ(c.camera.name, "tum_fr1");
@@ -123,7 +123,7 @@ TEST(CliRun, ConfigSectionsAreReadAndValidated) {
     EXPECT_EQ(e.line(), 2);
     EXPECT_NE(std::string(e.what()).find("local_keyframe"), std::string::npos) << e.what();
   }
-  std::ofstream(cfg) << "vo:\n  ratio: 1.5\n";
+  std::ofstream(cfg) << "vo:\n  matching:\n    ratio: 1.5\n";
   EXPECT_THROW(load_vo_run_config(cfg), InputError);
   std::filesystem::remove(cfg);
 }

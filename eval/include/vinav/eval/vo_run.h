@@ -41,7 +41,7 @@ struct VoRunConfig {
 };
 
 /// Reads a pipeline file; throws InputError (file, line, key) for unknown keys, wrong types, bad values.
-/// method_override (e.g. from `--method`) replaces the file's `method:` preset; the file's explicit keys still apply.
+/// The file`s `method:` preset is applied before its keys; method_override (`--method`) is applied after them.
 VoRunConfig load_vo_run_config(const std::filesystem::path& file, const std::string& method_override = "");
 /// The defaults of a method without any file.
 VoRunConfig default_vo_run_config(const std::string& method = "default");

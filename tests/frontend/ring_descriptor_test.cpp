@@ -121,9 +121,12 @@ TEST(RingDescriptor, LayoutAndNormalisation) {
       cv::minMaxLoc(d.row(i), &mn, &mx);
       EXPECT_GE(mn, 0.0);
       EXPECT_TRUE(std::isfinite(mx));
-      if (ro.variant == RingVariant::kPaper)
+      if (ro.variant == RingVariant::kPaper) {
         for (int r = 0; r < 8; ++r)
-          for (int b = 1; b < 8; ++b) EXPECT_GE(d.at<float>(i, r * 8 + b - 1), d.at<float>(i, r * 8 + b));
+          for (int b = 1; b < 8; ++b) {
+            EXPECT_GE(d.at<float>(i, r * 8 + b - 1), d.at<float>(i, r * 8 + b));
+          }
+      }
     }
   }
   RingDescriptorOptions h = radial_ring_options();

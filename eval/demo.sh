@@ -26,14 +26,20 @@ step "3/6 vinav run: visual odometry on the 300 real fr1_xyz frames (ATE/RPE aga
 
 step "4/6 vinav run: real EuRoC V1_01 IMU (200 Hz) fused with 1 Hz pose fixes by the EKF"
 "$VINAV" run --imu "$DATA/euroc_v1_01_easy/imu0.csv" --poses "$DATA/euroc_v1_01_easy/fixes/fixes_1hz_seed1.tum" \
-  --out "$OUT/euroc_fusion"
-"$VINAV" eval --gt "$DATA/euroc_v1_01_easy/groundtruth.tum" --est "$OUT/euroc_fusion/fused.tum" --align se3 --quiet \
-  || true  # cross-check only: groundtruth.tum is 5.5 deg off the IMU frame (data README); summary.json holds the state_20hz figures
+  --init-state "$DATA/euroc_v1_01_easy/state_20hz.csv" --out "$OUT/euroc_fusion"
+echo "fused 200 Hz trajectory vs EuRoC's groundtruth pose (a cross-check; the reference is state_20hz, see the data README):"
+"$VINAV" eval --gt "$DATA/euroc_v1_01_easy/groundtruth.tum" --est "$OUT/euroc_fusion/fused.tum" --align se3
 
-step "5/6 vinav simulate world + run: a synthetic room on the paper's ellipse, VO fused with its IMU"
-"$VINAV" simulate world --scenario ellipse --camera-hz 30 --duration 20 --seed 1 --quiet --out "$OUT/sim_ellipse"
-"$VINAV" run --dataset "$OUT/sim_ellipse" --config "$OUT/sim_ellipse/calibration.yaml" --imu "$OUT/sim_ellipse/imu.csv" \
-  --out "$OUT/sim_ellipse_run" || echo "(fused run on the synthetic world failed: see the message above)"
+step "5/6 vinav simulate world + run: a synthetic room on the paper's ellipse (1 Hz camera), VO fused with its IMU"
+"$VINAV" simulate world --scenario ellipse --seed 1 --quiet --out "$OUT/sim_ellipse"
+cat > "$OUT/sim_ellipse/pipeline.yaml" <<YAML
+camera: $PWD/config/cameras/tum_fr1.yaml
+imu: $PWD/config/imus/xsens_mti.yaml
+calibration: $(cd "$OUT/sim_ellipse" && pwd)/calibration.yaml
+YAML
+"$VINAV" run --dataset "$OUT/sim_ellipse" --config "$OUT/sim_ellipse/pipeline.yaml" --imu "$OUT/sim_ellipse/imu.csv" \
+  --imu-config config/imus/xsens_mti.yaml --out "$OUT/sim_ellipse_run"
+"$VINAV" eval --gt "$OUT/sim_ellipse/groundtruth.txt" --est "$OUT/sim_ellipse_run/fused_frames.tum"
 
 step "6/6 vinav simulate slam: 2-D EKF-SLAM vs AFEKF-SLAM, 50 Monte-Carlo runs each (paper section 8.2)"
 "$VINAV" simulate slam --filter ekf --runs 50 --seed 1 --known-association --quiet --out "$OUT/slam_ekf"

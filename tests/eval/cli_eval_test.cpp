@@ -1,44 +1,20 @@
 // Runs the built `vinav eval` on the reference trajectories: table, JSON, and file:line errors on bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_runner.h"
 #include "test_utils.h"
 
 namespace vinav {
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-std::filesystem::path temp_file(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("vinav_cli_eval_" + std::to_string(::getpid()) + "_" + name);
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-CliRun vinav(const std::string& args) {
-  const auto out = temp_file("stdout"), err = temp_file("stderr");
-  const std::string cmd = std::string(VINAV_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
-  CliRun r;
-  const int s = std::system(cmd.c_str());
-  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
+using test::CliRun;
+using test::slurp;
+std::filesystem::path temp_file(const std::string& name) { return test::temp_path("cli_eval", name); }
+CliRun vinav(const std::string& args) { return test::run_vinav(args, "cli_eval"); }
 
 const std::string kGt = test::data_path("trajectory_reference/freiburg1_xyz-groundtruth.txt").string();
 const std::string kEst = test::data_path("trajectory_reference/freiburg1_xyz-rgbdslam.txt").string();

@@ -1,14 +1,12 @@
 // Runs the built `vinav run` on the committed 20-frame fr1_xyz excerpt: run folder contents, metrics, errors.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include "cli_runner.h"
 #include "test_utils.h"
 #include "vinav/eval/config.h"
 #include "vinav/eval/run_folder.h"
@@ -18,32 +16,10 @@
 namespace vinav {
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-std::filesystem::path temp_path(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("vinav_cli_run_" + std::to_string(::getpid()) + "_" + name);
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-CliRun vinav(const std::string& args) {
-  const auto out = temp_path("stdout"), err = temp_path("stderr");
-  const std::string cmd = std::string(VINAV_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
-  CliRun r;
-  const int s = std::system(cmd.c_str());
-  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
+using test::CliRun;
+using test::slurp;
+std::filesystem::path temp_path(const std::string& name) { return test::temp_path("cli_run", name); }
+CliRun vinav(const std::string& args) { return test::run_vinav(args, "cli_run"); }
 
 const std::string kData = test::data_path("tum_fr1_xyz_20").string();
 const std::string kCamera = test::data_path("../../config/cameras/tum_fr1.yaml").string();

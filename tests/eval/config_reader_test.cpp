@@ -6,32 +6,15 @@
 #include <cmath>
 #include <fstream>
 
+#include "config_test_utils.h"
 #include "test_utils.h"
 
 namespace vinav {
 namespace {
 
-/// Runs f, expects an InputError, returns it (a default one when nothing was thrown).
-template <typename F>
-InputError catch_input_error(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", 0, "");
-}
-
-/// Writes text to a fresh file under the test's temp folder and returns its path.
+using test::catch_input_error;
 std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) / "vinav_config_reader" / info->name();
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path p = dir / name;
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
+  return test::write_temp_file("vinav_config_reader", name, text);
 }
 
 TEST(Bounds, DescribesAndContains) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "config_test_utils.h"
 #include "test_utils.h"
 #include "vinav/eval/config_reader.h"
 
@@ -14,28 +15,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::filesystem::path repo_config(const std::string& relative) {
-  return (test::data_path("..") / ".." / "config" / relative).lexically_normal();
-}
-
-template <typename F>
-InputError catch_input_error(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", 0, "");
-}
-
+using test::catch_input_error;
+using test::repo_config;
 std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "vinav_config" / info->name();
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path p = dir / name;
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
+  return test::write_temp_file("vinav_config", name, text);
 }
 
 void expect_same_camera(const CameraModel& a, const CameraModel& b) {

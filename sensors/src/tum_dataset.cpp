@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "record_reader.h"
 #include "text_parse.h"
 #include "vinav/sensors/association.h"
 #include "vinav/sensors/time.h"
@@ -31,87 +32,43 @@ struct ImageEntry {
 std::vector<ImageEntry> read_image_list(const std::filesystem::path& root, const std::string& name,
                                         const BadRecordPolicy& policy, SkipReport* skipped) {
   const std::filesystem::path path = root / name;
-  const std::string text = detail::read_text_file(path);
   std::vector<ImageEntry> out;
-  std::vector<detail::Field> fields;
-  int prev_line = 0;
-  detail::for_each_line(text, [&](int line_no, std::string_view raw) {
-    const std::string_view line = detail::trim(raw);
-    if (line.empty() || line.front() == '#') return;
-    auto bad = [&](const std::string& what) {
-      if (!policy.skip_bad) throw InputError(path, line_no, what);
-      skipped->add(path.string() + ":" + std::to_string(line_no) + ": " + what);
-    };
-    detail::split_blank(line, /*commas=*/false, &fields);
-    if (fields.size() != 2) {
-      bad("expected 2 fields 'timestamp filename', got " + std::to_string(fields.size()));
-      return;
-    }
+  detail::StampOrder order;
+  detail::for_each_record(path, /*commas=*/false, policy, skipped, [&](int line_no, const auto& fields, auto bad) {
+    if (const std::string e = detail::field_count_error(fields, 2, "timestamp filename"); !e.empty()) return bad(e);
     const std::optional<Timestamp> t = parse_seconds_to_ns(fields[0].text);
     const std::optional<double> t_s = detail::parse_double(fields[0].text);
-    if (!t || !t_s) {
-      bad("column 1: timestamp " + detail::quoted(fields[0].text) + " is not a decimal number of seconds");
-      return;
-    }
-    if (!out.empty() && *t <= out.back().t) {
-      bad("column 1: timestamp " + std::string(fields[0].text) +
-          (*t == out.back().t ? " duplicates" : " is earlier than") + " the stamp of line " +
-          std::to_string(prev_line));
-      return;
-    }
-    ImageEntry e{*t, *t_s, root / std::string(fields[1].text)};
+    if (!t || !t_s) return bad(detail::bad_stamp_error(1, fields[0].text));
+    if (const std::string e = order.check(*t, fields[0].text, 1); !e.empty()) return bad(e);
+    ImageEntry entry{*t, *t_s, root / std::string(fields[1].text)};
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(e.path, ec)) {
-      bad("column " + std::to_string(fields[1].column) + ": image file " + e.path.string() + " not found");
-      return;
-    }
-    prev_line = line_no;
-    out.push_back(std::move(e));
+    if (!std::filesystem::is_regular_file(entry.path, ec))
+      return bad("column " + std::to_string(fields[1].column) + ": image file " + entry.path.string() + " not found");
+    order.accept(*t, line_no);
+    out.push_back(std::move(entry));
   });
   return out;
 }
 
 std::vector<AccelSample> read_accelerometer(const std::filesystem::path& path, const BadRecordPolicy& policy,
                                             SkipReport* skipped) {
-  const std::string text = detail::read_text_file(path);
   std::vector<AccelSample> out;
-  std::vector<detail::Field> fields;
-  int prev_line = 0;
-  detail::for_each_line(text, [&](int line_no, std::string_view raw) {
-    const std::string_view line = detail::trim(raw);
-    if (line.empty() || line.front() == '#') return;
-    auto bad = [&](const std::string& what) {
-      if (!policy.skip_bad) throw InputError(path, line_no, what);
-      skipped->add(path.string() + ":" + std::to_string(line_no) + ": " + what);
-    };
-    detail::split_blank(line, /*commas=*/true, &fields);
-    if (fields.size() != 4) {
-      bad("expected 4 fields 'timestamp ax ay az', got " + std::to_string(fields.size()));
-      return;
-    }
+  detail::StampOrder order;
+  detail::for_each_record(path, /*commas=*/true, policy, skipped, [&](int line_no, const auto& fields, auto bad) {
+    if (const std::string e = detail::field_count_error(fields, 4, "timestamp ax ay az"); !e.empty()) return bad(e);
     const std::optional<Timestamp> t = parse_seconds_to_ns(fields[0].text);
-    if (!t) {
-      bad("column 1: timestamp " + detail::quoted(fields[0].text) + " is not a decimal number of seconds");
-      return;
-    }
+    if (!t) return bad(detail::bad_stamp_error(1, fields[0].text));
     AccelSample s;
     s.t = *t;
     for (int k = 0; k < 3; ++k) {
       const std::optional<double> v = detail::parse_double(fields[k + 1].text);
-      if (!v || !std::isfinite(*v)) {
-        bad("column " + std::to_string(fields[k + 1].column) + ": " + detail::quoted(fields[k + 1].text) +
-            (v ? " is not finite" : " is not a number"));
-        return;
-      }
+      if (!v || !std::isfinite(*v))
+        return bad("column " + std::to_string(fields[k + 1].column) + ": " + detail::quoted(fields[k + 1].text) +
+                   (v ? " is not finite" : " is not a number"));
       s.accel[k] = *v;
     }
-    if (!out.empty() && s.t <= out.back().t) {
-      bad("column 1: timestamp " + std::string(fields[0].text) +
-          (s.t == out.back().t ? " duplicates" : " is earlier than") + " the stamp of line " +
-          std::to_string(prev_line));
-      return;
-    }
-    prev_line = line_no;
+    if (const std::string e = order.check(s.t, fields[0].text, 1); !e.empty()) return bad(e);
+    order.accept(s.t, line_no);
     out.push_back(s);
   });
   return out;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "record_reader.h"
 #include "text_parse.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/time.h"
@@ -23,53 +24,30 @@ struct Record {
 }  // namespace
 
 TumTrajectory read_tum_trajectory(const std::filesystem::path& path, const TumReadOptions& options) {
-  const std::string text = detail::read_text_file(path);
   TumTrajectory out;
   std::vector<Record> records;
-  std::vector<detail::Field> fields;
-  bool have_prev = false;
-  Timestamp prev_t = 0;
-  int prev_line = 0;
-
-  detail::for_each_line(text, [&](int line_no, std::string_view raw) {
-    const std::string_view line = detail::trim(raw);
-    if (line.empty()) return;
-    if (line.front() == '#') {
-      std::string_view rest = detail::trim(line.substr(1));
-      if (rest.rfind("frame:", 0) == 0 && out.frame.empty()) out.frame = std::string(detail::trim(rest.substr(6)));
-      return;
-    }
-    auto bad = [&](const std::string& what) {
-      if (!options.policy.skip_bad) throw InputError(path, line_no, what);
-      out.skipped.add(path.string() + ":" + std::to_string(line_no) + ": " + what);
-    };
-    detail::split_blank(line, /*commas=*/true, &fields);
-    if (fields.size() != 8) {
-      bad("expected 8 fields 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(fields.size()));
-      return;
-    }
+  detail::StampOrder order;
+  const auto on_comment = [&](std::string_view line) {
+    std::string_view rest = detail::trim(line.substr(1));
+    if (rest.rfind("frame:", 0) == 0 && out.frame.empty()) out.frame = std::string(detail::trim(rest.substr(6)));
+  };
+  const auto on_record = [&](int line_no, const std::vector<detail::Field>& fields, auto bad) {
+    if (const std::string e = detail::field_count_error(fields, 8, "timestamp tx ty tz qx qy qz qw"); !e.empty())
+      return bad(e);
     const std::optional<Timestamp> t = parse_seconds_to_ns(fields[0].text);
     const std::optional<double> t_s = detail::parse_double(fields[0].text);
-    if (!t || !t_s) {
-      bad("column " + std::to_string(fields[0].column) + ": timestamp " + detail::quoted(fields[0].text) +
-          " is not a decimal number of seconds");
-      return;
-    }
+    if (!t || !t_s) return bad(detail::bad_stamp_error(fields[0].column, fields[0].text));
     std::array<double, 7> v{};
     static const char* kNames[7] = {"tx", "ty", "tz", "qx", "qy", "qz", "qw"};
     for (int k = 0; k < 7; ++k) {
       const detail::Field& f = fields[k + 1];
       const std::optional<double> x = detail::parse_double(f.text);
-      if (!x) {
-        bad("column " + std::to_string(f.column) + ": " + kNames[k] + " " + detail::quoted(f.text) +
-            " is not a number");
-        return;
-      }
-      if (!std::isfinite(*x)) {
-        bad("column " + std::to_string(f.column) + ": " + kNames[k] + " is " + detail::quoted(f.text) +
-            ", expected a finite number");
-        return;
-      }
+      if (!x)
+        return bad("column " + std::to_string(f.column) + ": " + kNames[k] + " " + detail::quoted(f.text) +
+                   " is not a number");
+      if (!std::isfinite(*x))
+        return bad("column " + std::to_string(f.column) + ": " + kNames[k] + " is " + detail::quoted(f.text) +
+                   ", expected a finite number");
       v[k] = *x;
     }
     Record r;
@@ -78,22 +56,17 @@ TumTrajectory read_tum_trajectory(const std::filesystem::path& path, const TumRe
     r.pose.p = Eigen::Vector3d(v[0], v[1], v[2]);
     Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
     const double n = q.norm();
-    if (!(n > 1e-6)) {
-      bad("quaternion (" + std::string(fields[4].text) + " " + std::string(fields[5].text) + " " +
-          std::string(fields[6].text) + " " + std::string(fields[7].text) + ") has (near) zero norm");
-      return;
-    }
+    if (!(n > 1e-6))
+      return bad("quaternion (" + std::string(fields[4].text) + " " + std::string(fields[5].text) + " " +
+                 std::string(fields[6].text) + " " + std::string(fields[7].text) + ") has (near) zero norm");
     r.pose.q = q.normalized();
-    if (!options.tum_tool_semantics && have_prev && *t <= prev_t) {
-      bad("column " + std::to_string(fields[0].column) + ": timestamp " + std::string(fields[0].text) +
-          (*t == prev_t ? " duplicates" : " is earlier than") + " the stamp of line " + std::to_string(prev_line));
-      return;
+    if (!options.tum_tool_semantics) {
+      if (const std::string e = order.check(*t, fields[0].text, fields[0].column); !e.empty()) return bad(e);
     }
-    have_prev = true;
-    prev_t = *t;
-    prev_line = line_no;
+    order.accept(*t, line_no);
     records.push_back(r);
-  });
+  };
+  detail::for_each_record(path, /*commas=*/true, options.policy, &out.skipped, on_record, on_comment);
 
   if (options.tum_tool_semantics) {
     // The scripts key a dict by float(stamp): sort by that double, and for equal doubles the later line wins.

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_command.h"
 #include "vinav/eval/commands.h"
 #include "vinav/eval/metrics.h"
 #include "vinav/sensors/atomic_file.h"
@@ -71,9 +72,8 @@ void run_eval(const EvalCliOptions& o) {
 }  // namespace
 
 void add_eval_command(CLI::App& app) {
-  auto o = std::make_shared<EvalCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "eval",
+  const auto [cmd, o] = add_command<EvalCliOptions>(
+      app, "eval", run_eval,
       "ATE (always) and RPE (with --delta) of an estimate against groundtruth, exactly as TUM's evaluate_ate.py and "
       "evaluate_rpe.py --fixed_delta compute them. Both files are TUM trajectories (t tx ty tz qx qy qz qw), read "
       "as the scripts read them (sorted; a repeated stamp: the later line wins) unless --strict.");
@@ -95,7 +95,6 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--json", o->json_path, "Also write the results as JSON to this file (atomically)");
   cmd->add_flag("--strict", o->strict, "Reject unsorted or repeated stamps instead of reading as the TUM scripts");
   cmd->add_flag("--quiet", o->quiet, "No progress messages on stderr");
-  cmd->callback([o] { run_eval(*o); });
 }
 
 }  // namespace vinav::cli

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_command.h"
 #include "vinav/eval/commands.h"
 #include "vinav/eval/config.h"
 #include "vinav/frontend/camera_geometry.h"
@@ -229,9 +230,8 @@ void run_match(const MatchCliOptions& o) {
 }  // namespace
 
 void add_match_command(CLI::App& app) {
-  auto o = std::make_shared<MatchCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "match",
+  const auto [cmd, o] = add_command<MatchCliOptions>(
+      app, "match", run_match,
       "Detect, describe and match features on two frames; print the paper's Table 1/2 form (feature points, matches,\n"
       "time per stage) beside a second method (--versus, cv::SIFT by default), RANSAC inliers of the rigid motion when\n"
       "both depth images are given, and write a side-by-side match image (--out).\n"
@@ -253,7 +253,6 @@ void add_match_command(CLI::App& app) {
   cmd->add_flag("--mutual", o->mutual, "keep only mutual best matches");
   cmd->add_option("--out", o->out, "write the side-by-side match image of --method here (PNG)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
-  cmd->callback([o] { run_match(*o); });
 }
 
 }  // namespace vinav::cli

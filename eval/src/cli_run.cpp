@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_command.h"
 #include "vinav/eval/commands.h"
 #include "vinav/eval/config.h"
 #include "vinav/eval/fusion_run.h"
@@ -123,9 +124,8 @@ void run_vo_and_fusion(RunCliOptions& o) {
 }  // namespace
 
 void add_run_command(CLI::App& app) {
-  auto o = std::make_shared<RunCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "run",
+  const auto [cmd, o] = add_command<RunCliOptions>(
+      app, "run", run_vo_and_fusion,
       "Visual odometry over a TUM RGB-D folder into a run folder (vo.tum, frames.csv, summary.json); prints ATE and "
       "RPE (1 s) when the folder has groundtruth.txt. With --imu, the VO is fused with an IMU log; with --imu and "
       "--poses (no --dataset), pose fixes are fused instead of images.");
@@ -145,7 +145,6 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "no progress or notes on stderr (results still on stdout)");
   cmd->add_option("--out", o->out, "output run folder (created if needed)")->required();
   add_fusion_options(*cmd, o->fusion);
-  cmd->callback([o] { run_vo_and_fusion(*o); });
 }
 
 }  // namespace vinav::cli

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_command.h"
 #include "vinav/eval/commands.h"
 #include "vinav/eval/config.h"
 #include "vinav/sensors/atomic_file.h"
@@ -121,9 +122,8 @@ void run(const SimImuCli& c) {
 }  // namespace
 
 void add_simulate_imu_command(CLI::App& simulate) {
-  auto c = std::make_shared<SimImuCli>();
-  CLI::App* cmd = simulate.add_subcommand(
-      "imu",
+  const auto [cmd, c] = add_command<SimImuCli>(
+      simulate, "imu", run,
       "Synthesise an IMU log (EuRoC CSV) for a real trajectory, e.g. TUM motion capture: a least-squares B-spline "
       "(degree 5) through the positions and through the quaternion components (normalised), whose derivatives give "
       "angular rate and specific force, then the noise of the IMU file. --smoothing is the knot spacing: larger is "
@@ -152,7 +152,6 @@ void add_simulate_imu_command(CLI::App& simulate) {
       ->capture_default_str();
   cmd->add_option("--json", c->json_out, "Write the spline, IMU and comparison figures as JSON");
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
-  cmd->callback([c] { run(*c); });
 }
 
 }  // namespace vinav::cli

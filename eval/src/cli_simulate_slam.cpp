@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli_command.h"
 #include "vinav/eval/commands.h"
 #include "vinav/eval/slam_report.h"
 #include "vinav/sensors/errors.h"
@@ -115,9 +116,8 @@ void run_slam(const SlamArgs& a) {
 }  // namespace
 
 void add_simulate_slam_command(CLI::App& simulate) {
-  auto args = std::make_shared<SlamArgs>();
-  CLI::App* cmd = simulate.add_subcommand(
-      "slam",
+  const auto [cmd, args] = add_command<SlamArgs>(
+      simulate, "slam", run_slam,
       "2-D EKF-SLAM vs AFEKF-SLAM Monte-Carlo on Bailey & Nieto's simulator (web map, 35 landmarks): errors at the\n"
       "paper's five control points (Tables 3/4, paper figures beside), vehicle RMSE and N-run average NEES over time\n"
       "with 95 % chi-square bounds, landmark RMSE, association errors, run time; --out writes CSV/JSON and PNG plots.");
@@ -158,7 +158,6 @@ void add_simulate_slam_command(CLI::App& simulate) {
   cmd->add_option("--window", args->window_s, "window [s] of the 'inconsistent from' NEES average")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->callback([args] { run_slam(*args); });
 }
 
 }  // namespace vinav::cli

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_command.h"
 #include "vinav/eval/commands.h"
 #include "vinav/eval/config.h"
 #include "vinav/sensors/atomic_file.h"
@@ -160,9 +161,8 @@ void run(const SimWorldCli& c) {
 }  // namespace
 
 void add_simulate_world_command(CLI::App& simulate) {
-  auto c = std::make_shared<SimWorldCli>();
-  CLI::App* cmd = simulate.add_subcommand(
-      "world",
+  const auto [cmd, c] = add_command<SimWorldCli>(
+      simulate, "world", run,
       "Render a synthetic RGB-D + IMU data set of a robot driving through a furnished room: TUM layout (rgb/, "
       "depth/, rgb.txt, depth.txt, groundtruth.txt of the camera), imu.csv (EuRoC), imu_biases.csv, "
       "parameters.json. The robot drives a C2 spline through the waypoints at constant speed, heading along the "
@@ -192,7 +192,6 @@ void add_simulate_world_command(CLI::App& simulate) {
   cmd->add_flag("--no-imu-noise", c->no_imu_noise, "Exact IMU: no white noise, no biases");
   cmd->add_flag("--no-depth-noise", c->no_depth_noise, "Exact depth: no noise, quantisation, edges or dropouts");
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
-  cmd->callback([c] { run(*c); });
 }
 
 }  // namespace vinav::cli

@@ -18,6 +18,7 @@
 #include "vinav/frontend/matching.h"
 #include "vinav/frontend/ransac.h"
 #include "vinav/sensors/atomic_file.h"
+#include "vinav/sensors/camera.h"
 
 namespace vinav::cli {
 namespace {
@@ -55,18 +56,6 @@ cv::Mat read_depth(const std::string& path, const CameraModel& cam, const cv::Si
   cv::Mat m;
   raw.convertTo(m, CV_32F, raw.depth() == CV_16U ? 1.0 / cam.depth_scale : 1.0);
   return m;
-}
-
-// TUM fr1 colour camera, used when no --camera is given (same figures as config/cameras/tum_fr1.yaml).
-CameraModel tum_fr1() {
-  CameraModel c;
-  c.name = "tum_fr1 (built in)";
-  c.fx = 517.306408;
-  c.fy = 516.469215;
-  c.cx = 318.643040;
-  c.cy = 255.313989;
-  c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
-  return c;
 }
 
 struct Column {
@@ -204,7 +193,8 @@ void write_match_image(const std::string& path, const cv::Mat& im1, const cv::Ma
 void run_match(const MatchCliOptions& o) {
   if (o.depth1.empty() != o.depth2.empty()) throw std::invalid_argument("give both --depth1 and --depth2, or neither");
   if (!(o.ratio > 0 && o.ratio <= 1)) throw std::invalid_argument("--ratio must be in (0, 1]");
-  const CameraModel cam = o.camera.empty() ? tum_fr1() : load_camera(o.camera);
+  // TUM fr1 colour camera when no --camera is given.
+  const CameraModel cam = o.camera.empty() ? tum_fr1_camera("tum_fr1 (built in)") : load_camera(o.camera);
   const cv::Mat im1 = read_colour(o.rgb1), im2 = read_colour(o.rgb2);
   cv::Mat d1, d2;
   if (!o.depth1.empty()) {

@@ -1,9 +1,20 @@
-// CameraModel: Brown-Conrady distortion and its iterative inverse.
+// CameraModel: Brown-Conrady distortion and its iterative inverse; the built-in TUM fr1 intrinsics.
 #include "vinav/sensors/camera.h"
 
 #include <cmath>
 
 namespace vinav {
+
+CameraModel tum_fr1_camera(const std::string& name) {
+  CameraModel c;
+  c.name = name;
+  c.fx = 517.306408;
+  c.fy = 516.469215;
+  c.cx = 318.643040;
+  c.cy = 255.313989;
+  c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
+  return c;
+}
 
 bool CameraModel::has_distortion() const {
   for (double d : distortion)

@@ -39,16 +39,7 @@ void write_png(const std::filesystem::path& path, const cv::Mat& img, int compre
 
 }  // namespace
 
-CameraModel simulated_kinect_v1() {
-  CameraModel c;
-  c.name = "kinect_v1_tum_freiburg1 (simulated)";
-  c.fx = 517.306408;
-  c.fy = 516.469215;
-  c.cx = 318.643040;
-  c.cy = 255.313989;
-  c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
-  return c;
-}
+CameraModel simulated_kinect_v1() { return tum_fr1_camera("kinect_v1_tum_freiburg1 (simulated)"); }
 
 bool SimWorldOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {

@@ -33,4 +33,8 @@ struct CameraModel {
   bool IsValid(std::string* error) const;
 };
 
+/// The TUM RGB-D Freiburg 1 colour camera (Kinect v1; the figures of config/cameras/tum_fr1.yaml) under the given
+/// name; the members the TUM page does not give keep CameraModel's defaults.
+CameraModel tum_fr1_camera(const std::string& name);
+
 }  // namespace vinav

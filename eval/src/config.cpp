@@ -59,6 +59,14 @@ Pose read_T_b_c(ConfigReader& r) {
   return Pose(Quat(R_so3), T.topRightCorner<3, 1>());
 }
 
+/// Reads a config file of its own into out with read, then rejects the keys read did not use.
+template <typename T, typename Read>
+void read_whole_file(const std::filesystem::path& file, T& out, Read read) {
+  ConfigReader r = ConfigReader::open(file);
+  read(r, out);
+  r.finish();
+}
+
 /// A section that may be a path to a file of its own or an inline map: calls read on the right reader.
 template <typename T, typename Read>
 void read_file_or_inline(ConfigReader& r, const std::string& key, T& out, std::vector<std::filesystem::path>& sources,
@@ -71,9 +79,7 @@ void read_file_or_inline(ConfigReader& r, const std::string& key, T& out, std::v
     std::filesystem::path path;
     r.get_path(key, path);
     try {
-      ConfigReader sub = ConfigReader::open(path);
-      read(sub, out);
-      sub.finish();
+      read_whole_file(path, out, read);
     } catch (const InputError& e) {
       // The sub-file's error already names the sub-file; say who referred to it when the file itself is missing.
       if (e.line() == 0 && e.file() == path)
@@ -125,26 +131,20 @@ void read_calibration(ConfigReader& r, CameraImuCalibration& calib) {
 }
 
 CameraModel load_camera(const std::filesystem::path& file) {
-  ConfigReader r = ConfigReader::open(file);
   CameraModel cam;
-  read_camera(r, cam);
-  r.finish();
+  read_whole_file(file, cam, read_camera);
   return cam;
 }
 
 ImuNoiseParams load_imu(const std::filesystem::path& file) {
-  ConfigReader r = ConfigReader::open(file);
   ImuNoiseParams imu;
-  read_imu(r, imu);
-  r.finish();
+  read_whole_file(file, imu, read_imu);
   return imu;
 }
 
 CameraImuCalibration load_calibration(const std::filesystem::path& file) {
-  ConfigReader r = ConfigReader::open(file);
   CameraImuCalibration calib;
-  read_calibration(r, calib);
-  r.finish();
+  read_whole_file(file, calib, read_calibration);
   return calib;
 }
 
@@ -171,11 +171,9 @@ void read_pipeline(ConfigReader& r, PipelineConfig& config) {
 }
 
 PipelineConfig load_pipeline(const std::filesystem::path& file) {
-  ConfigReader r = ConfigReader::open(file);
   PipelineConfig config;
   config.sources.push_back(file);
-  read_pipeline(r, config);
-  r.finish();
+  read_whole_file(file, config, read_pipeline);
   return config;
 }
 

@@ -3,12 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include "bad_record_checks.h"
 #include "temp_files.h"
 #include "test_utils.h"
 
 namespace vinav {
 namespace {
 
+using test::BadCase;
+using test::expect_bad_line;
+using test::expect_skipped_once;
 using test::TempDir;
 
 TEST(ImuCsv, ReadsRealEurocHeadWithCrlf) {
@@ -82,10 +86,6 @@ TEST(ImuCsv, MissingFile) {
   }
 }
 
-struct BadCase {
-  std::string line, expect;
-};
-
 TEST(ImuCsv, BadRecordsNameFileLineAndColumn) {
   const std::string header = "#timestamp [ns],w_x,w_y,w_z,a_x,a_y,a_z\r\n";
   const std::string first = "1403715273262142976,0,0,0,0,0,9.8\r\n";
@@ -103,20 +103,9 @@ TEST(ImuCsv, BadRecordsNameFileLineAndColumn) {
   for (const BadCase& c : cases) {
     TempDir dir;
     const auto p = dir.write("imu.csv", header + first + c.line + "\r\n" + last);
-    try {
-      read_imu_csv(p);
-      ADD_FAILURE() << "no error for " << c.line;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.line(), 3);
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(p.string() + ":3: ", 0), 0u) << what;
-      EXPECT_NE(what.find(c.expect), std::string::npos) << what;
-    }
-    BadRecordPolicy skip{true};
-    const ImuLog log = read_imu_csv(p, skip);
-    EXPECT_EQ(log.samples.size(), 2u) << c.line;
-    EXPECT_EQ(log.skipped.skipped, 1);
-    EXPECT_EQ(log.skipped.first_reason.rfind(p.string() + ":3: column", 0), 0u) << log.skipped.first_reason;
+    expect_bad_line([&] { read_imu_csv(p); }, p, 3, c);
+    const ImuLog log = read_imu_csv(p, BadRecordPolicy{true});
+    expect_skipped_once(log.samples.size(), 2, log.skipped, p.string() + ":3: column", c);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "bad_record_checks.h"
 #include "temp_files.h"
 #include "test_utils.h"
 #include "vinav/sensors/time.h"
@@ -13,6 +14,9 @@
 namespace vinav {
 namespace {
 
+using test::BadCase;
+using test::expect_bad_line;
+using test::expect_skipped_once;
 using test::TempDir;
 
 TEST(TumTrajectory, ReadsStampsExactlyAndAsTheDoublesTheTextParsesTo) {
@@ -96,10 +100,6 @@ TEST(TumTrajectory, MissingFile) {
 }
 
 // Each bad line is reported with file and line number, and what is wrong with it.
-struct BadCase {
-  std::string line, expect;
-};
-
 TEST(TumTrajectory, MalformedLinesNameFileLineAndColumn) {
   const std::vector<BadCase> cases = {
       {"1.0 1 2 3 0 0 0", "expected 8 fields"},
@@ -115,23 +115,12 @@ TEST(TumTrajectory, MalformedLinesNameFileLineAndColumn) {
   for (const BadCase& c : cases) {
     TempDir dir;
     const auto p = dir.write("bad.tum", "# h\n0.9 0 0 0 0 0 0 1\n" + c.line + "\n1.5 0 0 0 0 0 0 1\n");
-    try {
-      read_tum_trajectory(p);
-      ADD_FAILURE() << "no error for: " << c.line;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.line(), 3) << c.line;
-      EXPECT_EQ(e.file(), p);
-      const std::string what = e.what();
-      EXPECT_EQ(what.rfind(p.string() + ":3: ", 0), 0u) << what;
-      EXPECT_NE(what.find(c.expect), std::string::npos) << what;
-    }
+    expect_bad_line([&] { read_tum_trajectory(p); }, p, 3, c);
     // With skip_bad the line is skipped and counted, the rest is read.
     TumReadOptions o;
     o.policy.skip_bad = true;
     const TumTrajectory t = read_tum_trajectory(p, o);
-    EXPECT_EQ(t.poses.size(), 2u) << c.line;
-    EXPECT_EQ(t.skipped.skipped, 1) << c.line;
-    EXPECT_EQ(t.skipped.first_reason.rfind(p.string() + ":3: ", 0), 0u) << t.skipped.first_reason;
+    expect_skipped_once(t.poses.size(), 2, t.skipped, p.string() + ":3: ", c);
   }
 }
 

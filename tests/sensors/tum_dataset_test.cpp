@@ -131,40 +131,29 @@ TEST(TumDataset, MissingFolderAndFiles) {
 }
 
 TEST(TumDataset, BadLinesNameFileAndLine) {
-  {
+  struct Case {
+    std::string BrokenCopy::*text;  ///< which file of the copy to break
+    const char* file;
+    int line;
+    const char* replacement;
+    const char* needle;
+  };
+  const Case cases[] = {
+      {&BrokenCopy::rgb, "rgb.txt", 6, "1305031102.275326", "expected 2 fields"},
+      {&BrokenCopy::depth, "depth.txt", 5, "13050311O2.226738 depth/1305031102.226738.png", "is not a decimal number"},
+      {&BrokenCopy::rgb, "rgb.txt", 7, "1305031102.175304 rgb/1305031102.175304.png",  // back in time
+       "is earlier than the stamp of line 6"},
+      {&BrokenCopy::rgb, "rgb.txt", 5, "1305031102.175304 rgb/1305031102.175304.png", "duplicates the stamp of line 4"},
+      {&BrokenCopy::rgb, "rgb.txt", 9, "1305031102.375329 rgb/missing.png", "rgb/missing.png not found"},
+      {&BrokenCopy::acc, "accelerometer.txt", 10, "1305031101.168000 0.09 nan -5.93", "'nan' is not finite"},
+      {&BrokenCopy::gt, "groundtruth.txt", 12, "1305031101.2559 1.3800 0.6185 1.6972 0.6522 0.6187 -0.2952",
+       "expected 8 fields"},
+  };
+  for (const Case& k : cases) {
+    SCOPED_TRACE(std::string(k.file) + ":" + std::to_string(k.line));
     BrokenCopy c;
-    c.rgb = replace_line(c.rgb, 6, "1305031102.275326");
-    expect_input_error(c.write(), "rgb.txt", 6, "expected 2 fields");
-  }
-  {
-    BrokenCopy c;
-    c.depth = replace_line(c.depth, 5, "13050311O2.226738 depth/1305031102.226738.png");
-    expect_input_error(c.write(), "depth.txt", 5, "is not a decimal number");
-  }
-  {
-    BrokenCopy c;
-    c.rgb = replace_line(c.rgb, 7, "1305031102.175304 rgb/1305031102.175304.png");  // back in time
-    expect_input_error(c.write(), "rgb.txt", 7, "is earlier than the stamp of line 6");
-  }
-  {
-    BrokenCopy c;
-    c.rgb = replace_line(c.rgb, 5, "1305031102.175304 rgb/1305031102.175304.png");
-    expect_input_error(c.write(), "rgb.txt", 5, "duplicates the stamp of line 4");
-  }
-  {
-    BrokenCopy c;
-    c.rgb = replace_line(c.rgb, 9, "1305031102.375329 rgb/missing.png");
-    expect_input_error(c.write(), "rgb.txt", 9, "rgb/missing.png not found");
-  }
-  {
-    BrokenCopy c;
-    c.acc = replace_line(c.acc, 10, "1305031101.168000 0.09 nan -5.93");
-    expect_input_error(c.write(), "accelerometer.txt", 10, "'nan' is not finite");
-  }
-  {
-    BrokenCopy c;
-    c.gt = replace_line(c.gt, 12, "1305031101.2559 1.3800 0.6185 1.6972 0.6522 0.6187 -0.2952");
-    expect_input_error(c.write(), "groundtruth.txt", 12, "expected 8 fields");
+    c.*k.text = replace_line(c.*k.text, k.line, k.replacement);
+    expect_input_error(c.write(), k.file, k.line, k.needle);
   }
 }
 

@@ -52,33 +52,30 @@ void expect_same_imu(const ImuNoiseParams& a, const ImuNoiseParams& b) {
 const std::string kCamera =
     "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 320\ncy: 240\ndistortion: [0, 0, 0, 0, 0]\n";
 
+/// A TUM camera file's pinhole figures, and TUM's depth scale (5000 = 1 m).
+void expect_tum_intrinsics(const CameraModel& c, double fx, double fy, double cx, double cy) {
+  EXPECT_EQ(c.fx, fx) << c.name;
+  EXPECT_EQ(c.fy, fy) << c.name;
+  EXPECT_EQ(c.cx, cx) << c.name;
+  EXPECT_EQ(c.cy, cy) << c.name;
+  EXPECT_EQ(c.depth_scale, 5000.0) << c.name;
+}
+
 TEST(LoadCamera, TumFreiburgFilesHoldThePublishedCalibration) {
   const CameraModel fr1 = load_camera(repo_config("cameras/tum_fr1.yaml"));
   EXPECT_EQ(fr1.name, "tum_fr1");
   EXPECT_EQ(fr1.width, 640);
   EXPECT_EQ(fr1.height, 480);
-  EXPECT_EQ(fr1.fx, 517.306408);
-  EXPECT_EQ(fr1.fy, 516.469215);
-  EXPECT_EQ(fr1.cx, 318.643040);
-  EXPECT_EQ(fr1.cy, 255.313989);
+  expect_tum_intrinsics(fr1, 517.306408, 516.469215, 318.643040, 255.313989);
   EXPECT_EQ(fr1.distortion, (std::array<double, 5>{0.262383, -0.953104, -0.005358, 0.002628, 1.163314}));
-  EXPECT_EQ(fr1.depth_scale, 5000.0);
 
   const CameraModel fr2 = load_camera(repo_config("cameras/tum_fr2.yaml"));
-  EXPECT_EQ(fr2.fx, 520.908620);
-  EXPECT_EQ(fr2.fy, 521.007327);
-  EXPECT_EQ(fr2.cx, 325.141442);
-  EXPECT_EQ(fr2.cy, 249.701764);
+  expect_tum_intrinsics(fr2, 520.908620, 521.007327, 325.141442, 249.701764);
   EXPECT_EQ(fr2.distortion, (std::array<double, 5>{0.231222, -0.784899, -0.003257, -0.000105, 0.917205}));
-  EXPECT_EQ(fr2.depth_scale, 5000.0);
 
   const CameraModel fr3 = load_camera(repo_config("cameras/tum_fr3.yaml"));
-  EXPECT_EQ(fr3.fx, 535.4);
-  EXPECT_EQ(fr3.fy, 539.2);
-  EXPECT_EQ(fr3.cx, 320.1);
-  EXPECT_EQ(fr3.cy, 247.6);
+  expect_tum_intrinsics(fr3, 535.4, 539.2, 320.1, 247.6);
   EXPECT_FALSE(fr3.has_distortion());
-  EXPECT_EQ(fr3.depth_scale, 5000.0);
   for (const CameraModel* c : {&fr1, &fr2, &fr3}) {
     std::string why;
     EXPECT_TRUE(c->IsValid(&why)) << c->name << ": " << why;

@@ -68,14 +68,23 @@ TEST(MetricsReference, AteGreedyAssociationIsNotNearestNeighbour) {
   EXPECT_EQ(compute_ate(gt, est).pairs(), 2223);
 }
 
+/// RPE of rgbdslam on fr1/xyz at delta 1 of unit against evaluate_rpe.py: candidate and kept pairs, translation
+/// (m) and rotation (deg) statistics, and the median the script prints unconverted (radians).
+RpeResult expect_rpe_fr1_xyz(DeltaUnit unit, int candidates, int pairs, const std::vector<double>& trans,
+                             const std::vector<double>& rot_deg, double printed_median, const std::string& what) {
+  const RpeResult r =
+      compute_rpe(read_ref("freiburg1_xyz-groundtruth.txt"), read_ref("freiburg1_xyz-rgbdslam.txt"), 1.0, unit);
+  EXPECT_EQ(r.candidate_pairs, candidates) << what;
+  expect_stats(r.trans, pairs, trans, kM, what + " trans");
+  expect_stats(r.rot_deg, pairs, rot_deg, kDeg, what + " rot");
+  EXPECT_NEAR(r.rot_median_as_printed_by_script, printed_median, kM) << what;
+  return r;
+}
+
 TEST(MetricsReference, RpeRgbdslamFr1XyzOneFrame) {
   const RpeResult r =
-      compute_rpe(read_ref("freiburg1_xyz-groundtruth.txt"), read_ref("freiburg1_xyz-rgbdslam.txt"), 1.0,
-                  DeltaUnit::Frames);
-  EXPECT_EQ(r.candidate_pairs, 786);
-  expect_stats(r.trans, 783, {0.005763, 0.004816, 0.004123, 0.003165, 0.000171, 0.021212}, kM, "RPE 1 f trans");
-  expect_stats(r.rot_deg, 783, {0.352969, 0.300080, 0.262955, 0.185846, 0.016937, 1.633296}, kDeg, "RPE 1 f rot");
-  EXPECT_NEAR(r.rot_median_as_printed_by_script, 0.004589, kM);
+      expect_rpe_fr1_xyz(DeltaUnit::Frames, 786, 783, {0.005763, 0.004816, 0.004123, 0.003165, 0.000171, 0.021212},
+                         {0.352969, 0.300080, 0.262955, 0.185846, 0.016937, 1.633296}, 0.004589, "RPE 1 f");
   EXPECT_NEAR(r.gt_max_difference_s, 0.019999981, 1e-9);
   // The dropped pairs are the three the README names.
   for (const auto& [i, j] : r.pairs_est) EXPECT_FALSE(i >= 192 && i <= 194) << i;
@@ -83,12 +92,8 @@ TEST(MetricsReference, RpeRgbdslamFr1XyzOneFrame) {
 
 TEST(MetricsReference, RpeRgbdslamFr1XyzOneSecond) {
   const RpeResult r =
-      compute_rpe(read_ref("freiburg1_xyz-groundtruth.txt"), read_ref("freiburg1_xyz-rgbdslam.txt"), 1.0,
-                  DeltaUnit::Seconds);
-  EXPECT_EQ(r.candidate_pairs, 757);
-  expect_stats(r.trans, 753, {0.021217, 0.019524, 0.019309, 0.008307, 0.000125, 0.048152}, kM, "RPE 1 s trans");
-  expect_stats(r.rot_deg, 753, {0.934480, 0.841472, 0.801085, 0.406421, 0.051003, 2.295985}, kDeg, "RPE 1 s rot");
-  EXPECT_NEAR(r.rot_median_as_printed_by_script, 0.013982, kM);
+      expect_rpe_fr1_xyz(DeltaUnit::Seconds, 757, 753, {0.021217, 0.019524, 0.019309, 0.008307, 0.000125, 0.048152},
+                         {0.934480, 0.841472, 0.801085, 0.406421, 0.051003, 2.295985}, 0.013982, "RPE 1 s");
   for (const auto& p : std::vector<std::pair<int, int>>{{164, 193}, {165, 194}, {193, 223}, {194, 224}})
     EXPECT_EQ(std::count(r.pairs_est.begin(), r.pairs_est.end(), p), 0) << p.first;
 }

@@ -36,26 +36,21 @@ void expect_transform_near(const SimilarityTransform& a, const SimilarityTransfo
   EXPECT_NEAR(a.scale, b.scale, tol);
 }
 
-TEST(AbsoluteOrientation, UmeyamaRecoversRandomRigidTransforms) {
-  std::mt19937_64 rng(1);
+/// Umeyama (rigid, or with scale) on 200 seeded random exact problems recovers each truth, with a proper rotation.
+void expect_umeyama_recovers_random(unsigned seed, bool with_scale) {
+  std::mt19937_64 rng(seed);
   for (int k = 0; k < 200; ++k) {
-    const Problem p = random_problem(rng, false);
-    const AbsoluteOrientationResult r = umeyama(p.src, p.dst, false);
+    const Problem p = random_problem(rng, with_scale);
+    const AbsoluteOrientationResult r = umeyama(p.src, p.dst, with_scale);
     ASSERT_TRUE(r.ok) << r.reason;
     expect_transform_near(r.transform, p.truth, 1e-9);
     EXPECT_NEAR(r.transform.R.determinant(), 1.0, 1e-12);
   }
 }
 
-TEST(AbsoluteOrientation, UmeyamaRecoversRandomSimilarities) {
-  std::mt19937_64 rng(2);
-  for (int k = 0; k < 200; ++k) {
-    const Problem p = random_problem(rng, true);
-    const AbsoluteOrientationResult r = umeyama(p.src, p.dst, true);
-    ASSERT_TRUE(r.ok) << r.reason;
-    expect_transform_near(r.transform, p.truth, 1e-9);
-  }
-}
+TEST(AbsoluteOrientation, UmeyamaRecoversRandomRigidTransforms) { expect_umeyama_recovers_random(1, false); }
+
+TEST(AbsoluteOrientation, UmeyamaRecoversRandomSimilarities) { expect_umeyama_recovers_random(2, true); }
 
 TEST(AbsoluteOrientation, UmeyamaIsReflectionSafeOnMirroredData) {
   // dst is a mirror image of src: the best proper rotation must still have det +1.

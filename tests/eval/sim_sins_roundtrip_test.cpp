@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sim_test_utils.h"
 #include "vinav/estimation/sins.h"
 #include "vinav/sensors/sim/imu_synth.h"
 #include "vinav/sensors/sim/pose_spline.h"
@@ -42,15 +43,9 @@ DeadReckoningError dead_reckon(const Trajectory& truth, double rate_hz, double g
   return e;
 }
 
-RobotPathOptions loop() {
-  RobotPathOptions p;
-  p.closed = true;
-  return p;
-}
-
 TEST(SimSinsRoundTrip, PlanarLoopWithoutJitterIsReproducedTightly) {
   // The paper's polygon, one loop (47 s at 0.25 m/s), yaw only: slow rates, tiny discretisation error.
-  RobotPathOptions p = loop();
+  RobotPathOptions p = test::closed_loop_options();
   p.roll_amplitude_rad = p.pitch_amplitude_rad = 0.0;
   const RobotTrajectory tr(paper_waypoints("polygon"), p);
   const DeadReckoningError e = dead_reckon(tr, 100.0);
@@ -64,7 +59,7 @@ TEST(SimSinsRoundTrip, PlanarLoopWithoutJitterIsReproducedTightly) {
 TEST(SimSinsRoundTrip, JitteringLoopConvergesAtSecondOrderInTheStep) {
   // With the default pitch/roll jitter (1.9 Hz) the residual is the mechanisation's discretisation error of
   // point-sampled rates: it must shrink like h² (16x for 4x the rate), so it is not a modelling mismatch.
-  const RobotTrajectory tr(paper_waypoints("polygon"), loop());
+  const RobotTrajectory tr(paper_waypoints("polygon"), test::closed_loop_options());
   const DeadReckoningError e100 = dead_reckon(tr, 100.0), e400 = dead_reckon(tr, 400.0);
   std::cout << "[ figures  ] polygon loop " << tr.duration() << " s, default jitter: 100 Hz position "
             << e100.max_position_m * 1000 << " mm, velocity " << e100.max_velocity_mps * 1000 << " mm/s, attitude "
@@ -80,7 +75,7 @@ TEST(SimSinsRoundTrip, JitteringLoopConvergesAtSecondOrderInTheStep) {
 TEST(SimSinsRoundTrip, CameraFrameWithLeverArmIsReproduced) {
   // The camera frame 10 cm ahead of and 20 cm above the IMU: its specific force includes the lever-arm terms;
   // without jitter they are the centripetal terms of the turns.
-  RobotPathOptions p = loop();
+  RobotPathOptions p = test::closed_loop_options();
   p.roll_amplitude_rad = p.pitch_amplitude_rad = 0.0;
   const RobotTrajectory tr(paper_waypoints("ellipse"), p);
   const AttachedTrajectory cam(tr, default_T_b_c());
@@ -94,14 +89,10 @@ TEST(SimSinsRoundTrip, CameraFrameWithLeverArmIsReproduced) {
 TEST(SimSinsRoundTrip, SplineImuOfSampledPosesIsAsGoodAsTheAnalyticImu) {
   // Poses sampled at 100 Hz -> smoothing spline -> IMU -> SINS (the "semi-real" path of `vinav simulate imu`):
   // dead reckoning on the spline IMU stays as close to the sampled poses as dead reckoning on the exact IMU.
-  RobotPathOptions p = loop();
+  RobotPathOptions p = test::closed_loop_options();
   p.duration_s = 20.0;
   const RobotTrajectory tr(paper_waypoints("ellipse"), p);
-  std::vector<StampedPose> poses;
-  for (int k = 0; k <= 2000; ++k) {
-    const KinematicState s = tr.Evaluate(k * 0.01);
-    poses.push_back({static_cast<Timestamp>(k) * 10000000LL, s.q_w_b, s.p_w});
-  }
+  const std::vector<StampedPose> poses = test::sample_poses_100hz(tr, 2000);
   PoseSplineOptions so;
   so.knot_spacing_s = 0.05;
   const PoseSpline spline(poses, so);

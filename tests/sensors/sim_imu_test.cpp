@@ -7,6 +7,7 @@
 #include <numeric>
 #include <random>
 
+#include "sim_test_utils.h"
 #include "vinav/sensors/sim/imu_synth.h"
 #include "vinav/sensors/sim/pose_spline.h"
 #include "vinav/sensors/sim/trajectory.h"
@@ -234,11 +235,7 @@ TEST(PoseSplineImu, SmoothTrajectoryIsReproducedTightly) {
       return s;
     }
   } truth;
-  std::vector<StampedPose> poses;
-  for (int k = 0; k <= 2000; ++k) {
-    const KinematicState s = truth.Evaluate(k * 0.01);
-    poses.push_back({static_cast<Timestamp>(k) * 10000000LL, s.q_w_b, s.p_w});
-  }
+  const std::vector<StampedPose> poses = test::sample_poses_100hz(truth, 2000);
   PoseSplineOptions so;
   so.knot_spacing_s = 0.1;
   so.smoothing_weight = 0.0;

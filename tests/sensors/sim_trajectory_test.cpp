@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sim_test_utils.h"
 #include "temp_files.h"
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/sim/trajectory.h"
@@ -24,12 +25,6 @@ NumericDerivatives numeric(const Trajectory& tr, double t, double h = 1e-4) {
   d.alpha_b = (p.omega_b - m.omega_b) / (2 * h);
   (void)c;
   return d;
-}
-
-RobotPathOptions loop_options() {
-  RobotPathOptions o;
-  o.closed = true;
-  return o;
 }
 
 TEST(PlanarSpline, InterpolatesWaypointsAndIsC2AtKnots) {
@@ -70,7 +65,7 @@ TEST(PlanarSpline, RejectsDegenerateInput) {
 
 TEST(RobotTrajectory, AnalyticDerivativesMatchNumericOnes) {
   for (const std::string name : {"ellipse", "polygon"}) {
-    const RobotTrajectory tr(paper_waypoints(name), loop_options());
+    const RobotTrajectory tr(paper_waypoints(name), test::closed_loop_options());
     for (double t = 0.37; t < tr.duration() - 0.1; t += 1.731) {
       const KinematicState st = tr.Evaluate(t);
       const NumericDerivatives d = numeric(tr, t);
@@ -84,7 +79,7 @@ TEST(RobotTrajectory, AnalyticDerivativesMatchNumericOnes) {
 
 TEST(RobotTrajectory, DrivesAtAboutTheNominalSpeedWithHeadingAlongThePath) {
   for (const std::string name : {"ellipse", "polygon"}) {
-    const RobotTrajectory tr(paper_waypoints(name), loop_options());
+    const RobotTrajectory tr(paper_waypoints(name), test::closed_loop_options());
     EXPECT_GT(tr.min_speed(), 0.2) << name;   // the paper: 0.2-0.3 m/s
     EXPECT_LT(tr.max_speed(), 0.3) << name;
     for (double t = 0; t < tr.duration(); t += 2.3) {
@@ -112,7 +107,7 @@ TEST(RobotTrajectory, LineIsStraightWithConstantHeading) {
 }
 
 TEST(RobotTrajectory, ClosedPathsRepeatAndOpenOnesMustFit) {
-  RobotPathOptions o = loop_options();
+  RobotPathOptions o = test::closed_loop_options();
   o.duration_s = 200.0;
   const RobotTrajectory loop(paper_waypoints("polygon"), o);
   const double T = loop.spline().period();
@@ -124,7 +119,7 @@ TEST(RobotTrajectory, ClosedPathsRepeatAndOpenOnesMustFit) {
 }
 
 TEST(AttachedTrajectory, CameraStateIsTheExactRigidMotion) {
-  const RobotTrajectory body(paper_waypoints("ellipse"), loop_options());
+  const RobotTrajectory body(paper_waypoints("ellipse"), test::closed_loop_options());
   const Pose T_b_c = default_T_b_c();
   const AttachedTrajectory cam(body, T_b_c);
   for (double t = 1.1; t < body.duration() - 1; t += 7.7) {

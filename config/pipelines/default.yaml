@@ -132,9 +132,11 @@ filter:                                       # error-state AFEKF (estimation/fi
     strong_tracking_memory: false             # classic (rho V + nu nu')/(1 + rho) (literature)
   robust:                                     # treatment of large-NIS epochs
     mode: huber                               # off | huber | hard_gate
-    huber_probability: 0.99                   # c = chi2(dof, p): above it R is scaled by NIS / c
+    weight: huber                             # huber: R x sqrt(NIS / c) | redescending: R x NIS / c
+    huber_probability: 0.99                   # c = chi2(dof, p): above it R is down-weighted
     reject_probability: 0.999999999           # gross-outlier threshold chi2(dof, p)
     allow_consecutive_rejections: false       # false: never reject two epochs in a row
+    gross_twice_is_mismatch: true             # two gross epochs in a row: apply as is until NIS <= c (model mismatch)
   max_clones: 4                               # stochastic clones kept (relative coupling)
 
 coupling:                                     # loose coupling (estimation/coupling.h)

@@ -126,6 +126,12 @@ SinsOptions with_bias_model(SinsOptions s, const ImuNoiseParams& imu) {
   s.accel_bias_tau_s = imu.accel_bias_tau;
   return s;
 }
+
+// The down-weighting of an epoch with NIS above c (1 below it); see RobustOptions.
+double robust_weight(const RobustOptions& o, double nis, double c) {
+  if (!(nis > c)) return 1.0;
+  return o.weight == RobustOptions::Weight::Huber ? std::sqrt(c / nis) : c / nis;
+}
 }  // namespace
 
 ErrorStateFilter::ErrorStateFilter(FilterOptions options)
@@ -153,6 +159,7 @@ void ErrorStateFilter::initialize(const NavState& x0, const Mat15& P0, const Imu
   fading_.reset();
   fading_aux_.reset();
   last_rejected_ = false;
+  mismatch_ = false;
   initialized_ = true;
 }
 
@@ -262,7 +269,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   const double c_reject = chi2_quantile(options_.robust.reject_probability, dof);
   // 2-3. Fading. The epoch enters V with a preliminary Huber weight from NIS₀ (the final weight needs λ).
   const double w0 =
-      options_.robust.mode == RobustOptions::Mode::Huber && rep.nis0 > c_huber ? c_huber / rep.nis0 : 1.0;
+      options_.robust.mode == RobustOptions::Mode::Huber ? robust_weight(options_.robust, rep.nis0, c_huber) : 1.0;
   std::vector<FadingGroup> groups(3);
   for (int i = 0; i < 3; ++i) {
     groups[0].states.push_back(kDp + i);
@@ -298,10 +305,15 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
     case RobustOptions::Mode::Off: break;
     case RobustOptions::Mode::HardGate: reject = rep.nis > c_reject; break;
     case RobustOptions::Mode::Huber:
-      if (rep.nis > c_reject && (options_.robust.allow_consecutive_rejections || !last_rejected_)) {
+      if (rep.nis > c_reject && last_rejected_ && options_.robust.gross_twice_is_mismatch) {
+        mismatch_ = true;  // a second gross epoch in a row: the model is wrong, not the measurement
+      }
+      if (mismatch_) {
+        // Applied as is until an epoch is consistent again: down-weighting would starve a too-small P.
+      } else if (rep.nis > c_reject && (options_.robust.allow_consecutive_rejections || !last_rejected_)) {
         reject = true;
       } else if (rep.nis > c_huber) {
-        rep.weight = c_huber / rep.nis;
+        rep.weight = robust_weight(options_.robust, rep.nis, c_huber);
         R = m.R / rep.weight;
         S = m.H * P * m.H.transpose() + R;
         rep.outcome = EpochReport::Outcome::HuberWeighted;
@@ -309,6 +321,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
       break;
   }
   last_rejected_ = reject;
+  if (rep.nis <= c_huber) mismatch_ = false;
   if (reject) {
     rep.outcome = EpochReport::Outcome::Rejected;
     rep.covariance = cov_.symmetrize_and_check();

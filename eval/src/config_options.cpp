@@ -204,12 +204,17 @@ void visit(V& v, RobustOptions& o) {
   using M = RobustOptions::Mode;
   v.value("mode", o.mode, EnumNames<M>{{{"off", M::Off}, {"huber", M::Huber}, {"hard_gate", M::HardGate}}},
           "off | huber | hard_gate");
+  using W = RobustOptions::Weight;
+  v.value("weight", o.weight, EnumNames<W>{{{"huber", W::Huber}, {"redescending", W::Redescending}}},
+          "huber: R x sqrt(NIS / c) | redescending: R x NIS / c");
   v.value("huber_probability", o.huber_probability, Bounds{0.5, 1.0, true, true},
-          "c = chi2(dof, p): above it R is scaled by NIS / c");
+          "c = chi2(dof, p): above it R is down-weighted");
   v.value("reject_probability", o.reject_probability, Bounds{0.5, 1.0, true, true},
           "gross-outlier threshold chi2(dof, p)");
   v.value("allow_consecutive_rejections", o.allow_consecutive_rejections,
           "false: never reject two epochs in a row");
+  v.value("gross_twice_is_mismatch", o.gross_twice_is_mismatch,
+          "two gross epochs in a row: apply as is until NIS <= c (model mismatch)");
 }
 
 template <typename V>

@@ -123,7 +123,7 @@ TEST(Filter, RobustRules) {
   FilterOptions o;  // Huber mode by default
   StillRig rig(o);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(rig.fix(Vec3::Zero()).outcome, EpochReport::Outcome::Applied);
-  // Moderate outlier: NIS between χ²(6, .99) and χ²(6, 1 - 1e-9) -> applied with the Huber weight c / NIS.
+  // Moderate outlier: NIS between χ²(6, .99) and χ²(6, 1 - 1e-9) -> applied with the Huber weight √(c / NIS).
   const double c = chi2_quantile(0.99, 6), g = chi2_quantile(1 - 1e-9, 6);
   EpochReport moderate;  // find an offset in the band by scanning
   for (double d = 0.02; d < 1.0; d += 0.005) {
@@ -135,16 +135,53 @@ TEST(Filter, RobustRules) {
   ASSERT_GT(moderate.nis, c);
   ASSERT_LT(moderate.nis, g);
   EXPECT_EQ(moderate.outcome, EpochReport::Outcome::HuberWeighted);
-  EXPECT_NEAR(moderate.weight, c / moderate.nis, 1e-12);
-  // Gross outliers: the first is rejected, the next one (also gross) is applied with its Huber weight.
+  EXPECT_NEAR(moderate.weight, std::sqrt(c / moderate.nis), 1e-12);
+  {  // the redescending weight c / NIS on the same epoch
+    FilterOptions od = o;
+    od.robust.weight = RobustOptions::Weight::Redescending;
+    for (double d = 0.02; d < 1.0; d += 0.005) {
+      StillRig r3(od);
+      for (int i = 0; i < 5; ++i) r3.fix(Vec3::Zero());
+      const EpochReport e = r3.fix(Vec3(d, 0, 0));
+      if (e.nis > c && e.nis < g) {
+        EXPECT_EQ(e.outcome, EpochReport::Outcome::HuberWeighted);
+        EXPECT_NEAR(e.weight, c / e.nis, 1e-12);
+        EXPECT_LT(e.weight, std::sqrt(c / e.nis));
+        break;
+      }
+    }
+  }
+  // Gross outliers: the first is rejected; the next one (also gross) means the model is wrong: it and every following
+  // epoch are applied with weight 1 until one is consistent (NIS <= c) again.
   const EpochReport r1 = rig.fix(Vec3(5, 0, 0));
   EXPECT_GT(r1.nis, g);
   EXPECT_EQ(r1.outcome, EpochReport::Outcome::Rejected);
   EXPECT_TRUE(r1.gated());
   EXPECT_NEAR(rig.f.state().p.norm(), 0.0, 1e-3);  // rejected: state untouched
   const EpochReport r2 = rig.fix(Vec3(5, 0, 0));
-  EXPECT_EQ(r2.outcome, EpochReport::Outcome::HuberWeighted);
+  EXPECT_EQ(r2.outcome, EpochReport::Outcome::Applied);
+  EXPECT_EQ(r2.weight, 1.0);
   EXPECT_GT(rig.f.state().p.x(), 0.001);
+  {  // without the mismatch rule, the second gross epoch gets its Huber weight instead
+    FilterOptions on = o;
+    on.robust.gross_twice_is_mismatch = false;
+    StillRig r4(on);
+    r4.fix(Vec3::Zero());
+    EXPECT_EQ(r4.fix(Vec3(5, 0, 0)).outcome, EpochReport::Outcome::Rejected);
+    const EpochReport w = r4.fix(Vec3(5, 0, 0));
+    EXPECT_EQ(w.outcome, EpochReport::Outcome::HuberWeighted);
+    EXPECT_LT(w.weight, 1.0);
+  }
+  {  // after a consistent epoch the rule is back to normal: a new gross epoch is rejected
+    StillRig r5(o);
+    r5.fix(Vec3::Zero());
+    r5.fix(Vec3(5, 0, 0));
+    r5.fix(Vec3(5, 0, 0));
+    bool consistent = false;
+    for (int i = 0; i < 300 && !consistent; ++i) consistent = r5.fix(Vec3(5, 0, 0)).nis <= c;
+    ASSERT_TRUE(consistent);
+    EXPECT_EQ(r5.fix(Vec3(-5, 0, 0)).outcome, EpochReport::Outcome::Rejected);
+  }
   // Hard gate rejects both; Off applies both unweighted.
   o.robust.mode = RobustOptions::Mode::HardGate;
   StillRig hard(o);

@@ -3,7 +3,7 @@
 // Between two measurement epochs the nominal NavState is propagated at the IMU rate (Sins::step) and the filter
 // accumulates Φ = Π Φ_i and Q_acc (Φ_i Q_acc Φ_iᵀ + Q_i) without touching P. At an epoch (DESIGN.md "AFEKF,
 // precisely"): S₀ = H P⁻₀ Hᵀ + R with P⁻₀ = Φ P⁺ Φᵀ + Q_acc; the fading factor(s) from FadingEstimator;
-// P⁻ = Φ Λ½ P⁺ Λ½ Φᵀ + Q_acc; S, NIS; the robust rule (Huber-weighted R above χ²(dof, p_huber), a gross outlier
+// P⁻ = Φ Λ½ P⁺ Λ½ Φᵀ + Q_acc; S, NIS; the robust rule (R down-weighted above χ²(dof, p_huber), a gross outlier
 // above χ²(dof, p_reject) rejected but never two epochs in a row); Joseph update; injection into the nominal state;
 // reset Jacobian; symmetrise and positive-definiteness check. All of that algebra lives in StateCovariance.
 //
@@ -27,12 +27,24 @@
 namespace vinav {
 
 /// How an epoch whose NIS is large is treated (DESIGN.md step 5).
+///
+/// The weight above c: with d = √NIS and k = √c, the Huber M-estimator's IRLS weight is ψ(d)/d = k/d, so R is
+/// scaled by √(NIS / c): the correction an epoch makes stays bounded but does not vanish. DESIGN.md's literal
+/// "R scaled by NIS / c" is the weight k²/d² of a redescending (Cauchy-like) loss: the correction falls as 1/d, so
+/// when P is too small (process-model mismatch) every epoch looks like an outlier and the filter stops correcting
+/// (measured on EuRoC: a gyro bias jump with Q/100 diverged to 2.8 m ATE). Kept as an option for that comparison.
 struct RobustOptions {
   enum class Mode { Off, Huber, HardGate };
+  enum class Weight { Huber, Redescending };
   Mode mode = Mode::Huber;                  ///< Off: every epoch applied as is; HardGate: reject above p_reject
-  double huber_probability = 0.99;          ///< c = χ²(dof, p): above it R is scaled by NIS / c
+  Weight weight = Weight::Huber;            ///< Huber: R × √(NIS / c); Redescending: R × NIS / c
+  double huber_probability = 0.99;          ///< c = χ²(dof, p): above it R is down-weighted
   double reject_probability = 1.0 - 1e-9;   ///< gross outlier threshold
   bool allow_consecutive_rejections = false;  ///< false: never reject two epochs in a row (Huber mode)
+  /// Two gross epochs in a row are taken as process-model mismatch: from the second on, epochs are applied with
+  /// weight 1 until one has NIS ≤ c again (Huber mode; measured on EuRoC: without it, a bias jump with Q/100 made
+  /// the robust EKF diverge while the plain EKF did not).
+  bool gross_twice_is_mismatch = true;
   bool IsValid(std::string* error) const;
 };
 
@@ -57,7 +69,7 @@ struct EpochReport {
   double nis0 = 0.0;            ///< before fading
   double nis = 0.0;             ///< after fading (recorded for every epoch)
   double log_det_s = 0.0;       ///< ln det S (after fading): −2 ln L of the innovation = NIS + ln det S + m ln 2π
-  double weight = 1.0;          ///< Huber weight c / NIS (1 = plain)
+  double weight = 1.0;          ///< robust weight: √(c / NIS) (Huber) or c / NIS (redescending); 1 = plain
   Eigen::Vector3d lambdas = Eigen::Vector3d::Ones();  ///< pose, velocity, bias (all equal unless per-group)
   Outcome outcome = Outcome::Applied;
   CovarianceStatus covariance = CovarianceStatus::Ok;
@@ -158,6 +170,7 @@ class ErrorStateFilter {
   std::vector<PoseClone> clones_;
   FadingEstimator fading_, fading_aux_;
   bool last_rejected_ = false;
+  bool mismatch_ = false;  ///< in a run of gross epochs (RobustOptions::gross_twice_is_mismatch)
   bool initialized_ = false;
 };
 

@@ -161,7 +161,7 @@ const char* name(FadingOptions::Mode m) {
 TEST(EurocFusion, ForwardFusedAteNisAndBiases) {
   const Data& d = data();
   std::printf("\n== EuRoC V1_01, 1 Hz fixes (1 cm / 0.5 deg), ATE vs state_20hz, no alignment, forward filter ==\n");
-  std::printf("noise: gyro x3, accel x10 the datasheet densities; robust update (Huber) on; init at the first fix\n");
+  std::printf("noise: gyro x3, accel x10 the datasheet densities; robust update (Huber sqrt(c/NIS), mismatch rule) on; init at the first fix\n");
   std::printf("%-34s %8s %8s %8s %8s | %8s\n", "estimator", "seed1", "seed2", "seed3", "mean", "goal");
   double interp[3], fused[3], at_fix[3], nis[3], fused_plain[3], nis_plain[3], fused_fixonly[3], raw_fix[3];
   for (int s = 0; s < 3; ++s) {
@@ -239,6 +239,92 @@ TEST(EurocFusion, ForwardFusedAteNisAndBiases) {
   EXPECT_LE(mean_nis, 6.6);
 }
 
+
+// Where the forward error comes from: how the fused error grows between fixes, and dead reckoning from state_20hz
+// rows (1 s, reference pose, velocity and biases) with and without a constant world-frame acceleration offset
+// fitted on the first half of the rows and tested on the second half (a tilt of W against gravity).
+TEST(EurocFusion, WhereTheForwardErrorComesFrom) {
+  const Data& d = data();
+  const auto& fx = d.fixes[0];
+  const FusionOutput out = run(euroc_options(), measurements(fx), true);
+  double se[10] = {0};
+  int sn[10] = {0};
+  size_t j = 0, f = 0;
+  for (const StateRecord& r : d.states) {
+    if (r.t < fx.front().t || r.t > fx.back().t) continue;
+    while (j + 1 < out.body.size() && out.body[j + 1].t <= r.t + 1000) ++j;
+    while (f + 1 < fx.size() && fx[f + 1].t <= r.t + 1000) ++f;
+    if (std::llabs(out.body[j].t - r.t) > 1000) continue;
+    const int bin = std::clamp(static_cast<int>((r.t - fx[f].t) / 100'000'000), 0, 9);
+    se[bin] += (out.body[j].p - r.p).squaredNorm();
+    ++sn[bin];
+  }
+  std::printf("\n== where the forward error comes from (seed 1) ==\nfused error RMS by time since the last fix:");
+  for (int b = 0; b < 10; ++b) std::printf(" %.1fs %.2f", 0.1 * b, 100 * std::sqrt(se[b] / std::max(sn[b], 1)));
+  std::printf(" cm\n");
+  EXPECT_GT(se[9] / sn[9], se[0] / sn[0]);  // the error grows between fixes: the prediction, not the update, dominates
+
+  // 1 s of dead reckoning from each row: errors in W, first half (fit) and second half (test).
+  const Sins sins;
+  auto dead_reckon = [&](const Vec3& c_w, size_t from, size_t to, std::vector<Vec3>* errors) {
+    size_t k = 0;
+    for (size_t i = from; i + 20 < to; ++i) {
+      const StateRecord &A = d.states[i], &B = d.states[i + 20];
+      while (k < d.imu.size() && d.imu[k].t < A.t) ++k;
+      if (k >= d.imu.size() || std::llabs(d.imu[k].t - A.t) > 100'000) continue;
+      NavState x;
+      x.t = d.imu[k].t, x.q = A.q, x.p = A.p, x.v = A.v, x.bg = A.bg, x.ba = A.ba;
+      for (size_t m = k; m + 1 < d.imu.size() && d.imu[m + 1].t <= B.t + 100'000; ++m) {
+        ImuSample a = d.imu[m], b = d.imu[m + 1];
+        a.accel += x.q.conjugate() * c_w;  // a world-frame offset seen in the body frame
+        b.accel += x.q.conjugate() * c_w;
+        sins.step(x, a, b);
+      }
+      errors->push_back(x.p - B.p);
+    }
+  };
+  auto median_norm = [](std::vector<Vec3> e) {
+    std::vector<double> n;
+    for (const Vec3& v : e) n.push_back(v.norm());
+    std::nth_element(n.begin(), n.begin() + n.size() / 2, n.end());
+    return n[n.size() / 2];
+  };
+  const size_t half = d.states.size() / 2;
+  std::vector<Vec3> fit, test_before, test_after;
+  dead_reckon(Vec3::Zero(), 0, half, &fit);
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& e : fit) mean += e;
+  mean /= static_cast<double>(fit.size());
+  Vec3 c_w = -2.0 * mean;  // e = ½ c T² with T = 1 s
+  c_w.z() = 0;             // |g| is not in question, only its direction
+  dead_reckon(Vec3::Zero(), half, d.states.size(), &test_before);
+  dead_reckon(c_w, half, d.states.size(), &test_after);
+  Vec3 mean_after = Vec3::Zero();
+  for (const Vec3& e : test_after) mean_after += e;
+  mean_after /= static_cast<double>(test_after.size());
+  std::printf("1 s dead reckoning from state_20hz rows, second half: median %.2f cm; with the world offset fitted on the "
+              "first half (%.4f, %.4f) m/s^2 = a tilt of %.2f deg: %.2f cm (mean error in W now (%.2f %.2f %.2f) cm)\n",
+              100 * median_norm(test_before), c_w.x(), c_w.y(), std::atan(c_w.norm() / 9.80665) * 180 / M_PI,
+              100 * median_norm(test_after), 100 * mean_after.x(), 100 * mean_after.y(), 100 * mean_after.z());
+  EXPECT_LT(median_norm(test_after), median_norm(test_before));
+
+  // Would a filter that knew the tilt do better? The IMU corrected by c_w through the reference attitude (an oracle,
+  // not a method): the filter already absorbs most of the tilt into its attitude (fixes are 0.5 deg per axis).
+  std::vector<ImuSample> corrected = d.imu;
+  size_t r = 0;
+  for (ImuSample& smp : corrected) {
+    while (r + 1 < d.states.size() && d.states[r + 1].t <= smp.t) ++r;
+    smp.accel += d.states[r].q.conjugate() * c_w;
+  }
+  double plain = 0, oracle = 0;
+  for (int seed = 0; seed < 3; ++seed) {
+    const auto& fs = d.fixes[seed];
+    plain += ate(run(euroc_options(), measurements(fs), true).body, fs.front().t, fs.back().t) / 3;
+    oracle += ate(run(euroc_options(), measurements(fs), true, &corrected).body, fs.front().t, fs.back().t) / 3;
+  }
+  std::printf("forward EKF, mean of seeds 1-3: %.2f cm; with the tilt removed from the IMU by the oracle: %.2f cm\n",
+              100 * plain, 100 * oracle);
+}
 
 const FadingOptions::Mode kModes[] = {FadingOptions::Mode::Off, FadingOptions::Mode::Single,
                                       FadingOptions::Mode::PerGroup};

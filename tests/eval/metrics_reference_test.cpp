@@ -21,7 +21,9 @@ void expect_stats(const ErrorStats& s, int pairs, const std::vector<double>& exp
   const std::vector<double> got = {s.rmse, s.mean, s.median, s.std, s.min, s.max};
   const char* names[] = {"rmse", "mean", "median", "std", "min", "max"};
   for (int k = 0; k < 6; ++k)
-    if (!std::isnan(expected[k])) EXPECT_NEAR(got[k], expected[k], tol) << what << " " << names[k];
+    if (!std::isnan(expected[k])) {
+      EXPECT_NEAR(got[k], expected[k], tol) << what << " " << names[k];
+    }
 }
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

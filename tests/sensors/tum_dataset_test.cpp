@@ -28,7 +28,9 @@ TEST(TumDataset, LoadsTheRealExcerpt) {
   EXPECT_EQ(format_ns_as_seconds(ds.frames.back().t_depth), "1305031102.926851000");
   for (size_t k = 0; k < ds.frames.size(); ++k) {
     EXPECT_LT(std::abs(ds.frames[k].t_rgb - ds.frames[k].t_depth), 20000000) << k;
-    if (k) EXPECT_GT(ds.frames[k].t_rgb, ds.frames[k - 1].t_rgb);
+    if (k) {
+      EXPECT_GT(ds.frames[k].t_rgb, ds.frames[k - 1].t_rgb);
+    }
   }
   ASSERT_TRUE(ds.groundtruth.has_value());
   EXPECT_EQ(ds.groundtruth->poses.size(), 277u);

@@ -80,6 +80,10 @@ bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
   return true;
 }
 
+const char* to_string(CouplingOptions::Mode mode) {
+  return mode == CouplingOptions::Mode::Relative ? "relative" : "absolute";
+}
+
 Timestamp LooseCoupling::imu_stamp(const PoseMeasurement& m) const {
   return m.t_cur + static_cast<Timestamp>(std::llround(options_.td_s * 1e9));
 }

@@ -49,6 +49,11 @@ void run_vo_and_fusion(RunCliOptions& o) {
   if (ec || !fs::is_directory(o.out)) throw InputError(o.out, 0, "cannot create the output folder: " + ec.message());
 
   CameraImuCalibration calibration;
+  if (!o.config.empty() && o.dataset.empty()) {  // fixes: the file's filter, coupling, fusion and imu sections
+    const VoRunConfig config = load_vo_run_config(o.config, o.method);
+    o.fusion.base = config.fusion;
+    o.fusion.base_alignment = config.alignment;
+  }
   if (!o.dataset.empty()) {
     std::vector<RunInput> inputs = {{"dataset", o.dataset, false}};
     for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt"})
@@ -60,6 +65,10 @@ void run_vo_and_fusion(RunCliOptions& o) {
       for (size_t i = 1; i < config.sources.size(); ++i) inputs.push_back({"config_include", config.sources[i], true});
     }
     calibration = config.calibration;
+    if (!o.config.empty()) {
+      o.fusion.base = config.fusion;
+      o.fusion.base_alignment = config.alignment;
+    }
     VoRunOptions ro;
     ro.dataset = o.dataset;
     ro.features = config.features;
@@ -112,7 +121,8 @@ void run_vo_and_fusion(RunCliOptions& o) {
     }
     if (!o.fusion.imu_path.empty()) {
       const std::vector<PoseMeasurement> vo =
-          o.fusion.coupling == "relative" ? run.relative_measurements() : run.absolute_measurements();
+          o.fusion.effective().coupling.mode == CouplingOptions::Mode::Relative ? run.relative_measurements()
+                                                                                 : run.absolute_measurements();
       run_fusion(o.fusion, o.out, &vo, calibration);
     }
   } else {
@@ -131,7 +141,8 @@ void add_run_command(CLI::App& app) {
       "--poses (no --dataset), pose fixes are fused instead of images.");
   cmd->add_option("--dataset", o->dataset, "TUM RGB-D folder (rgb.txt, depth.txt, optional groundtruth.txt)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--config", o->config, "pipeline YAML (camera, calibration, imu, features, vo sections)")
+  cmd->add_option("--config", o->config, "pipeline YAML (config/pipelines/default.yaml: camera, calibration, imu, features, vo, filter, coupling, "
+                  "fusion, alignment); fusion flags given on the command line override its values")
       ->check(CLI::ExistingFile);
   cmd->add_option("--camera", o->camera, "camera YAML (e.g. config/cameras/tum_fr1.yaml); overrides --config's")
       ->check(CLI::ExistingFile);

@@ -38,6 +38,21 @@ bool FusionCliOptions::IsValid(std::string* error) const {
   return true;
 }
 
+FusionOptions FusionCliOptions::effective() const {
+  FusionOptions fo = base ? *base : FusionOptions{};
+  // Without a pipeline file every flag's value counts (with its default); with one, only the flags given.
+  auto use = [&](const char* flag) { return !base || given.count(flag) > 0; };
+  if (!imu_config.empty()) fo.filter.imu = load_imu(imu_config);
+  if (use("--gyro-noise-scale")) fo.filter.gyro_noise_scale = gyro_noise_scale;
+  if (use("--accel-noise-scale")) fo.filter.accel_noise_scale = accel_noise_scale;
+  if (use("--fading")) parse_fading_mode(fading, &fo.filter.fading.mode);
+  if (use("--no-robust")) fo.filter.robust.mode = robust ? RobustOptions::Mode::Huber : RobustOptions::Mode::Off;
+  if (use("--coupling")) parse_coupling_mode(coupling, &fo.coupling.mode);
+  if (use("--td")) fo.coupling.td_s = td_s;
+  if (use("--zupt")) fo.zupt = zupt;
+  return fo;
+}
+
 void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
   run.add_option("--imu", o.imu_path, "IMU CSV (EuRoC `timestamp[ns],wx,wy,wz,ax,ay,az` or plain seconds): fuse")
       ->check(CLI::ExistingFile);
@@ -67,6 +82,13 @@ void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
   run.add_option("--init-state", o.init_state,
                  "state CSV (t,p,q_wxyz,v,bg,ba; e.g. EuRoC state_20hz.csv) to take the initial v and biases from")
       ->check(CLI::ExistingFile);
+  // Which of them were given, so that a pipeline file's values survive the flags' defaults (FusionCliOptions::base).
+  for (const char* flag : {"--gyro-noise-scale", "--accel-noise-scale", "--fading", "--coupling", "--td",
+                           "--no-robust", "--zupt"}) {
+    CLI::Option* opt = run.get_option(flag);
+    opt->trigger_on_parse();
+    opt->each([&o, flag](const std::string&) { o.given.insert(flag); });
+  }
 }
 
 namespace {
@@ -106,15 +128,8 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   // Inputs.
   const ImuLog log = read_imu_csv(cli.imu_path);
   if (log.samples.size() < 2) throw InputError(cli.imu_path, 0, "fewer than two IMU samples");
-  FusionOptions fo;
-  if (!cli.imu_config.empty()) fo.filter.imu = load_imu(cli.imu_config);
-  fo.filter.gyro_noise_scale = cli.gyro_noise_scale;
-  fo.filter.accel_noise_scale = cli.accel_noise_scale;
-  parse_fading_mode(cli.fading, &fo.filter.fading.mode);
-  fo.filter.robust.mode = cli.robust ? RobustOptions::Mode::Huber : RobustOptions::Mode::Off;
-  parse_coupling_mode(cli.coupling, &fo.coupling.mode);
-  fo.coupling.td_s = cli.td_s;
-  fo.zupt = cli.zupt;
+  FusionOptions fo = cli.effective();
+  if (!fo.IsValid(&error)) throw std::invalid_argument("fusion options: " + error);
   std::vector<PoseMeasurement> measurements;
   const bool fixes = vo == nullptr;
   if (fixes) {
@@ -128,10 +143,10 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   }
   std::stable_sort(measurements.begin(), measurements.end(),
                    [](const PoseMeasurement& a, const PoseMeasurement& b) { return a.t_cur < b.t_cur; });
-  const Timestamp td_ns = static_cast<Timestamp>(std::llround(cli.td_s * 1e9));
+  const Timestamp td_ns = static_cast<Timestamp>(std::llround(fo.coupling.td_s * 1e9));
 
   // Initial state.
-  AlignmentOptions ao;
+  const AlignmentOptions ao = cli.base_alignment ? *cli.base_alignment : AlignmentOptions{};
   const AlignmentResult align = static_coarse_alignment(log.samples, ao, fo.filter.imu.rate_hz);
   NavState x0;
   std::string init_used;
@@ -186,7 +201,8 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   const Mat15 P0 = initial_covariance(sigma_p, sigma_v, sigma_att, fo.filter.imu);
   std::vector<PoseMeasurement> to_apply(measurements.begin() + static_cast<long>(first_meas), measurements.end());
   say(fmt::format("fusion: {} IMU samples, {} {} , init {}, fading {}, coupling {}", log.samples.size(),
-                  to_apply.size(), fixes ? "fixes" : "visual measurements", init_used, cli.fading, cli.coupling));
+                  to_apply.size(), fixes ? "fixes" : "visual measurements", init_used,
+                  to_string(fo.filter.fading.mode), to_string(fo.coupling.mode)));
 
   const Timestamp t_begin = x0.t, t_end = log.samples.back().t;
   const FusionOutput out = run_loose_fusion(log.samples, to_apply, fo, x0, P0, [&](Timestamp t) {
@@ -242,13 +258,14 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
       {"imu_bytes", std::filesystem::file_size(cli.imu_path)},
       {"measurements", fixes ? cli.poses_path : std::string("visual odometry")},
       {"init", init_used},
-      {"fading", cli.fading},
-      {"coupling", cli.coupling},
-      {"robust", cli.robust},
-      {"zupt", cli.zupt},
-      {"td_s", cli.td_s},
-      {"gyro_noise_scale", cli.gyro_noise_scale},
-      {"accel_noise_scale", cli.accel_noise_scale},
+      {"fading", to_string(fo.filter.fading.mode)},
+      {"coupling", to_string(fo.coupling.mode)},
+      {"robust", fo.filter.robust.mode != RobustOptions::Mode::Off},
+      {"zupt", fo.zupt},
+      {"td_s", fo.coupling.td_s},
+      {"gyro_noise_scale", fo.filter.gyro_noise_scale},
+      {"accel_noise_scale", fo.filter.accel_noise_scale},
+      {"options_from", cli.base ? "pipeline file + given flags" : "command line"},
       {"counts",
        {{"imu_samples", sum.imu_samples}, {"epochs", sum.epochs}, {"applied", sum.applied},
         {"huber_weighted", sum.huber_weighted}, {"rejected", sum.rejected}, {"coasting", sum.coasting},

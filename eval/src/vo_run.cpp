@@ -61,6 +61,8 @@ VoRunConfig load_vo_run_config(const std::filesystem::path& file, const std::str
   c.calibration = pipeline.calibration;
   c.features = pipeline.features;
   c.vo = pipeline.vo;
+  c.fusion = pipeline.fusion;
+  c.alignment = pipeline.alignment;
   c.sources = pipeline.sources;
   return c;
 }

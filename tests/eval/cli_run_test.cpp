@@ -104,6 +104,38 @@ TEST(CliRun, ConfigSectionsAreReadAndValidated) {
   std::filesystem::remove(cfg);
 }
 
+TEST(CliRun, FusionTakesThePipelineFileAndTheGivenFlagsOverrideIt) {
+  // The filter section of --config reaches the fusion; a flag given on the command line beats it, an absent one not.
+  const auto cfg = temp_path("fusion.yaml");
+  std::ofstream(cfg) << "filter:\n  accel_noise_scale: 7.0\n  fading:\n    mode: single\n  robust:\n    weight: redescending\n";
+  const std::string fixes = "run --imu " + test::data_path("euroc_30s/imu0.csv").string() + " --poses " +
+                            test::data_path("euroc_30s/fixes_1hz_seed1.tum").string() + " --quiet --config " +
+                            cfg.string();
+  auto summary = [](const std::filesystem::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); };
+  const auto a = temp_path("fusion_a"), b = temp_path("fusion_b");
+  const CliRun ra = vinav(fixes + " --out " + a.string());
+  ASSERT_EQ(ra.status, 0) << ra.err;
+  const auto ja = summary(a)["fusion"];
+  EXPECT_EQ(ja["fading"], "single");
+  EXPECT_EQ(ja["accel_noise_scale"], 7.0);
+  EXPECT_EQ(ja["gyro_noise_scale"], 1.0);  // the file's default, not the command line's 3
+  EXPECT_GT(ja["lambda_mean"].get<double>(), 1.0);
+  const CliRun rb = vinav(fixes + " --fading off --gyro-noise-scale 3 --out " + b.string());
+  ASSERT_EQ(rb.status, 0) << rb.err;
+  const auto jb = summary(b)["fusion"];
+  EXPECT_EQ(jb["fading"], "off");
+  EXPECT_EQ(jb["gyro_noise_scale"], 3.0);
+  EXPECT_EQ(jb["accel_noise_scale"], 7.0);
+  EXPECT_EQ(jb["lambda_mean"].get<double>(), 1.0);
+  std::ofstream(cfg) << "filter:\n  robust:\n    weight: cauchy\n";  // a bad value names file and line
+  const CliRun bad = vinav(fixes + " --out " + b.string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("fusion.yaml:3"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+  std::filesystem::remove(cfg);
+}
+
 TEST(CliRun, BadInputGivesClearErrors) {
   const auto dir = temp_path("bad");
   CliRun r = vinav("run --dataset " + kData + " --method nonsense --out " + dir.string());

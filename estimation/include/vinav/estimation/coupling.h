@@ -37,6 +37,7 @@ struct CouplingOptions {
   bool IsValid(std::string* error) const;
 };
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode);
+const char* to_string(CouplingOptions::Mode mode);  ///< "absolute" | "relative"
 
 /// Turns PoseMeasurements into epochs. Call apply() with the filter propagated to imu_stamp(m).
 class LooseCoupling {

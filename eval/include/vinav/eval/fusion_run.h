@@ -12,8 +12,13 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
+
+#include "vinav/estimation/alignment.h"
+#include "vinav/estimation/fusion.h"
 
 #include "vinav/sensors/imu_params.h"
 #include "vinav/sensors/types.h"
@@ -37,7 +42,14 @@ struct FusionCliOptions {
   std::string init = "auto";          ///< --init auto|static|first-fix: static alignment or the first fix
   std::string init_state;             ///< --init-state: a state_20hz-style CSV to take v and biases from (tests)
   bool quiet = false;                 ///< progress on stderr unless set (the run command's --quiet)
+  /// The pipeline file's filter, coupling, fusion (and imu) sections when `--config` was given; the flags above
+  /// then override it only where they were given on the command line (listed in `given`).
+  std::optional<FusionOptions> base;
+  std::optional<AlignmentOptions> base_alignment;
+  std::set<std::string> given;        ///< the fusion flags given on the command line (filled by add_fusion_options)
   bool IsValid(std::string* error) const;
+  /// The filter, coupling and fusion options this run uses: `base` (or the command-line defaults) with the given flags.
+  FusionOptions effective() const;
 };
 
 /// Adds --imu, --poses, --pose-sigma-m, --pose-sigma-deg, --imu-config, --gyro-noise-scale, --accel-noise-scale,

@@ -13,6 +13,8 @@
 #include "vinav/sensors/camera.h"
 #include "vinav/sensors/imu_params.h"
 #include "vinav/sensors/tum_dataset.h"
+#include "vinav/estimation/alignment.h"
+#include "vinav/estimation/fusion.h"
 
 namespace vinav {
 
@@ -37,6 +39,8 @@ struct VoRunConfig {
   CameraImuCalibration calibration;
   FeatureOptions features;
   VoOptions vo;
+  FusionOptions fusion;                 ///< filter, coupling, fusion sections (filter.imu = the imu section)
+  AlignmentOptions alignment;
   std::vector<std::filesystem::path> sources;  ///< every file read, the pipeline file first
 };
 

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -144,6 +145,26 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   std::stable_sort(measurements.begin(), measurements.end(),
                    [](const PoseMeasurement& a, const PoseMeasurement& b) { return a.t_cur < b.t_cur; });
   const Timestamp td_ns = static_cast<Timestamp>(std::llround(fo.coupling.td_s * 1e9));
+  // Measurements outside the IMU log cannot be applied, and the first fix must not start the filter off the log.
+  const Timestamp imu_t0 = log.samples.front().t, imu_t1 = log.samples.back().t;
+  const size_t given = measurements.size();
+  measurements.erase(std::remove_if(measurements.begin(), measurements.end(),
+                                    [&](const PoseMeasurement& m) {
+                                      const Timestamp t = m.t_cur + td_ns;
+                                      return t < imu_t0 || t > imu_t1;
+                                    }),
+                     measurements.end());
+  const size_t outside = given - measurements.size();
+  const std::string source = fixes ? cli.poses_path : std::string("the visual odometry");
+  if (measurements.empty() && given > 0)
+    throw InputError(fixes ? cli.poses_path : cli.imu_path, 0,
+                     fmt::format("none of the {} measurements of {} lies inside the IMU log's span {} – {} s (td {} s)",
+                                 given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1),
+                                 fo.coupling.td_s));
+  if (fixes && measurements.empty()) throw InputError(cli.poses_path, 0, "no poses");
+  if (outside > 0)
+    say(fmt::format("fusion: {} of {} measurements of {} lie outside the IMU log's span {} – {} s: not used", outside,
+                    given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1)));
 
   // Initial state.
   const AlignmentOptions ao = cli.base_alignment ? *cli.base_alignment : AlignmentOptions{};
@@ -270,6 +291,7 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
        {{"imu_samples", sum.imu_samples}, {"epochs", sum.epochs}, {"applied", sum.applied},
         {"huber_weighted", sum.huber_weighted}, {"rejected", sum.rejected}, {"coasting", sum.coasting},
         {"zupts", sum.zupts}, {"reanchors", sum.reanchors}, {"skipped_measurements", out.counts.skipped_measurements},
+        {"measurements_outside_imu", outside},
         {"imu_bad_records_skipped", log.skipped.skipped}}},
       {"nis_mean", sum.nis_mean},
       {"lambda_mean", sum.lambda_mean},

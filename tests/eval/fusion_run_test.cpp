@@ -77,6 +77,31 @@ TEST(FusionRun, OptionsAndBadInputs) {
   EXPECT_THROW(run_fusion(o, fresh_dir("none")), std::invalid_argument);
 }
 
+TEST(FusionRun, FixesOutsideTheImuLogAreDroppedOrAnError) {
+  const auto fixes = fresh_dir("outside_fixes.tum");
+  const std::vector<std::string> rows = lines(test::data_path("euroc_30s/fixes_1hz_seed1.tum"));
+  {  // a fix 10 s before the IMU log starts: dropped and counted; the filter starts at the first fix inside
+    std::ofstream out(fixes);
+    out << rows[0] << "\n1403715264.012143104 0.88 2.19 0.95 0.8235 0.1112 0.5512 -0.0739\n";
+    for (size_t i = 1; i < rows.size(); ++i) out << rows[i] << "\n";
+  }
+  FusionCliOptions o = excerpt_options();
+  o.poses_path = fixes.string();
+  const auto dir = fresh_dir("outside");
+  const FusionRunSummary s = run_fusion(o, dir);
+  EXPECT_EQ(s.epochs, 30);
+  EXPECT_EQ(s.json["counts"]["measurements_outside_imu"], 1);
+  std::ofstream(fixes) << "1403715999.0 0 0 0 0 0 0 1\n";  // no fix inside the log
+  try {
+    run_fusion(o, fresh_dir("outside2"));
+    ADD_FAILURE() << "fixes that miss the IMU log must be an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("inside the IMU log's span"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("outside_fixes.tum"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(fixes);
+}
+
 TEST(FusionRun, FadingGroupAndRelativeRun) {
   FusionCliOptions o = excerpt_options();
   o.fading = "group";

@@ -84,6 +84,22 @@ const char* to_string(CouplingOptions::Mode mode) {
   return mode == CouplingOptions::Mode::Relative ? "relative" : "absolute";
 }
 
+std::vector<PoseMeasurement> pose_fixes(const std::vector<StampedPose>& poses, double sigma_m, double sigma_rad) {
+  std::vector<PoseMeasurement> out;
+  out.reserve(poses.size());
+  Vec6 var;
+  var << Vec3::Constant(sigma_m * sigma_m), Vec3::Constant(sigma_rad * sigma_rad);
+  for (const StampedPose& p : poses) {
+    PoseMeasurement m;
+    m.t_ref = m.t_cur = p.t;
+    m.q = p.q;
+    m.p = p.p;
+    m.cov = var.asDiagonal();
+    out.push_back(m);
+  }
+  return out;
+}
+
 Timestamp LooseCoupling::imu_stamp(const PoseMeasurement& m) const {
   return m.t_cur + static_cast<Timestamp>(std::llround(options_.td_s * 1e9));
 }

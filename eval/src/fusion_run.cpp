@@ -97,19 +97,7 @@ namespace {
 std::vector<PoseMeasurement> fixes_from_file(const std::filesystem::path& path, double sigma_m, double sigma_deg) {
   const TumTrajectory tum = read_tum_trajectory(path);
   if (tum.poses.empty()) throw InputError(path, 0, "no poses");
-  std::vector<PoseMeasurement> out;
-  out.reserve(tum.poses.size());
-  const double sr = sigma_deg * M_PI / 180.0;
-  for (const StampedPose& p : tum.poses) {
-    PoseMeasurement m;
-    m.t_ref = m.t_cur = p.t;
-    m.q = p.q;
-    m.p = p.p;
-    m.cov.setZero();
-    m.cov.diagonal() << sigma_m * sigma_m, sigma_m * sigma_m, sigma_m * sigma_m, sr * sr, sr * sr, sr * sr;
-    out.push_back(m);
-  }
-  return out;
+  return pose_fixes(tum.poses, sigma_m, sigma_deg * M_PI / 180.0);
 }
 
 std::string json_text(const nlohmann::json& j) { return j.dump(2) + "\n"; }

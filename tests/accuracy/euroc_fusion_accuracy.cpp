@@ -42,17 +42,7 @@ const Data& data() {
 
 std::vector<PoseMeasurement> measurements(const std::vector<StampedPose>& fixes, double sp = 0.01,
                                           double sa = 0.5 * kDeg) {
-  std::vector<PoseMeasurement> out;
-  for (const StampedPose& f : fixes) {
-    PoseMeasurement m;
-    m.t_ref = m.t_cur = f.t;
-    m.q = f.q;
-    m.p = f.p;
-    m.cov.setZero();
-    m.cov.diagonal() << sp * sp, sp * sp, sp * sp, sa * sa, sa * sa, sa * sa;
-    out.push_back(m);
-  }
-  return out;
+  return pose_fixes(fixes, sp, sa);
 }
 
 FusionOptions euroc_options(FadingOptions::Mode fading = FadingOptions::Mode::Off) {

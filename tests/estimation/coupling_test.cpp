@@ -167,5 +167,18 @@ TEST(Coupling, RelativeUsesClonesAndIgnoresTheVoWorld) {
   EXPECT_LT((rig.f.state().v - rig.v).norm(), 0.01);
 }
 
+TEST(Coupling, PoseFixesAreAbsoluteWithDiagonalCovariance) {
+  const std::vector<StampedPose> poses = {{100, Quat::Identity(), Vec3(1, 2, 3)}, {200, Quat(0, 1, 0, 0), Vec3::Zero()}};
+  const auto m = pose_fixes(poses, 0.02, 0.01);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_TRUE(m[0].is_absolute());
+  EXPECT_EQ(m[1].t_cur, 200);
+  EXPECT_EQ(m[0].p, Vec3(1, 2, 3));
+  EXPECT_TRUE(m[1].q.isApprox(Quat(0, 1, 0, 0)));
+  Vec6 var;
+  var << 4e-4, 4e-4, 4e-4, 1e-4, 1e-4, 1e-4;
+  EXPECT_TRUE(m[1].cov.isApprox(Mat6(var.asDiagonal())));
+}
+
 }  // namespace
 }  // namespace vinav

@@ -24,16 +24,8 @@ const Excerpt& excerpt() {
     Excerpt x;
     x.imu = read_imu_csv(test::data_path("euroc_30s/imu0.csv")).samples;
     x.states = read_state_csv(test::data_path("euroc_30s/state_20hz.csv"));
-    const double sp = 0.01, sa = 0.5 * M_PI / 180;
-    for (const StampedPose& f : read_tum_trajectory(test::data_path("euroc_30s/fixes_1hz_seed1.tum")).poses) {
-      PoseMeasurement m;
-      m.t_ref = m.t_cur = f.t;
-      m.q = f.q;
-      m.p = f.p;
-      m.cov.setZero();
-      m.cov.diagonal() << sp * sp, sp * sp, sp * sp, sa * sa, sa * sa, sa * sa;
-      x.fixes.push_back(m);
-    }
+    x.fixes = pose_fixes(read_tum_trajectory(test::data_path("euroc_30s/fixes_1hz_seed1.tum")).poses, 0.01,
+                         0.5 * M_PI / 180);
     return x;
   }();
   return e;

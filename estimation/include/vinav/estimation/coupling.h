@@ -9,6 +9,8 @@
 //   zero velocity: z = 0 = v;  r = −v̂;  H = [0 I 0 0 0].
 #pragma once
 
+#include <vector>
+
 #include <string>
 
 #include "vinav/estimation/filter.h"
@@ -38,6 +40,9 @@ struct CouplingOptions {
 };
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode);
 const char* to_string(CouplingOptions::Mode mode);  ///< "absolute" | "relative"
+
+/// Absolute pose fixes T_w_b (t_ref = t_cur = the pose's stamp) with σ per axis on position (m) and rotation (rad).
+std::vector<PoseMeasurement> pose_fixes(const std::vector<StampedPose>& poses, double sigma_m, double sigma_rad);
 
 /// Turns PoseMeasurements into epochs. Call apply() with the filter propagated to imu_stamp(m).
 class LooseCoupling {

@@ -62,11 +62,16 @@ void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
   run.add_option("--pose-sigma-m", o.pose_sigma_m, "sigma per axis of a fix position (m)")->capture_default_str();
   run.add_option("--pose-sigma-deg", o.pose_sigma_deg, "sigma per axis of a fix rotation (deg)")
       ->capture_default_str();
-  run.add_option("--imu-config", o.imu_config, "IMU noise YAML (config/imus/*.yaml); default: EuRoC ADIS16448")
+  run.add_option("--imu-config", o.imu_config,
+                 "IMU noise YAML (config/imus/*.yaml); default: --config's imu, else EuRoC ADIS16448")
       ->check(CLI::ExistingFile);
-  run.add_option("--gyro-noise-scale", o.gyro_noise_scale, "multiplies the gyro noise density in Q")
+  run.add_option("--gyro-noise-scale", o.gyro_noise_scale,
+                 "multiplies the gyro noise density in Q (with --config: the file's filter.gyro_noise_scale "
+                 "unless given)")
       ->capture_default_str();
-  run.add_option("--accel-noise-scale", o.accel_noise_scale, "multiplies the accel noise density in Q")
+  run.add_option("--accel-noise-scale", o.accel_noise_scale,
+                 "multiplies the accel noise density in Q (with --config: the file's filter.accel_noise_scale "
+                 "unless given)")
       ->capture_default_str();
   run.add_option("--fading", o.fading, "adaptive fading: off (plain EKF) | single | group")
       ->check(CLI::IsMember({"off", "single", "group"}))

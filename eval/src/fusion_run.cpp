@@ -253,6 +253,10 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
     lambda_sum += r.lambdas[0];
   }
   write_file_atomically(out_dir / "filter.csv", csv.str());
+  plot_filter_epochs(out_dir / "filter.png", out.epochs,
+                     fmt::format("vinav fusion: {}, fading {}, coupling {}",
+                                 fixes ? std::filesystem::path(cli.poses_path).filename().string() : "visual odometry",
+                                 to_string(fo.filter.fading.mode), to_string(fo.coupling.mode)));
 
   FusionRunSummary sum;
   sum.imu_samples = out.counts.imu_samples;

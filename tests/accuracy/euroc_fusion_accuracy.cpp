@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -12,6 +14,7 @@
 #include "test_utils.h"
 #include "vinav/estimation/chi2.h"
 #include "vinav/estimation/fusion.h"
+#include "vinav/eval/fusion_run.h"
 #include "vinav/sensors/imu_csv.h"
 #include "vinav/sensors/state_csv.h"
 #include "vinav/sensors/tum_trajectory.h"
@@ -316,6 +319,13 @@ TEST(EurocFusion, WhereTheForwardErrorComesFrom) {
               100 * plain, 100 * oracle);
 }
 
+// filter.png-style plots (NIS, λ, σ over time) of the perturbation cases, in euroc_plots/ of the working folder.
+void plot_case(const std::string& file, const std::string& title, const FusionOutput& out) {
+  const std::filesystem::path dir = std::filesystem::current_path() / "euroc_plots";
+  std::filesystem::create_directories(dir);
+  plot_filter_epochs(dir / file, out.epochs, title);
+}
+
 const FadingOptions::Mode kModes[] = {FadingOptions::Mode::Off, FadingOptions::Mode::Single,
                                       FadingOptions::Mode::PerGroup};
 
@@ -350,6 +360,9 @@ TEST(EurocFusion, FadingUnderMeasurementModelMismatch) {
       const FusionOutput out = run(o, measurements(bad), true);
       print_case(robust ? "noisy segment (robust)" : "noisy segment (plain)", m, out, fx.front().t, fx.back().t,
                  bad[40].t, bad[69].t);
+      if (robust)
+        plot_case(std::string("a_measurement_mismatch_") + to_string(m) + ".png",
+                  std::string("(a) 5x noisy fixes 40-69, +20 cm fixes 90-99: ") + name(m), out);
       print_case(robust ? "20 cm step (robust)" : "20 cm step (plain)", m, out, fx.front().t, fx.back().t,
                  bad[90].t, bad[99].t + 1'000'000'000);
       const double a = ate(out.body, fx.front().t, fx.back().t);
@@ -367,6 +380,7 @@ TEST(EurocFusion, FadingUnderProcessModelMismatch) {
   std::vector<ImuSample> jumped = data().imu;
   for (ImuSample& s : jumped)
     if (s.t >= t_jump) s.gyro.x() += 0.01;
+  std::printf("plots: euroc_plots/a_*.png, euroc_plots/b_*.png in %s\n", std::filesystem::current_path().c_str());
   std::printf("\n== (b) process-model mismatch (seed 1): gyro bias jump +0.01 rad/s (x) at +60 s; Q/100 ==\n");
   struct Case {
     const char* label;
@@ -379,6 +393,11 @@ TEST(EurocFusion, FadingUnderProcessModelMismatch) {
       o.filter.q_scale = c.q;
       const FusionOutput out = run(o, measurements(fx), true, c.jump ? &jumped : nullptr);
       print_case(c.label, m, out, fx.front().t, fx.back().t, t_jump, t_jump + 20'000'000'000LL);
+      {
+        std::string slug = c.label;
+        for (char& ch : slug) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+        plot_case("b_" + slug + "_" + to_string(m) + ".png", std::string("(b) ") + c.label + ": " + name(m), out);
+      }
       EXPECT_LT(ate(out.body, fx.front().t, fx.back().t), 0.5) << "diverged: " << c.label << ", " << name(m);
       if (m == FadingOptions::Mode::Off) {  // the plain EKF without the robust rule, for comparison
         o.filter.robust.mode = RobustOptions::Mode::Off;

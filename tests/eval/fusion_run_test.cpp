@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "test_utils.h"
@@ -47,6 +48,9 @@ TEST(FusionRun, WritesTheRunFolder) {
   EXPECT_EQ(fused.frame, "body (IMU) B in world W");
   EXPECT_GT(fused.poses.size(), 6000u);  // IMU rate over ~30 s
   EXPECT_EQ(read_tum_trajectory(dir / "fused_frames.tum").poses.size(), 30u);
+  const cv::Mat plot = cv::imread((dir / "filter.png").string());
+  EXPECT_EQ(plot.cols, 1100);
+  EXPECT_GT(plot.rows, 600);
   const auto csv = lines(dir / "filter.csv");
   ASSERT_EQ(csv.size(), 31u);
   EXPECT_EQ(csv[0].rfind("t,nis,dof,gated,lambda,sigma_p_x", 0), 0u);

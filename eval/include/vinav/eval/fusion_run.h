@@ -5,7 +5,8 @@
 //   vinav run --dataset TUM_DIR --imu IMU.csv --out DIR          the visual odometry's PoseMeasurements (camera C)
 // Writes into DIR: fused.tum (IMU rate, body B in W), fused_frames.tum (at the camera / fix stamps, camera frame
 // through T_b_c), filter.csv (`t,nis,dof,gated,lambda,` then the 15 state sigmas, one row per measurement epoch,
-// coasting epochs with dof 0), and adds a "fusion" object to DIR/summary.json (created when absent, otherwise
+// coasting epochs with dof 0), filter.png (NIS against its χ² band, fading factors, position sigmas over time),
+// and adds a "fusion" object to DIR/summary.json (created when absent, otherwise
 // read, extended and rewritten atomically — call run_fusion after writing the rest of summary.json).
 #pragma once
 
@@ -55,6 +56,11 @@ struct FusionCliOptions {
 /// Adds --imu, --poses, --pose-sigma-m, --pose-sigma-deg, --imu-config, --gyro-noise-scale, --accel-noise-scale,
 /// --fading, --coupling, --td, --no-robust, --zupt, --init, --init-state to `run`.
 void add_fusion_options(CLI::App& run, FusionCliOptions& options);
+
+/// filter.png of a run: NIS per epoch (log scale) with the 95 % band of χ²(dof), the fading factors, the position
+/// sigmas, against time since the first epoch. Writes nothing when no epoch had a measurement.
+void plot_filter_epochs(const std::filesystem::path& png, const std::vector<EpochReport>& epochs,
+                        const std::string& title);
 
 /// What a fusion run did; also written as summary.json["fusion"].
 struct FusionRunSummary {

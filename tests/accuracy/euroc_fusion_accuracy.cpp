@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <random>
 
+#include "euroc_test_utils.h"
 #include "test_utils.h"
 #include "vinav/estimation/chi2.h"
 #include "vinav/estimation/fusion.h"
@@ -61,22 +62,7 @@ FusionOptions euroc_options(FadingOptions::Mode fading = FadingOptions::Mode::Of
 // reference prototype), otherwise v from the first two fixes and zero biases.
 FusionOutput run(const FusionOptions& o, const std::vector<PoseMeasurement>& meas, bool state_init,
                  const std::vector<ImuSample>* imu = nullptr) {
-  const Data& d = data();
-  NavState x0;
-  x0.t = meas.front().t_cur;
-  x0.q = meas.front().q;
-  x0.p = meas.front().p;
-  if (state_init) {
-    const auto s = nearest_state(d.states, x0.t, 1'000'000);
-    x0.v = s->v;
-    x0.bg = s->bg;
-    x0.ba = s->ba;
-  } else {
-    x0.v = (meas[1].p - meas[0].p) / ((meas[1].t_cur - meas[0].t_cur) * 1e-9);
-  }
-  const Mat15 P0 = initial_covariance(0.01, state_init ? 0.02 : 0.3, 0.5 * kDeg, o.filter.imu);
-  return run_loose_fusion(imu ? *imu : d.imu, std::vector<PoseMeasurement>(meas.begin() + 1, meas.end()), o, x0,
-                          P0);
+  return test::run_from_first_fix(imu ? *imu : data().imu, meas, state_init ? &data().states : nullptr, o);
 }
 
 // ATE RMSE (m) of the IMU-rate trajectory against every state_20hz row in [t0, t1], no alignment.

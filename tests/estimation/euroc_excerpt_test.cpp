@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "euroc_test_utils.h"
 #include "test_utils.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/sensors/imu_csv.h"
@@ -33,21 +34,7 @@ const Excerpt& excerpt() {
 
 FusionOutput run(const FusionOptions& o, bool state_init) {
   const Excerpt& e = excerpt();
-  NavState x0;
-  x0.t = e.fixes.front().t_cur;
-  x0.q = e.fixes.front().q;
-  x0.p = e.fixes.front().p;
-  if (state_init) {
-    const auto s = nearest_state(e.states, x0.t, 1'000'000);
-    x0.v = s->v;
-    x0.bg = s->bg;
-    x0.ba = s->ba;
-  } else {
-    x0.v = (e.fixes[1].p - e.fixes[0].p) / ((e.fixes[1].t_cur - e.fixes[0].t_cur) * 1e-9);
-  }
-  const Mat15 P0 = initial_covariance(0.01, state_init ? 0.02 : 0.3, 0.5 * M_PI / 180, o.filter.imu);
-  std::vector<PoseMeasurement> fixes(e.fixes.begin() + 1, e.fixes.end());
-  return run_loose_fusion(e.imu, fixes, o, x0, P0);
+  return test::run_from_first_fix(e.imu, e.fixes, state_init ? &e.states : nullptr, o);
 }
 
 FusionOptions euroc_options() {

@@ -1,0 +1,32 @@
+// The EuRoC filter tests' common start: the filter at the first fix, v and biases from state_20hz when given.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "vinav/estimation/fusion.h"
+#include "vinav/sensors/state_csv.h"
+
+namespace vinav::test {
+
+/// Runs from the first fix (its pose) over the others: v and biases from the nearest state row when `states` is
+/// given (as the reference prototype), otherwise v from the first two fixes and zero biases.
+inline FusionOutput run_from_first_fix(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& fixes,
+                                       const std::vector<StateRecord>* states, const FusionOptions& o) {
+  NavState x0;
+  x0.t = fixes.front().t_cur;
+  x0.q = fixes.front().q;
+  x0.p = fixes.front().p;
+  if (states) {
+    const auto s = nearest_state(*states, x0.t, 1'000'000);
+    x0.v = s->v;
+    x0.bg = s->bg;
+    x0.ba = s->ba;
+  } else {
+    x0.v = (fixes[1].p - fixes[0].p) / ((fixes[1].t_cur - fixes[0].t_cur) * 1e-9);
+  }
+  const Mat15 P0 = initial_covariance(0.01, states ? 0.02 : 0.3, 0.5 * M_PI / 180.0, o.filter.imu);
+  return run_loose_fusion(imu, std::vector<PoseMeasurement>(fixes.begin() + 1, fixes.end()), o, x0, P0);
+}
+
+}  // namespace vinav::test

@@ -161,6 +161,24 @@ void ErrorStateFilter::initialize(const NavState& x0, const Mat15& P0, const Imu
   last_rejected_ = false;
   mismatch_ = false;
   initialized_ = true;
+  if (log_) {
+    log_->clear();
+    log_prior(Mat15::Identity());
+    log_posterior();
+  }
+}
+
+void ErrorStateFilter::log_prior(const Mat15& phi) {
+  TransitionRecord r;
+  r.phi = phi;
+  r.prior = x_;
+  r.P_prior = cov_.matrix().topLeftCorner<15, 15>();
+  log_->push_back(r);
+}
+
+void ErrorStateFilter::log_posterior() {
+  log_->back().posterior = x_;
+  log_->back().P_posterior = cov_.matrix().topLeftCorner<15, 15>();
 }
 
 void ErrorStateFilter::propagate(const ImuSample& s) {
@@ -203,6 +221,7 @@ void ErrorStateFilter::finish_epoch() {
 }
 
 void ErrorStateFilter::add_clone() {
+  if (log_) throw std::logic_error("ErrorStateFilter: the transition log (smoother) does not support clones");
   if (!phi_acc_.isIdentity(0.0) || !q_acc_.isZero(0.0)) {
     cov_.propagate(phi_acc_, q_acc_, Eigen::VectorXd::Ones(cov_.dim()));
     finish_epoch();
@@ -230,6 +249,7 @@ void ErrorStateFilter::remove_clones_before(Timestamp t) {
 
 EpochReport ErrorStateFilter::coast() {
   cov_.propagate(phi_acc_, q_acc_, Eigen::VectorXd::Ones(cov_.dim()));
+  if (log_) log_prior(phi_acc_), log_posterior();
   finish_epoch();
   EpochReport rep;
   rep.t = x_.t;
@@ -289,6 +309,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
 
   // 4. Faded prediction, S and NIS.
   cov_.propagate(phi_acc_, q_acc_, sqrt_scale);
+  if (log_) log_prior(phi_acc_);
   finish_epoch();
   const Eigen::MatrixXd& P = cov_.matrix();
   Eigen::MatrixXd S = m.H * P * m.H.transpose() + m.R;
@@ -326,6 +347,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
     rep.outcome = EpochReport::Outcome::Rejected;
     rep.covariance = cov_.symmetrize_and_check();
     rep.sigmas = sigmas();
+    if (log_) log_posterior();
     return rep;
   }
 
@@ -339,6 +361,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   cov_.apply_reset(dx);
   rep.covariance = cov_.symmetrize_and_check();
   rep.sigmas = sigmas();
+  if (log_) log_posterior();
   return rep;
 }
 

@@ -14,6 +14,10 @@ bool FusionOptions::IsValid(std::string* error) const {
     if (error) *error = "zupt_sigma_mps must be > 0 and zupt_period_s >= 0";
     return false;
   }
+  if (smooth && coupling.mode == CouplingOptions::Mode::Relative) {
+    if (error) *error = "smooth needs absolute coupling (the smoother does not carry stochastic clones)";
+    return false;
+  }
   return true;
 }
 
@@ -71,6 +75,9 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
   } else {
     ++k;
   }
+  std::vector<TransitionRecord> transitions;
+  std::vector<size_t> epoch_record;  // index of each epoch's record in transitions
+  if (options.smooth) filter.set_transition_log(&transitions);
   filter.initialize(x0, P0, first);
   if (options.record_imu_rate) {
     out.body.reserve(imu.size() - k + 1);
@@ -88,6 +95,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     out.epochs.push_back(r);
     out.epoch_states.push_back(filter.state());
     out.epoch_camera_t.push_back(t_cam);
+    if (options.smooth) epoch_record.push_back(transitions.size() - 1);  // the record this epoch just wrote
     if (options.record_covariance) out.epoch_covariances.push_back(filter.covariance());
   };
 
@@ -117,6 +125,11 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     }
   }
   out.counts.skipped_measurements += static_cast<int>(meas.size() - mi);
+  if (options.smooth) {
+    const SmoothedStates sm = rts_smooth(transitions);
+    if (options.record_imu_rate) out.smoothed_body = smooth_trajectory(out.body, transitions, sm);
+    for (size_t r : epoch_record) out.smoothed_epoch_states.push_back(sm.states[r]);
+  }
   out.reanchors = coupling.reanchors();
   out.cpu_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;

@@ -51,6 +51,7 @@ FusionOptions FusionCliOptions::effective() const {
   if (use("--coupling")) parse_coupling_mode(coupling, &fo.coupling.mode);
   if (use("--td")) fo.coupling.td_s = td_s;
   if (use("--zupt")) fo.zupt = zupt;
+  fo.smooth = smooth;
   return fo;
 }
 
@@ -82,6 +83,8 @@ void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
   run.add_option("--td", o.td_s, "camera-IMU time offset td (s): t_imu = t_cam + td")->capture_default_str();
   run.add_flag("!--no-robust", o.robust, "apply every epoch as is (no Huber weighting, no outlier rejection)");
   run.add_flag("--zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");
+  run.add_flag("--smooth", o.smooth,
+               "also write smoothed.tum: an RTS smoother over the forward run (a batch check; absolute coupling)");
   run.add_option("--init", o.init, "initial state: auto | static (coarse alignment) | first-fix")
       ->check(CLI::IsMember({"auto", "static", "first-fix"}))
       ->capture_default_str();
@@ -227,6 +230,9 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   // Outputs.
   write_tum_trajectory(out_dir / "fused.tum", out.body, "body (IMU) B in world W",
                        "vinav fused trajectory, IMU rate, forward filter");
+  if (fo.smooth)
+    write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
+                         "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");
   std::vector<StampedPose> frames;
   frames.reserve(out.epochs.size());
   for (size_t i = 0; i < out.epochs.size(); ++i) {
@@ -280,6 +286,7 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
       {"coupling", to_string(fo.coupling.mode)},
       {"robust", fo.filter.robust.mode != RobustOptions::Mode::Off},
       {"zupt", fo.zupt},
+      {"smoothed", fo.smooth},
       {"td_s", fo.coupling.td_s},
       {"gyro_noise_scale", fo.filter.gyro_noise_scale},
       {"accel_noise_scale", fo.filter.accel_noise_scale},

@@ -143,12 +143,19 @@ TEST(EurocFusion, ForwardFusedAteNisAndBiases) {
   std::printf("noise: gyro x3, accel x10 the datasheet densities; robust update (Huber sqrt(c/NIS), mismatch rule) on; init at the first fix\n");
   std::printf("%-34s %8s %8s %8s %8s | %8s\n", "estimator", "seed1", "seed2", "seed3", "mean", "goal");
   double interp[3], fused[3], at_fix[3], nis[3], fused_plain[3], nis_plain[3], fused_fixonly[3], raw_fix[3];
+  double smoothed[3], smoothed_afekf[3];
   for (int s = 0; s < 3; ++s) {
     const auto& fx = d.fixes[s];
     interp[s] = interpolation_ate(fx);
     const auto meas = measurements(fx);
-    const FusionOutput out = run(euroc_options(), meas, true);
+    FusionOptions smooth = euroc_options();
+    smooth.smooth = true;
+    const FusionOutput out = run(smooth, meas, true);
     fused[s] = ate(out.body, fx.front().t, fx.back().t);
+    smoothed[s] = ate(out.smoothed_body, fx.front().t, fx.back().t);
+    FusionOptions smooth_af = euroc_options(FadingOptions::Mode::Single);
+    smooth_af.smooth = true;
+    smoothed_afekf[s] = ate(run(smooth_af, meas, true).smoothed_body, fx.front().t, fx.back().t);
     at_fix[s] = ate_at_epochs(out);
     nis[s] = epoch_stats(out).nis_mean;
     FusionOptions plain = euroc_options();
@@ -206,6 +213,8 @@ TEST(EurocFusion, ForwardFusedAteNisAndBiases) {
   row("  the same, at the fix epochs", at_fix, "<= 1.55");
   row("  robust update off", fused_plain, "");
   row("  init from the fixes alone", fused_fixonly, "");
+  row("RTS smoother over the forward EKF", smoothed, "(1.20; Ceres batch <= 1.2)");
+  row("RTS smoother over the AFEKF single", smoothed_afekf, "");
   std::printf("%-34s %8.2f %8.2f %8.2f %8.2f | [5.4, 6.6]\n", "NIS mean (6-D)", nis[0], nis[1], nis[2],
               (nis[0] + nis[1] + nis[2]) / 3);
   std::printf("%-34s %8.2f %8.2f %8.2f %8.2f |\n", "NIS mean, robust off", nis_plain[0], nis_plain[1],

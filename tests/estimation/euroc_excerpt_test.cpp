@@ -46,7 +46,7 @@ FusionOptions euroc_options() {
 }
 
 // RMS position error against state_20hz over rows after `after` (s from the first fix), no alignment.
-double rms_error(const FusionOutput& out, double after) {
+double rms_error(const std::vector<StampedPose>& body, double after) {
   const Excerpt& e = excerpt();
   const Timestamp t0 = e.fixes.front().t_cur;
   double sum = 0;
@@ -54,9 +54,9 @@ double rms_error(const FusionOutput& out, double after) {
   size_t j = 0;
   for (const StateRecord& s : e.states) {
     if (s.t < t0 + static_cast<Timestamp>(after * 1e9) || s.t > e.fixes.back().t_cur) continue;
-    while (j + 1 < out.body.size() && out.body[j + 1].t <= s.t + 1000) ++j;
-    if (std::llabs(out.body[j].t - s.t) > 1000) continue;
-    sum += (out.body[j].p - s.p).squaredNorm();
+    while (j + 1 < body.size() && body[j + 1].t <= s.t + 1000) ++j;
+    if (std::llabs(body[j].t - s.t) > 1000) continue;
+    sum += (body[j].p - s.p).squaredNorm();
     ++n;
   }
   EXPECT_GE(n, 300);
@@ -69,7 +69,7 @@ TEST(EurocExcerpt, ConvergesFromTheFirstFixAlone) {
   EXPECT_EQ(out.counts.epochs, 30);
   EXPECT_EQ(out.counts.rejected, 0);
   // After 15 s the forward filter tracks the reference to a few centimetres (interpolating the fixes: ~4 cm).
-  const double rms = rms_error(out, 15.0);
+  const double rms = rms_error(out.body, 15.0);
   EXPECT_LT(rms, 0.05) << rms;
   std::printf("excerpt: rms after 15 s %.4f m\n", rms);
   // The gyro bias is learnt from zero to within 2 mrad/s of the reference's.
@@ -88,7 +88,7 @@ TEST(EurocExcerpt, FadingAndRelativeCouplingRunAndStayBounded) {
     FusionOptions o = euroc_options();
     o.filter.fading.mode = mode;
     const FusionOutput out = run(o, true);
-    EXPECT_LT(rms_error(out, 5.0), 0.06) << to_string(mode);
+    EXPECT_LT(rms_error(out.body, 5.0), 0.06) << to_string(mode);
     for (const EpochReport& r : out.epochs) {
       EXPECT_GE(r.lambdas.minCoeff(), 1.0);
       EXPECT_LE(r.lambdas.maxCoeff(), o.filter.fading.lambda_max);
@@ -99,6 +99,26 @@ TEST(EurocExcerpt, FadingAndRelativeCouplingRunAndStayBounded) {
   const FusionOutput rel = run(o, true);
   EXPECT_EQ(rel.counts.coasting, 1);  // only the first fix: it makes the first clone
   EXPECT_GT(rel.counts.applied, 25);
+}
+
+TEST(EurocExcerpt, RtsSmootherBeatsTheForwardFilterAndAgreesAtTheEnd) {
+  FusionOptions o = euroc_options();
+  o.smooth = true;
+  const FusionOutput out = run(o, true);
+  ASSERT_EQ(out.smoothed_body.size(), out.body.size());
+  ASSERT_EQ(out.smoothed_epoch_states.size(), out.epoch_states.size());
+  const double fwd = rms_error(out.body, 5.0), smo = rms_error(out.smoothed_body, 5.0);
+  std::printf("excerpt: forward rms %.4f m, RTS smoothed %.4f m (after 5 s)\n", fwd, smo);
+  EXPECT_LT(smo, 0.75 * fwd);
+  // No future information after the last epoch: the smoothed state is the forward one there.
+  const Vec15 d = out.epoch_states.back().boxminus(out.smoothed_epoch_states.back());
+  EXPECT_LT(d.norm(), 1e-12);
+  // The same run without smoothing gives the same forward trajectory (the log does not change the filter).
+  const FusionOutput plain = run(euroc_options(), true);
+  EXPECT_EQ(plain.body.back().p, out.body.back().p);
+  // Relative coupling cannot be smoothed (clones): a clear error, not a wrong answer.
+  o.coupling.mode = CouplingOptions::Mode::Relative;
+  EXPECT_THROW(run(o, true), std::invalid_argument);
 }
 
 }  // namespace

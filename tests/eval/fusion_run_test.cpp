@@ -81,6 +81,20 @@ TEST(FusionRun, OptionsAndBadInputs) {
   EXPECT_THROW(run_fusion(o, fresh_dir("none")), std::invalid_argument);
 }
 
+TEST(FusionRun, SmoothWritesTheSmoothedTrajectory) {
+  FusionCliOptions o = excerpt_options();
+  o.smooth = true;
+  const auto dir = fresh_dir("smooth");
+  const FusionRunSummary s = run_fusion(o, dir);
+  EXPECT_EQ(s.json["smoothed"], true);
+  const TumTrajectory fwd = read_tum_trajectory(dir / "fused.tum"), sm = read_tum_trajectory(dir / "smoothed.tum");
+  ASSERT_EQ(sm.poses.size(), fwd.poses.size());
+  EXPECT_EQ(sm.poses.front().t, fwd.poses.front().t);
+  EXPECT_GT((sm.poses[100].p - fwd.poses[100].p).norm(), 1e-6);  // corrected where later fixes tell more
+  o.coupling = "relative";
+  EXPECT_THROW(run_fusion(o, fresh_dir("smooth_rel")), std::invalid_argument);
+}
+
 TEST(FusionRun, FixesOutsideTheImuLogAreDroppedOrAnError) {
   const auto fixes = fresh_dir("outside_fixes.tum");
   const std::vector<std::string> rows = lines(test::data_path("euroc_30s/fixes_1hz_seed1.tum"));

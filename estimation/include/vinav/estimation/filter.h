@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "vinav/estimation/fading.h"
+#include "vinav/estimation/rts_smoother.h"
 #include "vinav/estimation/sins.h"
 #include "vinav/sensors/imu_params.h"
 
@@ -121,6 +122,9 @@ class ErrorStateFilter {
   explicit ErrorStateFilter(FilterOptions options);
   /// Starts at x0 (x0.t = first.t) with covariance P0; `first` is the IMU sample at x0.t.
   void initialize(const NavState& x0, const Mat15& P0, const ImuSample& first);
+  /// Records every fold of the transition into P (epochs, rejections, coasting) for rts_smooth; set before
+  /// initialize (which records the start). Null = no log. Not for runs with clones.
+  void set_transition_log(std::vector<TransitionRecord>* log) { log_ = log; }
   bool initialized() const { return initialized_; }
   /// Mechanizes from the last sample to s (s.t > last stamp), accumulating Φ and Q. No allocation.
   void propagate(const ImuSample& s);
@@ -169,6 +173,9 @@ class ErrorStateFilter {
   StateCovariance cov_;  ///< P⁺ at the last epoch (or the initial P)
   std::vector<PoseClone> clones_;
   FadingEstimator fading_, fading_aux_;
+  std::vector<TransitionRecord>* log_ = nullptr;
+  void log_prior(const Mat15& phi);
+  void log_posterior();
   bool last_rejected_ = false;
   bool mismatch_ = false;  ///< in a run of gross epochs (RobustOptions::gross_twice_is_mismatch)
   bool initialized_ = false;

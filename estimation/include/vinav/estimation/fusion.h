@@ -21,6 +21,7 @@ struct FusionOptions {
   StandstillOptions standstill;      ///< the detector of the zero-velocity updates
   bool record_imu_rate = true;       ///< keep the body pose after every IMU sample (fused.tum)
   bool record_covariance = false;    ///< keep the 15×15 posterior of every epoch (NEES studies)
+  bool smooth = false;               ///< also run the RTS smoother (absolute coupling only): smoothed_body, ...
   bool IsValid(std::string* error) const;
 };
 
@@ -36,6 +37,8 @@ struct FusionOutput {
   std::vector<Timestamp> epoch_camera_t;   ///< the measurement's camera stamp (t_cur) for each epoch
   std::vector<Mat15> epoch_covariances;    ///< the 15-state posterior of each epoch (only with record_covariance)
   std::vector<EpochReport> zupt_epochs;    ///< zero-velocity updates, kept apart
+  std::vector<StampedPose> smoothed_body;  ///< with FusionOptions::smooth: body after the RTS smoother (same stamps)
+  std::vector<NavState> smoothed_epoch_states;  ///< ... and the smoothed state at each epoch (same order as epochs)
   FusionCounts counts;
   int reanchors = 0;
   double cpu_seconds = 0.0;                ///< time spent in the filter (no I/O)

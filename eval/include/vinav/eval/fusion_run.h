@@ -4,7 +4,7 @@
 //   vinav run --imu IMU.csv --poses FIXES.tum --out DIR          fixes T_w_b from a file (no images; EuRoC)
 //   vinav run --dataset TUM_DIR --imu IMU.csv --out DIR          the visual odometry's PoseMeasurements (camera C)
 // Writes into DIR: fused.tum (IMU rate, body B in W), fused_frames.tum (at the camera / fix stamps, camera frame
-// through T_b_c), filter.csv (`t,nis,dof,gated,lambda,` then the 15 state sigmas, one row per measurement epoch,
+// through T_b_c), with --smooth smoothed.tum (RTS smoother, IMU rate; absolute coupling), filter.csv (`t,nis,dof,gated,lambda,` then the 15 state sigmas, one row per measurement epoch,
 // coasting epochs with dof 0), filter.png (NIS against its χ² band, fading factors, position sigmas over time),
 // and adds a "fusion" object to DIR/summary.json (created when absent, otherwise
 // read, extended and rewritten atomically — call run_fusion after writing the rest of summary.json).
@@ -40,6 +40,7 @@ struct FusionCliOptions {
   double td_s = 0.0;                  ///< --td: camera–IMU time offset, t_imu = t_cam + td (s)
   bool robust = true;                 ///< --robust/--no-robust: Huber-weighted R + gross-outlier rejection
   bool zupt = false;                  ///< --zupt: zero-velocity updates on detected standstill
+  bool smooth = false;                ///< --smooth: also write smoothed.tum (RTS smoother over the forward run)
   std::string init = "auto";          ///< --init auto|static|first-fix: static alignment or the first fix
   std::string init_state;             ///< --init-state: a state_20hz-style CSV to take v and biases from (tests)
   bool quiet = false;                 ///< progress on stderr unless set (the run command's --quiet)

@@ -6,6 +6,8 @@
 #include <Eigen/Cholesky>
 #include <random>
 
+#include "test_utils.h"
+
 namespace vinav {
 namespace {
 
@@ -17,18 +19,9 @@ Eigen::VectorXd draw(std::mt19937& rng, const Eigen::MatrixXd& cov) {
 }
 
 TEST(Fading, OptionsValidation) {
-  FadingOptions o;
-  std::string err;
-  EXPECT_TRUE(o.IsValid(&err));
-  o.rho = 1.0;
-  EXPECT_FALSE(o.IsValid(&err));
-  EXPECT_NE(err.find("rho"), std::string::npos);
-  o = {};
-  o.lambda_max = 0.5;
-  EXPECT_FALSE(o.IsValid(&err));
-  o = {};
-  o.beta = -1;
-  EXPECT_FALSE(o.IsValid(&err));
+  test::expect_options_validation<FadingOptions>({{"rho", [](FadingOptions& o) { o.rho = 1.0; }},
+                                                  {"lambda_max", [](FadingOptions& o) { o.lambda_max = 0.5; }},
+                                                  {"beta", [](FadingOptions& o) { o.beta = -1; }}});
   FadingOptions::Mode m;
   EXPECT_TRUE(parse_fading_mode("group", &m));
   EXPECT_EQ(m, FadingOptions::Mode::PerGroup);

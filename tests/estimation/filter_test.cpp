@@ -259,14 +259,11 @@ TEST(Filter, CoastingReportsAndGrowsUncertainty) {
 }
 
 TEST(Filter, OptionsValidation) {
+  test::expect_options_validation<FilterOptions>(
+      {{"noise scales", [](FilterOptions& o) { o.q_scale = 0; }},
+       {"reject_probability", [](FilterOptions& o) { o.robust.reject_probability = 0.5; }}});
   FilterOptions o;
-  std::string err;
-  EXPECT_TRUE(o.IsValid(&err)) << err;
-  o.q_scale = 0;
-  EXPECT_FALSE(o.IsValid(&err));
-  o = {};
   o.robust.reject_probability = 0.5;
-  EXPECT_FALSE(o.IsValid(&err));
   EXPECT_THROW(ErrorStateFilter{o}, std::invalid_argument);
 }
 

@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "test_utils.h"
 #include "vinav/frontend/absolute_orientation.h"
 #include "vinav/sensors/geometry.h"
 
@@ -166,12 +167,8 @@ TEST(AbsoluteOrientation, WeightsDownWeightAnOutlier) {
 }
 
 TEST(AbsoluteOrientation, OptionsValidateAndMethodNamesRoundTrip) {
-  AbsoluteOrientationOptions o;
-  std::string why;
-  EXPECT_TRUE(o.IsValid(&why));
-  o.max_iterations = 0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("max_iterations"), std::string::npos);
+  test::expect_options_validation<AbsoluteOrientationOptions>(
+      {{"max_iterations", [](AbsoluteOrientationOptions& o) { o.max_iterations = 0; }}});
   for (auto m : {AbsoluteOrientationMethod::ClosedForm, AbsoluteOrientationMethod::PaperAdjustment,
                  AbsoluteOrientationMethod::FourPoint}) {
     AbsoluteOrientationMethod back;

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "test_utils.h"
+
 namespace vinav {
 namespace {
 
@@ -99,18 +101,12 @@ TEST(DogDetector, CapAndBucketingKeepTheStrongestSpreadOut) {
 }
 
 TEST(DogDetector, OptionsValidation) {
-  DogDetectorOptions o;
-  std::string why;
-  EXPECT_TRUE(o.IsValid(&why)) << why;
-  o.layers_per_octave = 0;
-  EXPECT_FALSE(o.IsValid(&why));
-  o = {};
-  o.grid_cols = 3;
-  o.grid_rows = 0;
-  EXPECT_FALSE(o.IsValid(&why));
-  o = {};
+  using O = DogDetectorOptions;
+  test::expect_options_validation<O>({{"layers_per_octave", [](O& o) { o.layers_per_octave = 0; }},
+                                      {"grid_rows", [](O& o) { o.grid_cols = 3, o.grid_rows = 0; }},
+                                      {"assumed_blur", [](O& o) { o.assumed_blur = o.sigma; }}});
+  O o;
   o.assumed_blur = o.sigma;
-  EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THROW(DogDetector{o}, std::invalid_argument);
 }
 

@@ -165,15 +165,10 @@ TEST(VisualOdometry, CollinearPointsAreDegenerateNotACrash) {
 }
 
 TEST(VisualOdometry, OptionsValidate) {
+  test::expect_options_validation<VoOptions>({{"local_keyframes", [](VoOptions& o) { o.local_keyframes = 0; }},
+                                              {"min_inliers", [](VoOptions& o) { o.ransac.min_inliers = 1; }}});
   VoOptions o;
-  std::string why;
-  EXPECT_TRUE(o.IsValid(&why)) << why;
-  o.local_keyframes = 0;
-  EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("local_keyframes"), std::string::npos);
-  o = VoOptions{};
   o.ransac.min_inliers = 1;
-  EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THROW(VisualOdometry(fr1(), o, make_feature_extractor(FeatureOptions{})), std::invalid_argument);
   EXPECT_THROW(VisualOdometry(fr1(), VoOptions{}, nullptr), std::invalid_argument);
   VoMode m;

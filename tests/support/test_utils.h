@@ -6,6 +6,8 @@
 #include <functional>
 #include <gtest/gtest.h>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace vinav::test {
 
@@ -38,6 +40,20 @@ inline void expect_jacobian_near(const std::string& name, const Eigen::MatrixXd&
   ASSERT_EQ(analytic.cols(), numeric.cols()) << name;
   const double err = (analytic - numeric).cwiseAbs().maxCoeff();
   EXPECT_LT(err, tol) << name << ": analytic\n" << analytic << "\nnumeric\n" << numeric;
+}
+
+/// The defaults of an options struct are valid, and each mutation makes IsValid fail with a message naming its key.
+template <class Options>
+void expect_options_validation(const std::vector<std::pair<std::string, std::function<void(Options&)>>>& bad) {
+  std::string why;
+  EXPECT_TRUE(Options{}.IsValid(&why)) << why;
+  for (const auto& [key, mutate] : bad) {
+    Options o{};
+    mutate(o);
+    std::string message;
+    EXPECT_FALSE(o.IsValid(&message)) << key;
+    EXPECT_NE(message.find(key), std::string::npos) << "'" << message << "' should name " << key;
+  }
 }
 
 }  // namespace vinav::test

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstdint>
+#include <initializer_list>
 #include <sstream>
 
 #include "vinav/eval/config.h"
@@ -21,6 +22,13 @@ template <typename E>
 struct EnumNames {
   std::vector<std::pair<std::string, E>> names;
 };
+/// The names of enum values as their to_string() spells them (one spelling for reading, writing and messages).
+template <typename E>
+EnumNames<E> named(std::initializer_list<E> values) {
+  EnumNames<E> n;
+  for (E e : values) n.names.emplace_back(to_string(e), e);
+  return n;
+}
 
 // ---------------------------------------------------------------------------------------------------------------
 // The field lists. A visitor V provides value(key, field, constraint, comment) and section(key, comment, body).
@@ -52,8 +60,7 @@ void visit(V& v, DogDetectorOptions& o) {
 template <typename V>
 void visit(V& v, RingDescriptorOptions& o) {
   v.value("variant", o.variant,
-          EnumNames<RingVariant>{{{to_string(RingVariant::kPaper), RingVariant::kPaper},
-                                  {to_string(RingVariant::kRadial), RingVariant::kRadial}}},
+          named({RingVariant::kPaper, RingVariant::kRadial}),
           "paper (sorted bins, fixed radius) | radial (RIFT-style)");
   v.value("rings", o.rings, IntRange{1, 32}, "concentric rings (paper: 8)");
   v.value("angle_bins", o.angle_bins, IntRange{2, 64}, "orientation bins per ring (paper: 8)");
@@ -99,9 +106,7 @@ template <typename V>
 void visit(V& v, AbsoluteOrientationOptions& o) {
   using M = AbsoluteOrientationMethod;
   v.value("method", o.method,
-          EnumNames<M>{{{to_string(M::ClosedForm), M::ClosedForm},
-                        {to_string(M::PaperAdjustment), M::PaperAdjustment},
-                        {to_string(M::FourPoint), M::FourPoint}}},
+          named({M::ClosedForm, M::PaperAdjustment, M::FourPoint}),
           "closed_form (Umeyama) | paper (angle adjustment) | four_point");
   v.value("estimate_scale", o.estimate_scale, "similarity instead of rigid (must be false for RANSAC)");
   v.value("max_iterations", o.max_iterations, IntRange{1, 10000}, "paper: Gauss-Newton iterations at most");
@@ -141,8 +146,7 @@ void visit(V& v, PoseRefinementOptions& o) {
 template <typename V>
 void visit(V& v, VoOptions& o) {
   v.value("mode", o.mode,
-          EnumNames<VoMode>{{{to_string(VoMode::FrameToKeyframe), VoMode::FrameToKeyframe},
-                             {to_string(VoMode::FrameToFrame), VoMode::FrameToFrame}}},
+          named({VoMode::FrameToKeyframe, VoMode::FrameToFrame}),
           "frame_to_keyframe | frame_to_frame");
   v.section("matching", "descriptor matching for the initial guess", [&](auto& s) { visit(s, o.matching); });
   v.section("depth", "how depth is read at a keypoint", [&](auto& s) { visit(s, o.depth); });
@@ -190,8 +194,7 @@ template <typename V>
 void visit(V& v, FadingOptions& o) {
   using M = FadingOptions::Mode;
   v.value("mode", o.mode,
-          EnumNames<M>{{{to_string(M::Off), M::Off}, {to_string(M::Single), M::Single},
-                        {to_string(M::PerGroup), M::PerGroup}}},
+          named({M::Off, M::Single, M::PerGroup}),
           "off = plain EKF (same code) | single | group");
   v.value("rho", o.rho, Bounds{0.0, 1.0, true, true}, "forgetting factor of V (0.95: ~20 epochs)");
   v.value("beta", o.beta, Bounds::non_negative(), "softening factor on R in N = V - HQH' - beta R");
@@ -232,7 +235,7 @@ void visit(V& v, FilterOptions& o) {
 template <typename V>
 void visit(V& v, CouplingOptions& o) {
   using M = CouplingOptions::Mode;
-  v.value("mode", o.mode, EnumNames<M>{{{"absolute", M::Absolute}, {"relative", M::Relative}}},
+  v.value("mode", o.mode, named({M::Absolute, M::Relative}),
           "absolute (the paper's) | relative (VO motion vs SINS motion, by clone)");
   // T_b_c, td_s: not keys here; they come from the calibration section.
   v.value("world_is_filter_world", o.world_is_filter_world, "true: fixes already in W; false: VO, anchored");

@@ -169,36 +169,31 @@ TEST(EurocFusion, ForwardFusedAteNisAndBiases) {
     for (const StampedPose& f : fx) rs += (f.p - nearest_state(d.states, f.t, 1000)->p).squaredNorm();
     raw_fix[s] = std::sqrt(rs / fx.size());
     if (s == 0) {
-      // Biases against state_20hz after 30 s.
-      double eg = 0, ea = 0;
-      int n = 0;
-      for (size_t i = 0; i < out.epoch_states.size(); ++i) {
-        if (out.epoch_states[i].t < fx.front().t + 30'000'000'000LL) continue;
-        const auto r = nearest_state(d.states, out.epoch_states[i].t, 1000);
-        if (!r) continue;
-        eg += (out.epoch_states[i].bg - r->bg).squaredNorm();
-        ea += (out.epoch_states[i].ba - r->ba).squaredNorm();
-        ++n;
-      }
+      // Biases against state_20hz after 30 s: RMS differences (gyro, accel) over the epochs then.
+      auto bias_rms = [&](const FusionOutput& o, int* epochs) {
+        double eg = 0, ea = 0;
+        int n = 0;
+        for (const NavState& e : o.epoch_states) {
+          if (e.t < fx.front().t + 30'000'000'000LL) continue;
+          const auto r = nearest_state(d.states, e.t, 1000);
+          if (!r) continue;
+          eg += (e.bg - r->bg).squaredNorm();
+          ea += (e.ba - r->ba).squaredNorm();
+          ++n;
+        }
+        *epochs = n;
+        return Eigen::Vector2d(std::sqrt(eg / n), std::sqrt(ea / n));
+      };
+      int n = 0, n_zero = 0;
+      const Eigen::Vector2d b_state = bias_rms(out, &n), b_zero = bias_rms(out_fix, &n_zero);
       std::printf("bias RMS difference vs state_20hz after 30 s (seed 1, %d epochs): gyro %.2e rad/s, accel %.3f m/s^2\n",
-                  n, std::sqrt(eg / n), std::sqrt(ea / n));
-      const FusionOutput z = run(euroc_options(), meas, false);
-      double eg2 = 0, ea2 = 0;
-      int n2 = 0;
-      for (size_t i = 0; i < z.epoch_states.size(); ++i) {
-        if (z.epoch_states[i].t < fx.front().t + 30'000'000'000LL) continue;
-        const auto r = nearest_state(d.states, z.epoch_states[i].t, 1000);
-        if (!r) continue;
-        eg2 += (z.epoch_states[i].bg - r->bg).squaredNorm();
-        ea2 += (z.epoch_states[i].ba - r->ba).squaredNorm();
-        ++n2;
-      }
+                  n, b_state[0], b_state[1]);
       std::printf("  the same, biases started at zero: gyro %.2e rad/s, accel %.3f m/s^2; final bg %s vs ref %s\n",
-                  std::sqrt(eg2 / n2), std::sqrt(ea2 / n2),
-                  fmt_vec(z.epoch_states.back().bg).c_str(),
-                  fmt_vec(nearest_state(d.states, z.epoch_states.back().t, 1000)->bg).c_str());
-      EXPECT_LT(std::sqrt(eg / n), 2e-3);
-      std::printf("filter CPU %.3f s for %d IMU samples and %d epochs (%.0f samples/s incl. updates)\n",
+                  b_zero[0], b_zero[1], fmt_vec(out_fix.epoch_states.back().bg).c_str(),
+                  fmt_vec(nearest_state(d.states, out_fix.epoch_states.back().t, 1000)->bg).c_str());
+      EXPECT_LT(b_state[0], 2e-3);
+      std::printf("filter CPU %.3f s for %d IMU samples and %d epochs (%.0f samples/s incl. updates and the RTS "
+                  "smoother)\n",
                   out.cpu_seconds, out.counts.imu_samples, out.counts.epochs,
                   out.counts.imu_samples / out.cpu_seconds);
     }

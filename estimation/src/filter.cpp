@@ -249,7 +249,10 @@ void ErrorStateFilter::remove_clones_before(Timestamp t) {
 
 EpochReport ErrorStateFilter::coast() {
   cov_.propagate(phi_acc_, q_acc_, Eigen::VectorXd::Ones(cov_.dim()));
-  if (log_) log_prior(phi_acc_), log_posterior();
+  if (log_) {
+    log_prior(phi_acc_);
+    log_posterior();  // coasting: the posterior is the prior
+  }
   finish_epoch();
   EpochReport rep;
   rep.t = x_.t;

@@ -26,7 +26,6 @@ SmoothedStates rts_smooth(const std::vector<TransitionRecord>& records) {
     const Mat15 C = llt.solve(next.phi * cur.P_posterior).transpose();
     const Vec15 d = next.prior.boxminus(s.states[k + 1]);
     s.states[k] = cur.posterior.boxplus(C * d);
-    s.states[k].t = cur.posterior.t;
     const Mat15 P = cur.P_posterior + C * (s.covariances[k + 1] - next.P_prior) * C.transpose();
     s.covariances[k] = 0.5 * (P + P.transpose());
   }
@@ -38,17 +37,25 @@ std::vector<StampedPose> smooth_trajectory(const std::vector<StampedPose>& forwa
                                            const SmoothedStates& smoothed) {
   std::vector<StampedPose> out = forward;
   if (records.empty()) return out;
-  size_t k = 0;  // the interval [records[k], records[k + 1]) holding the pose
+  // The corrections at both ends of the interval [records[k], records[k + 1]) holding the pose, once per interval:
+  // right after record k, and just before record k + 1.
+  const size_t last = records.size() - 1;
+  auto correction_after = [&](size_t i) { return records[i].posterior.boxminus(smoothed.states[i]); };
+  auto correction_before = [&](size_t i) { return records[i].prior.boxminus(smoothed.states[i]); };
+  size_t k = 0;
+  Vec15 d0 = correction_after(0), d1 = last > 0 ? correction_before(1) : d0;
   for (StampedPose& pose : out) {
     if (pose.t < records.front().posterior.t) continue;
-    while (k + 1 < records.size() && records[k + 1].posterior.t <= pose.t) ++k;
-    const Vec15 d0 = records[k].posterior.boxminus(smoothed.states[k]);  // correction right after record k
-    if (k + 1 >= records.size()) {
+    while (k < last && records[k + 1].posterior.t <= pose.t) {
+      ++k;
+      d0 = correction_after(k);
+      if (k < last) d1 = correction_before(k + 1);
+    }
+    if (k >= last) {
       pose.p += d0.segment<3>(kDp);
       pose.q = (pose.q * so3_exp(d0.segment<3>(kPhi))).normalized();
       continue;
     }
-    const Vec15 d1 = records[k + 1].prior.boxminus(smoothed.states[k + 1]);  // just before record k + 1
     const double T = (records[k + 1].posterior.t - records[k].posterior.t) * 1e-9;
     const double u = T > 0 ? (pose.t - records[k].posterior.t) * 1e-9 / T : 0.0;
     const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u, h01 = -2 * u * u * u + 3 * u * u,

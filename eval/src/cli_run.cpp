@@ -48,27 +48,24 @@ void run_vo_and_fusion(RunCliOptions& o) {
   fs::create_directories(o.out, ec);
   if (ec || !fs::is_directory(o.out)) throw InputError(o.out, 0, "cannot create the output folder: " + ec.message());
 
-  CameraImuCalibration calibration;
-  if (!o.config.empty() && o.dataset.empty()) {  // fixes: the file's filter, coupling, fusion and imu sections
-    const VoRunConfig config = load_vo_run_config(o.config, o.method);
+  // One pipeline file for both parts: VO sections for the VO, the imu/filter/coupling/fusion/alignment ones for
+  // the fusion (whose flags override them only where given).
+  VoRunConfig config = default_vo_run_config(o.method.empty() ? "default" : o.method);
+  if (!o.config.empty()) {
+    config = load_vo_run_config(o.config, o.method);
     o.fusion.base = config.fusion;
     o.fusion.base_alignment = config.alignment;
   }
+  CameraImuCalibration calibration;
   if (!o.dataset.empty()) {
     std::vector<RunInput> inputs = {{"dataset", o.dataset, false}};
     for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt"})
       if (fs::exists(fs::path(o.dataset) / f)) inputs.push_back({f, fs::path(o.dataset) / f, false});
-    VoRunConfig config = default_vo_run_config(o.method.empty() ? "default" : o.method);
     if (!o.config.empty()) {
-      config = load_vo_run_config(o.config, o.method);
       inputs.push_back({"config", config.sources[0], true});
       for (size_t i = 1; i < config.sources.size(); ++i) inputs.push_back({"config_include", config.sources[i], true});
     }
     calibration = config.calibration;
-    if (!o.config.empty()) {
-      o.fusion.base = config.fusion;
-      o.fusion.base_alignment = config.alignment;
-    }
     VoRunOptions ro;
     ro.dataset = o.dataset;
     ro.features = config.features;
@@ -121,8 +118,8 @@ void run_vo_and_fusion(RunCliOptions& o) {
     }
     if (!o.fusion.imu_path.empty()) {
       const std::vector<PoseMeasurement> vo =
-          o.fusion.effective().coupling.mode == CouplingOptions::Mode::Relative ? run.relative_measurements()
-                                                                                 : run.absolute_measurements();
+          o.fusion.coupling_mode() == CouplingOptions::Mode::Relative ? run.relative_measurements()
+                                                                       : run.absolute_measurements();
       run_fusion(o.fusion, o.out, &vo, calibration);
     }
   } else {
@@ -141,8 +138,9 @@ void add_run_command(CLI::App& app) {
       "--poses (no --dataset), pose fixes are fused instead of images.");
   cmd->add_option("--dataset", o->dataset, "TUM RGB-D folder (rgb.txt, depth.txt, optional groundtruth.txt)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--config", o->config, "pipeline YAML (config/pipelines/default.yaml: camera, calibration, imu, features, vo, filter, coupling, "
-                  "fusion, alignment); fusion flags given on the command line override its values")
+  cmd->add_option("--config", o->config,
+                  "pipeline YAML (config/pipelines/default.yaml: camera, calibration, imu, features, vo, filter, "
+                  "coupling, fusion, alignment); fusion flags given on the command line override its values")
       ->check(CLI::ExistingFile);
   cmd->add_option("--camera", o->camera, "camera YAML (e.g. config/cameras/tum_fr1.yaml); overrides --config's")
       ->check(CLI::ExistingFile);

@@ -39,18 +39,24 @@ bool FusionCliOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool FusionCliOptions::uses(const char* flag) const { return !base || given.count(flag) > 0; }
+
+CouplingOptions::Mode FusionCliOptions::coupling_mode() const {
+  CouplingOptions::Mode m = base ? base->coupling.mode : CouplingOptions{}.mode;
+  if (uses("--coupling")) parse_coupling_mode(coupling, &m);
+  return m;
+}
+
 FusionOptions FusionCliOptions::effective() const {
   FusionOptions fo = base ? *base : FusionOptions{};
-  // Without a pipeline file every flag's value counts (with its default); with one, only the flags given.
-  auto use = [&](const char* flag) { return !base || given.count(flag) > 0; };
   if (!imu_config.empty()) fo.filter.imu = load_imu(imu_config);
-  if (use("--gyro-noise-scale")) fo.filter.gyro_noise_scale = gyro_noise_scale;
-  if (use("--accel-noise-scale")) fo.filter.accel_noise_scale = accel_noise_scale;
-  if (use("--fading")) parse_fading_mode(fading, &fo.filter.fading.mode);
-  if (use("--no-robust")) fo.filter.robust.mode = robust ? RobustOptions::Mode::Huber : RobustOptions::Mode::Off;
-  if (use("--coupling")) parse_coupling_mode(coupling, &fo.coupling.mode);
-  if (use("--td")) fo.coupling.td_s = td_s;
-  if (use("--zupt")) fo.zupt = zupt;
+  if (uses("--gyro-noise-scale")) fo.filter.gyro_noise_scale = gyro_noise_scale;
+  if (uses("--accel-noise-scale")) fo.filter.accel_noise_scale = accel_noise_scale;
+  if (uses("--fading")) parse_fading_mode(fading, &fo.filter.fading.mode);
+  if (uses("--no-robust")) fo.filter.robust.mode = robust ? RobustOptions::Mode::Huber : RobustOptions::Mode::Off;
+  fo.coupling.mode = coupling_mode();
+  if (uses("--td")) fo.coupling.td_s = td_s;
+  if (uses("--zupt")) fo.zupt = zupt;
   fo.smooth = smooth;
   return fo;
 }
@@ -157,7 +163,6 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
                      fmt::format("none of the {} measurements of {} lies inside the IMU log's span {} – {} s (td {} s)",
                                  given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1),
                                  fo.coupling.td_s));
-  if (fixes && measurements.empty()) throw InputError(cli.poses_path, 0, "no poses");
   if (outside > 0)
     say(fmt::format("fusion: {} of {} measurements of {} lie outside the IMU log's span {} – {} s: not used", outside,
                     given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1)));

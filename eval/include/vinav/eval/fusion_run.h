@@ -52,6 +52,10 @@ struct FusionCliOptions {
   bool IsValid(std::string* error) const;
   /// The filter, coupling and fusion options this run uses: `base` (or the command-line defaults) with the given flags.
   FusionOptions effective() const;
+  /// effective().coupling.mode without reading any file (which measurements the VO must hand over).
+  CouplingOptions::Mode coupling_mode() const;
+  /// Whether a flag's value applies: always without a pipeline file, otherwise only when it was given.
+  bool uses(const char* flag) const;
 };
 
 /// Adds --imu, --poses, --pose-sigma-m, --pose-sigma-deg, --imu-config, --gyro-noise-scale, --accel-noise-scale,

@@ -58,6 +58,7 @@ function(vinav_library name folder)
 endfunction()
 
 add_subdirectory(sensors)
+add_subdirectory(sensors/live)
 add_subdirectory(frontend)
 add_subdirectory(estimation)
 add_subdirectory(eval)

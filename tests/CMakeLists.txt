@@ -14,7 +14,7 @@ target_compile_definitions(vinav_test_support INTERFACE
   VINAV_TEST_DATA_DIR="${VINAV_TEST_DATA_DIR}" VINAV_SHARED_DATA="${VINAV_SHARED_DATA}"
   VINAV_BINARY="${CMAKE_BINARY_DIR}/vinav")
 
-foreach(lib sensors frontend estimation eval)
+foreach(lib sensors live frontend estimation eval)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cpp)
   if(test_sources)
     add_executable(vinav_${lib}_tests ${test_sources})

@@ -7,6 +7,7 @@
 
 #include "text_parse.h"
 #include "vinav/sensors/atomic_file.h"
+#include "vinav/sensors/imu_csv_line.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
@@ -45,82 +46,84 @@ bool looks_like_header(std::string_view first_field) {
 
 }  // namespace
 
+ImuCsvLineParser::ImuCsvLineParser(std::filesystem::path source, BadRecordPolicy policy)
+    : source_(std::move(source)), policy_(policy) {}
+ImuCsvLineParser::~ImuCsvLineParser() = default;
+ImuCsvLineParser::ImuCsvLineParser(ImuCsvLineParser&&) noexcept = default;
+ImuCsvLineParser& ImuCsvLineParser::operator=(ImuCsvLineParser&&) noexcept = default;
+
+std::optional<ImuSample> ImuCsvLineParser::parse(std::string_view raw, int line_no) {
+  if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
+  const std::string_view line = detail::trim(raw);
+  if (line.empty()) return std::nullopt;
+  if (line.front() == '#') {
+    // "#timestamp [ns],..." (EuRoC) declares ns; a header naming "[s]" declares seconds.
+    if (!format_known_ && !seen_data_or_header_) {
+      if (line.find("[ns]") != std::string_view::npos) {
+        stamps_in_ns_ = true;
+        format_known_ = true;
+      } else if (line.find("[s]") != std::string_view::npos) {
+        stamps_in_ns_ = false;
+        format_known_ = true;
+      }
+    }
+    return std::nullopt;
+  }
+  detail::split_csv(line, &fields_);
+  if (!seen_data_or_header_ && looks_like_header(fields_[0].text)) {
+    seen_data_or_header_ = true;  // a plain "t,wx,wy,wz,ax,ay,az" column-name line
+    return std::nullopt;
+  }
+  seen_data_or_header_ = true;
+  auto bad = [&](int column, const std::string& what) -> std::optional<ImuSample> {
+    const std::string msg = "column " + std::to_string(column) + ": " + what;
+    if (!policy_.skip_bad) throw InputError(source_, line_no, msg);
+    skipped_.add(source_.string() + ":" + std::to_string(line_no) + ": " + msg);
+    return std::nullopt;
+  };
+  if (fields_.size() != 7)
+    return bad(1, "expected 7 comma-separated fields 't,wx,wy,wz,ax,ay,az', got " + std::to_string(fields_.size()));
+  if (!format_known_) {
+    // EuRoC stamps are integers of 19 digits; a seconds stamp is a decimal (or a small integer).
+    stamps_in_ns_ = all_digits(fields_[0].text) && fields_[0].text.size() >= 13;
+    format_known_ = true;
+  }
+  const std::optional<Timestamp> t = stamps_in_ns_ ? parse_ns(fields_[0].text) : parse_seconds_to_ns(fields_[0].text);
+  if (!t)
+    return bad(fields_[0].column,
+               "timestamp " + detail::quoted(fields_[0].text) +
+                   (stamps_in_ns_ ? " is not an integer of nanoseconds (the stream's first record is)"
+                                  : " is not a decimal number of seconds (the stream's first record is)"));
+  ImuSample s;
+  s.t = *t;
+  static const char* kNames[6] = {"wx", "wy", "wz", "ax", "ay", "az"};
+  for (int k = 0; k < 6; ++k) {
+    const detail::Field& f = fields_[k + 1];
+    const std::optional<double> v = detail::parse_double(f.text);
+    if (!v) return bad(f.column, std::string(kNames[k]) + " " + detail::quoted(f.text) + " is not a number");
+    if (!std::isfinite(*v))
+      return bad(f.column, std::string(kNames[k]) + " is " + detail::quoted(f.text) + ", expected a finite number");
+    (k < 3 ? s.gyro[k] : s.accel[k - 3]) = *v;
+  }
+  if (have_last_ && s.t <= last_t_)
+    return bad(fields_[0].column, "timestamp " + std::string(fields_[0].text) +
+                                      (s.t == last_t_ ? " duplicates" : " is earlier than") + " the stamp of line " +
+                                      std::to_string(last_line_));
+  have_last_ = true;
+  last_t_ = s.t;
+  last_line_ = line_no;
+  return s;
+}
+
 ImuLog read_imu_csv(const std::filesystem::path& path, const BadRecordPolicy& policy) {
   const std::string text = detail::read_text_file(path);
   ImuLog log;
-  std::vector<detail::Field> fields;
-  bool format_known = false;
-  bool seen_data_or_header = false;
-  int prev_line = 0;
-  detail::for_each_line(text, [&](int line_no, std::string_view raw) {
-    const std::string_view line = detail::trim(raw);
-    if (line.empty()) return;
-    if (line.front() == '#') {
-      // "#timestamp [ns],..." (EuRoC) declares ns; a header naming "[s]" declares seconds.
-      if (!format_known && !seen_data_or_header) {
-        if (line.find("[ns]") != std::string_view::npos) {
-          log.stamps_in_ns = true;
-          format_known = true;
-        } else if (line.find("[s]") != std::string_view::npos) {
-          log.stamps_in_ns = false;
-          format_known = true;
-        }
-      }
-      return;
-    }
-    detail::split_csv(line, &fields);
-    if (!seen_data_or_header && looks_like_header(fields[0].text)) {
-      seen_data_or_header = true;  // a plain "t,wx,wy,wz,ax,ay,az" column-name line
-      return;
-    }
-    seen_data_or_header = true;
-    auto bad = [&](int column, const std::string& what) {
-      const std::string msg = "column " + std::to_string(column) + ": " + what;
-      if (!policy.skip_bad) throw InputError(path, line_no, msg);
-      log.skipped.add(path.string() + ":" + std::to_string(line_no) + ": " + msg);
-    };
-    if (fields.size() != 7) {
-      bad(1, "expected 7 comma-separated fields 't,wx,wy,wz,ax,ay,az', got " + std::to_string(fields.size()));
-      return;
-    }
-    if (!format_known) {
-      // EuRoC stamps are integers of 19 digits; a seconds stamp is a decimal (or a small integer).
-      log.stamps_in_ns = all_digits(fields[0].text) && fields[0].text.size() >= 13;
-      format_known = true;
-    }
-    const std::optional<Timestamp> t =
-        log.stamps_in_ns ? parse_ns(fields[0].text) : parse_seconds_to_ns(fields[0].text);
-    if (!t) {
-      bad(fields[0].column, "timestamp " + detail::quoted(fields[0].text) +
-                                (log.stamps_in_ns ? " is not an integer of nanoseconds (the file's first record is)"
-                                                  : " is not a decimal number of seconds (the file's first record is)"));
-      return;
-    }
-    ImuSample s;
-    s.t = *t;
-    static const char* kNames[6] = {"wx", "wy", "wz", "ax", "ay", "az"};
-    for (int k = 0; k < 6; ++k) {
-      const detail::Field& f = fields[k + 1];
-      const std::optional<double> v = detail::parse_double(f.text);
-      if (!v) {
-        bad(f.column, std::string(kNames[k]) + " " + detail::quoted(f.text) + " is not a number");
-        return;
-      }
-      if (!std::isfinite(*v)) {
-        bad(f.column, std::string(kNames[k]) + " is " + detail::quoted(f.text) + ", expected a finite number");
-        return;
-      }
-      (k < 3 ? s.gyro[k] : s.accel[k - 3]) = *v;
-    }
-    if (!log.samples.empty() && s.t <= log.samples.back().t) {
-      bad(fields[0].column, "timestamp " + std::string(fields[0].text) +
-                                (s.t == log.samples.back().t ? " duplicates" : " is earlier than") +
-                                " the stamp of line " + std::to_string(prev_line));
-      return;
-    }
-    prev_line = line_no;
-    log.samples.push_back(s);
+  ImuCsvLineParser parser(path, policy);
+  detail::for_each_line(text, [&](int line_no, std::string_view line) {
+    if (std::optional<ImuSample> s = parser.parse(line, line_no)) log.samples.push_back(*s);
   });
+  log.stamps_in_ns = parser.stamps_in_ns();
+  log.skipped = parser.skipped();
   return log;
 }
 

@@ -27,6 +27,12 @@ foreach(lib sensors live frontend estimation eval)
   endif()
 endforeach()
 
+# The live tests replay fakenect recordings in a child process through Debian's fakenect libfreenect build.
+if(TARGET vinav_live_tests)
+  pkg_get_variable(FREENECT_LIBDIR libfreenect libdir)
+  target_compile_definitions(vinav_live_tests PRIVATE VINAV_FAKENECT_DIR="${FREENECT_LIBDIR}/fakenect")
+endif()
+
 option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)
 if(VINAV_BUILD_SLOW_CHECKS)
 # Accuracy runs: each file is its own GoogleTest program on ../shared/data.

@@ -61,6 +61,7 @@ add_subdirectory(sensors)
 add_subdirectory(sensors/live)
 add_subdirectory(frontend)
 add_subdirectory(estimation)
+add_subdirectory(estimation/graph)
 add_subdirectory(eval)
 
 if(VINAV_BUILD_TESTS)

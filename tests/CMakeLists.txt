@@ -14,7 +14,7 @@ target_compile_definitions(vinav_test_support INTERFACE
   VINAV_TEST_DATA_DIR="${VINAV_TEST_DATA_DIR}" VINAV_SHARED_DATA="${VINAV_SHARED_DATA}"
   VINAV_BINARY="${CMAKE_BINARY_DIR}/vinav")
 
-foreach(lib sensors live frontend estimation eval)
+foreach(lib sensors live frontend estimation graph eval)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cpp)
   if(test_sources)
     add_executable(vinav_${lib}_tests ${test_sources})
@@ -40,7 +40,7 @@ file(GLOB accuracy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/accurac
 foreach(src ${accuracy_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE vinav_eval vinav_test_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE vinav_eval vinav_graph vinav_test_support GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS accuracy TIMEOUT 3600)
 endforeach()
@@ -50,7 +50,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_be
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE vinav_eval vinav_test_support benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE vinav_eval vinav_graph vinav_test_support benchmark::benchmark benchmark::benchmark_main)
   add_test(NAME ${name} COMMAND ${name} --benchmark_counters_tabular=true)
   set_tests_properties(${name} PROPERTIES LABELS bench TIMEOUT 3600)
 endforeach()

@@ -1,0 +1,29 @@
+// Full batch smoother: every keyframe of the run in one Ceres problem (IMU preintegration, bias walk, prior, pose
+// factors), solved by sparse Cholesky on SuiteSparse; the filter's batch check.
+#pragma once
+
+#include <vector>
+
+#include "vinav/estimation/graph/keyframe_plan.h"
+
+namespace vinav {
+
+struct GraphCounts {
+  int keyframes = 0, imu_factors = 0, absolute = 0, relative = 0;
+  int skipped_status = 0, skipped_outside = 0;
+};
+
+struct BatchOutput {
+  bool ok = false;                 ///< solved and usable; otherwise `report.message` says why
+  GraphSolveReport report;
+  std::vector<NavState> keyframes;   ///< the solution at every keyframe
+  std::vector<StampedPose> body;     ///< T_w_b at the IMU rate through them (imu_rate_trajectory, blended)
+  GraphCounts counts;
+};
+
+/// Solves the run from x0 (prior N(x0, P0), the gauge) over the measurements and the IMU log. A degenerate plan
+/// (see plan_degeneracy) is reported, not solved. Throws std::invalid_argument for invalid options.
+BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
+                      const GraphOptions& options, const NavState& x0, const Mat15& P0);
+
+}  // namespace vinav

@@ -1,0 +1,29 @@
+// Options of the graph smoothers (batch and sliding window): noise model, keyframes, robust loss, solver.
+#pragma once
+
+#include <string>
+
+#include "vinav/estimation/coupling.h"
+#include "vinav/estimation/graph/factor_graph.h"
+
+namespace vinav {
+
+struct GraphOptions {
+  ImuNoiseParams imu;                  ///< densities and bias random walks (τ must be 0)
+  double gyro_noise_scale = 1.0;       ///< × gyro white-noise density, as FilterOptions (EuRoC: 3)
+  double accel_noise_scale = 1.0;      ///< × accel white-noise density, as FilterOptions (EuRoC: 10)
+  SinsOptions sins;                    ///< discretisation and gravity: the same as the filter's
+  CouplingOptions coupling;            ///< T_b_c, td; absolute poses must be in W (world_is_filter_world)
+  double keyframe_period_s = 0.0;      ///< extra keyframes between measurements every this many s (0: none)
+  double min_keyframe_gap_s = 0.012;   ///< a measurement closer than this to the previous keyframe reuses it
+  double huber_probability = 0.99;     ///< Huber threshold on the pose factors: √χ²(6, p) σ (0: no robust loss)
+  int min_absolute_measurements = 2;   ///< fewer (and no relative ones): reported as degenerate, not solved
+  GraphSolverOptions solver;
+  bool IsValid(std::string* error) const;
+  /// The process noise of the filter with the same scales (ProcessNoise::from).
+  ProcessNoise noise() const { return ProcessNoise::from(imu, gyro_noise_scale, accel_noise_scale); }
+  /// The Huber threshold in σ of the whitened 6-D residual (0 when off).
+  double huber_sigma() const;
+};
+
+}  // namespace vinav

@@ -1,0 +1,34 @@
+// A keyframe of the factor graph: the parameter blocks Ceres optimises (pose, velocity, gyro and accel bias).
+//
+// Pose block, 7 doubles: [qx qy qz qw  px py pz] = R_w_b (Eigen's quaternion order) and p of B in W, on the
+// ProductManifold of EigenQuaternionManifold and EuclideanManifold<3>. Ceres' own tangent of that manifold is used
+// only inside its solver; every residual, prior and covariance here is written in the vinav error state of the
+// keyframe, x = [δp, δv, φ, δb_g, δb_a] with R = R̂·Exp(φ) (NavState::boxplus), and ambient_lift() maps it to the
+// parameter blocks.
+#pragma once
+
+#include <array>
+
+#include "vinav/estimation/sins.h"
+
+namespace vinav {
+
+/// Which parameter block of a keyframe.
+enum class KeyframeBlock : int { Pose = 0, Velocity = 1, GyroBias = 2, AccelBias = 3 };
+
+struct Keyframe {
+  Timestamp t = 0;
+  std::array<double, 7> pose{0, 0, 0, 1, 0, 0, 0};
+  std::array<double, 3> v{0, 0, 0}, bg{0, 0, 0}, ba{0, 0, 0};
+
+  static Keyframe from(const NavState& x);
+  NavState state() const;
+  double* block(KeyframeBlock b);
+  const double* block(KeyframeBlock b) const;
+  static int block_size(KeyframeBlock b) { return b == KeyframeBlock::Pose ? 7 : 3; }
+};
+
+/// ∂(parameter block) / ∂(vinav error state x, 15) at the keyframe's value: block_size(b) × 15.
+Eigen::MatrixXd ambient_lift(const Keyframe& k, KeyframeBlock b);
+
+}  // namespace vinav

@@ -1,0 +1,51 @@
+// Which keyframes a run gets and which measurements attach to each; the step that adds one keyframe with its
+// factors to a graph (shared by the batch and the sliding window, so both see exactly the same problem).
+#pragma once
+
+#include <vector>
+
+#include "vinav/estimation/graph/factor_graph.h"
+#include "vinav/estimation/graph/graph_options.h"
+
+namespace vinav {
+
+/// A pose measurement in the body frame, on the IMU clock, attached to a keyframe.
+struct BodyPoseMeasurement {
+  Timestamp t_ref = 0, t_cur = 0;  ///< IMU clock; equal for an absolute pose
+  Pose T;                          ///< T_w_b (absolute) or T_bref_bcur (relative)
+  Mat6 cov = Mat6::Identity();     ///< of [dp; dθ]
+  bool absolute() const { return t_ref == t_cur; }
+};
+
+struct PlannedKeyframe {
+  Timestamp t = 0;
+  std::vector<BodyPoseMeasurement> measurements;
+};
+
+struct KeyframePlan {
+  std::vector<PlannedKeyframe> keyframes;  ///< keyframes[0] is the start state's stamp
+  int absolute = 0, relative = 0;          ///< measurements used
+  int skipped_status = 0;                  ///< not Ok (failed VO frames)
+  int skipped_outside = 0;                 ///< outside the IMU span or before the start
+};
+
+/// Keyframes at the start t0, at every usable measurement (camera stamp + td), and every keyframe_period_s in
+/// between. Throws std::invalid_argument for absolute camera poses not in W (they need the filter's anchoring).
+KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Timestamp t0, Timestamp t_imu_end,
+                            const GraphOptions& options);
+
+/// Starts a graph: keyframe 0 at x0 (x0.t = plan.keyframes[0].t), its Gaussian prior N(x0, P0) — the gauge — and
+/// the factors of measurements attached to it.
+void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavState& x0, const Mat15& P0,
+                        const GraphOptions& options);
+
+/// Adds plan keyframe `k` (k ≥ 1) to the graph after its newest keyframe: the keyframe, initialised by the IMU
+/// prediction from the newest keyframe (pose from an absolute measurement when it has one), the IMU and bias-walk
+/// factors from the newest keyframe and its measurements' factors. Returns the new keyframe's id.
+std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, std::size_t k,
+                                  const std::vector<ImuSample>& imu, const GraphOptions& options);
+
+/// The degeneracy check of a plan: an empty string, or why it cannot be solved.
+std::string plan_degeneracy(const KeyframePlan& plan, const GraphOptions& options);
+
+}  // namespace vinav

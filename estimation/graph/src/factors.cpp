@@ -1,0 +1,288 @@
+// Cost functors of the graph's factors and their linearisation in the vinav error state (see factors.h).
+#include "vinav/estimation/graph/factors.h"
+
+#include <ceres/rotation.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <stdexcept>
+
+namespace vinav {
+namespace {
+
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+template <typename T>
+Eigen::Quaternion<T> pose_q(const T* pose) {
+  return Eigen::Quaternion<T>(pose[3], pose[0], pose[1], pose[2]);
+}
+template <typename T>
+V3<T> pose_p(const T* pose) {
+  return V3<T>(pose[4], pose[5], pose[6]);
+}
+template <typename T>
+V3<T> vec3(const T* v) {
+  return V3<T>(v[0], v[1], v[2]);
+}
+// Log and Exp of SO(3) through Ceres' rotation helpers (small-angle branches that differentiate correctly).
+template <typename T>
+V3<T> quat_log(const Eigen::Quaternion<T>& q) {
+  const T wxyz[4] = {q.w(), q.x(), q.y(), q.z()};
+  V3<T> a;
+  ceres::QuaternionToAngleAxis(wxyz, a.data());
+  return a;
+}
+template <typename T>
+Eigen::Quaternion<T> quat_exp(const V3<T>& a) {
+  T wxyz[4];
+  ceres::AngleAxisToQuaternion(a.data(), wxyz);
+  return Eigen::Quaternion<T>(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+}
+
+struct ImuCost {
+  Quat dq;
+  Vec3 dv, dp, bg0, ba0, g;
+  Eigen::Matrix<double, 9, 6> Jb;
+  double T;
+  Mat9 S;
+  template <typename X>
+  bool operator()(const X* pose_i, const X* v_i, const X* bg_i, const X* ba_i, const X* pose_j, const X* v_j,
+                  X* residual) const {
+    const V3<X> dbg = vec3(bg_i) - bg0.cast<X>(), dba = vec3(ba_i) - ba0.cast<X>();
+    const V3<X> dp_c = dp.cast<X>() + Jb.block<3, 3>(0, 0).cast<X>() * dbg + Jb.block<3, 3>(0, 3).cast<X>() * dba;
+    const V3<X> dv_c = dv.cast<X>() + Jb.block<3, 3>(3, 0).cast<X>() * dbg + Jb.block<3, 3>(3, 3).cast<X>() * dba;
+    const Eigen::Quaternion<X> dq_c = dq.cast<X>() * quat_exp<X>(Jb.block<3, 3>(6, 0).cast<X>() * dbg);
+    const Eigen::Quaternion<X> qi = pose_q(pose_i), qj = pose_q(pose_j);
+    const V3<X> pi = pose_p(pose_i), pj = pose_p(pose_j), vi = vec3(v_i), vj = vec3(v_j);
+    const V3<X> gx = g.cast<X>();
+    Eigen::Matrix<X, 9, 1> e;
+    e.template segment<3>(0) = qi.conjugate() * (pj - pi - vi * X(T) - X(0.5 * T * T) * gx) - dp_c;
+    e.template segment<3>(3) = qi.conjugate() * (vj - vi - gx * X(T)) - dv_c;
+    e.template segment<3>(6) = quat_log<X>(dq_c.conjugate() * qi.conjugate() * qj);
+    Eigen::Map<Eigen::Matrix<X, 9, 1>> out(residual);
+    out = S.cast<X>() * e;
+    return true;
+  }
+};
+
+struct BiasWalkCost {
+  double wg, wa;  // 1/σ over the interval
+  template <typename X>
+  bool operator()(const X* bg_i, const X* ba_i, const X* bg_j, const X* ba_j, X* r) const {
+    for (int n = 0; n < 3; ++n) {
+      r[n] = X(wg) * (bg_j[n] - bg_i[n]);
+      r[3 + n] = X(wa) * (ba_j[n] - ba_i[n]);
+    }
+    return true;
+  }
+};
+
+// r = A (x̄ ⊟ x) + b, A m × 15 (dynamic rows, so marginalisation priors of reduced rank fit too).
+class LinearPriorCost final : public ceres::CostFunction {
+ public:
+  LinearPriorCost(const NavState& x_bar, const Eigen::MatrixXd& A, const Eigen::VectorXd& b)
+      : x_bar_(x_bar), A_(A), b_(b) {
+    set_num_residuals(static_cast<int>(A.rows()));
+    *mutable_parameter_block_sizes() = {7, 3, 3, 3};
+  }
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    Keyframe k;
+    std::copy(x[0], x[0] + 7, k.pose.begin());
+    std::copy(x[1], x[1] + 3, k.v.begin());
+    std::copy(x[2], x[2] + 3, k.bg.begin());
+    std::copy(x[3], x[3] + 3, k.ba.begin());
+    const NavState s = k.state();
+    const Vec15 d = x_bar_.boxminus(s);
+    Eigen::Map<Eigen::VectorXd> out(residuals, A_.rows());
+    out = A_ * d + b_;
+    if (!jacobians) return true;
+    // ∂d/∂x: identity except the attitude, d_φ = Log(q̄ᵀ q): ∂d_φ/∂q = Jr⁻¹(d_φ) · ∂φ/∂q, with ∂φ/∂q the
+    // pseudo-inverse of the lift ∂q/∂φ = ½ [w I + [q_v]×; −q_vᵀ] (its columns are orthogonal with norm ½, so the
+    // pseudo-inverse is 4 × its transpose) — exact on the unit-quaternion sphere Ceres keeps the block on.
+    const Eigen::MatrixXd lift = ambient_lift(k, KeyframeBlock::Pose);
+    Eigen::Matrix<double, 3, 4> dphi_dq = 4.0 * lift.block<4, 3>(0, kPhi).transpose();
+    const Mat3 Jrinv = so3_right_jacobian_inverse(d.segment<3>(kPhi));
+    const int m = static_cast<int>(A_.rows());
+    if (jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>> J(jacobians[0], m, 7);
+      J.leftCols<4>() = A_.middleCols<3>(kPhi) * Jrinv * dphi_dq;
+      J.rightCols<3>() = A_.middleCols<3>(kDp);
+    }
+    const int cols[3] = {kDv, kBg, kBa};
+    for (int n = 0; n < 3; ++n)
+      if (jacobians[n + 1])
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(jacobians[n + 1], m, 3) =
+            A_.middleCols<3>(cols[n]);
+    return true;
+  }
+
+ private:
+  NavState x_bar_;
+  Eigen::MatrixXd A_;
+  Eigen::VectorXd b_;
+};
+
+struct AbsolutePoseCost {
+  Quat qz;
+  Vec3 pz;
+  Mat6 S;
+  template <typename X>
+  bool operator()(const X* pose, X* residual) const {
+    Eigen::Matrix<X, 6, 1> e;
+    e.template head<3>() = pz.cast<X>() - pose_p(pose);
+    e.template tail<3>() = quat_log<X>(pose_q(pose).conjugate() * qz.cast<X>());
+    Eigen::Map<Eigen::Matrix<X, 6, 1>> out(residual);
+    out = S.cast<X>() * e;
+    return true;
+  }
+};
+
+struct RelativePoseCost {
+  Quat qz;
+  Vec3 pz;
+  Mat6 S;
+  template <typename X>
+  bool operator()(const X* pose_i, const X* pose_j, X* residual) const {
+    const Eigen::Quaternion<X> qi = pose_q(pose_i), qj = pose_q(pose_j);
+    const Eigen::Quaternion<X> q_rel = qi.conjugate() * qj;
+    Eigen::Matrix<X, 6, 1> e;
+    e.template head<3>() = pz.cast<X>() - qi.conjugate() * (pose_p(pose_j) - pose_p(pose_i));
+    e.template tail<3>() = quat_log<X>(q_rel.conjugate() * qz.cast<X>());
+    Eigen::Map<Eigen::Matrix<X, 6, 1>> out(residual);
+    out = S.cast<X>() * e;
+    return true;
+  }
+};
+
+std::vector<FactorBlock> state_blocks(std::int64_t k) {
+  return {{k, KeyframeBlock::Pose}, {k, KeyframeBlock::Velocity}, {k, KeyframeBlock::GyroBias},
+          {k, KeyframeBlock::AccelBias}};
+}
+
+std::shared_ptr<ceres::LossFunction> huber(double sigma) {
+  // HuberLoss(a) acts on s = |r|²: quadratic up to |r| = a.
+  return sigma > 0 ? std::make_shared<ceres::HuberLoss>(sigma) : nullptr;
+}
+
+}  // namespace
+
+std::int64_t Factor::first_keyframe() const {
+  std::int64_t k = blocks.front().keyframe;
+  for (const FactorBlock& b : blocks) k = std::min(k, b.keyframe);
+  return k;
+}
+std::int64_t Factor::last_keyframe() const {
+  std::int64_t k = blocks.front().keyframe;
+  for (const FactorBlock& b : blocks) k = std::max(k, b.keyframe);
+  return k;
+}
+
+Eigen::MatrixXd sqrt_information(const Eigen::MatrixXd& covariance) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
+  if (llt.info() != Eigen::Success || !covariance.allFinite())
+    throw std::invalid_argument("factor covariance is not positive definite");
+  // Σ = L Lᵀ → Σ⁻¹ = L⁻ᵀ L⁻¹, so S = L⁻¹ gives SᵀS = Σ⁻¹ (lower triangular).
+  return llt.matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
+}
+
+Factor imu_factor(std::int64_t i, std::int64_t j, const ImuPreintegration& pre, const Vec3& gravity) {
+  auto* c = new ImuCost;
+  c->dq = pre.delta_q();
+  c->dv = pre.delta_v();
+  c->dp = pre.delta_p();
+  c->bg0 = pre.bias_gyro();
+  c->ba0 = pre.bias_accel();
+  c->g = gravity;
+  c->Jb = pre.bias_jacobian();
+  c->T = pre.dt();
+  c->S = sqrt_information(pre.covariance());
+  Factor f;
+  f.kind = Factor::Kind::Imu;
+  f.cost.reset(new ceres::AutoDiffCostFunction<ImuCost, 9, 7, 3, 3, 3, 7, 3>(c));
+  f.blocks = {{i, KeyframeBlock::Pose}, {i, KeyframeBlock::Velocity}, {i, KeyframeBlock::GyroBias},
+              {i, KeyframeBlock::AccelBias}, {j, KeyframeBlock::Pose}, {j, KeyframeBlock::Velocity}};
+  return f;
+}
+
+Factor bias_walk_factor(std::int64_t i, std::int64_t j, double dt_s, const ProcessNoise& noise) {
+  if (!(dt_s > 0) || !(noise.bg_var_rate > 0) || !(noise.ba_var_rate > 0))
+    throw std::invalid_argument("bias walk factor needs dt > 0 and positive bias random walks");
+  auto* c = new BiasWalkCost{1.0 / std::sqrt(noise.bg_var_rate * dt_s), 1.0 / std::sqrt(noise.ba_var_rate * dt_s)};
+  Factor f;
+  f.kind = Factor::Kind::BiasWalk;
+  f.cost.reset(new ceres::AutoDiffCostFunction<BiasWalkCost, 6, 3, 3, 3, 3>(c));
+  f.blocks = {{i, KeyframeBlock::GyroBias}, {i, KeyframeBlock::AccelBias}, {j, KeyframeBlock::GyroBias},
+              {j, KeyframeBlock::AccelBias}};
+  return f;
+}
+
+Factor linear_prior_factor(std::int64_t k, const NavState& x_bar, const Eigen::MatrixXd& A,
+                           const Eigen::VectorXd& b) {
+  if (A.cols() != kErrorDim || A.rows() != b.size() || A.rows() == 0)
+    throw std::invalid_argument("linear prior: A must be m x 15 and b of size m > 0");
+  Factor f;
+  f.kind = Factor::Kind::Prior;
+  f.cost = std::make_shared<LinearPriorCost>(x_bar, A, b);
+  f.blocks = state_blocks(k);
+  return f;
+}
+
+Factor gaussian_prior_factor(std::int64_t k, const NavState& mean, const Mat15& covariance) {
+  return linear_prior_factor(k, mean, sqrt_information(covariance), Eigen::VectorXd::Zero(kErrorDim));
+}
+
+Factor absolute_pose_factor(std::int64_t k, const Pose& T_w_b, const Mat6& covariance, double huber_sigma) {
+  auto* c = new AbsolutePoseCost{T_w_b.q, T_w_b.p, sqrt_information(covariance)};
+  Factor f;
+  f.kind = Factor::Kind::AbsolutePose;
+  f.cost.reset(new ceres::AutoDiffCostFunction<AbsolutePoseCost, 6, 7>(c));
+  f.loss = huber(huber_sigma);
+  f.blocks = {{k, KeyframeBlock::Pose}};
+  return f;
+}
+
+Factor relative_pose_factor(std::int64_t i, std::int64_t j, const Pose& T_bi_bj, const Mat6& covariance,
+                            double huber_sigma) {
+  auto* c = new RelativePoseCost{T_bi_bj.q, T_bi_bj.p, sqrt_information(covariance)};
+  Factor f;
+  f.kind = Factor::Kind::RelativePose;
+  f.cost.reset(new ceres::AutoDiffCostFunction<RelativePoseCost, 6, 7, 7>(c));
+  f.loss = huber(huber_sigma);
+  f.blocks = {{i, KeyframeBlock::Pose}, {j, KeyframeBlock::Pose}};
+  return f;
+}
+
+LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyframe*>& kf,
+                                  const std::vector<int>& col, int columns) {
+  const int m = f.cost->num_residuals();
+  const size_t nb = f.blocks.size();
+  std::vector<const double*> params(nb);
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(nb);
+  std::vector<double*> jac_ptr(nb);
+  for (size_t n = 0; n < nb; ++n) {
+    params[n] = kf[n]->block(f.blocks[n].block);
+    jac[n].resize(m, Keyframe::block_size(f.blocks[n].block));
+    jac_ptr[n] = jac[n].data();
+  }
+  LinearizedFactor out;
+  out.r.resize(m);
+  if (!f.cost->Evaluate(params.data(), out.r.data(), jac_ptr.data()))
+    throw std::runtime_error("factor evaluation failed");
+  out.J = Eigen::MatrixXd::Zero(m, columns);
+  for (size_t n = 0; n < nb; ++n) {
+    if (col[n] < 0) throw std::invalid_argument("linearize: a factor reads a keyframe outside the given set");
+    out.J.middleCols(col[n], kErrorDim) += jac[n] * ambient_lift(*kf[n], f.blocks[n].block);
+  }
+  if (f.loss) {
+    // IRLS weight of the robust loss at this residual (the first-order part of Ceres' corrector).
+    double rho[3];
+    f.loss->Evaluate(out.r.squaredNorm(), rho);
+    const double w = std::sqrt(std::max(rho[1], 0.0));
+    out.r *= w;
+    out.J *= w;
+  }
+  return out;
+}
+
+}  // namespace vinav

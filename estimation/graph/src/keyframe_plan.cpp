@@ -1,0 +1,149 @@
+// Keyframe planning and the shared "add one keyframe with its factors" step (see keyframe_plan.h).
+#include "vinav/estimation/graph/keyframe_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "vinav/estimation/chi2.h"
+
+namespace vinav {
+
+bool GraphOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!imu.IsValid(error) || !sins.IsValid(error) || !coupling.IsValid(error) || !solver.IsValid(error)) return false;
+  if (!(gyro_noise_scale > 0) || !(accel_noise_scale > 0)) return fail("graph gyro_noise_scale and accel_noise_scale must be > 0");
+  std::string why;
+  if (!ImuPreintegration::IsSupported(sins, noise(), &why)) {
+    if (error) *error = "graph: " + why;
+    return false;
+  }
+  if (!(imu.gyro_random_walk > 0) || !(imu.accel_random_walk > 0))
+    return fail("graph needs imu gyro_random_walk and accel_random_walk > 0 (the bias-walk factors)");
+  if (!(keyframe_period_s >= 0)) return fail("graph keyframe_period_s must be >= 0");
+  if (!(min_keyframe_gap_s > 0)) return fail("graph min_keyframe_gap_s must be > 0");
+  if (keyframe_period_s > 0 && keyframe_period_s < 2 * min_keyframe_gap_s)
+    return fail("graph keyframe_period_s must be 0 or >= 2 min_keyframe_gap_s");
+  if (!(huber_probability >= 0 && huber_probability < 1)) return fail("graph huber_probability must be in [0, 1)");
+  if (min_absolute_measurements < 0) return fail("graph min_absolute_measurements must be >= 0");
+  return true;
+}
+
+double GraphOptions::huber_sigma() const {
+  return huber_probability > 0 ? std::sqrt(chi2_quantile(huber_probability, 6)) : 0.0;
+}
+
+namespace {
+
+Timestamp ns(double s) { return static_cast<Timestamp>(std::llround(s * 1e9)); }
+
+// The planned keyframe within min_gap of t, or nullptr.
+PlannedKeyframe* near(std::vector<PlannedKeyframe>& kfs, Timestamp t, Timestamp gap) {
+  for (auto it = kfs.rbegin(); it != kfs.rend(); ++it)
+    if (std::llabs(it->t - t) < gap) return &*it;
+  return nullptr;
+}
+
+}  // namespace
+
+KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Timestamp t0, Timestamp t_end,
+                            const GraphOptions& o) {
+  KeyframePlan plan;
+  plan.keyframes.push_back({t0, {}});
+  const Timestamp td = ns(o.coupling.td_s), gap = ns(o.min_keyframe_gap_s), period = ns(o.keyframe_period_s);
+  std::vector<const PoseMeasurement*> sorted;
+  for (const PoseMeasurement& m : measurements) sorted.push_back(&m);
+  std::stable_sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->t_cur < b->t_cur; });
+  for (const PoseMeasurement* m : sorted) {
+    if (m->status != PoseMeasurement::Status::Ok) {
+      ++plan.skipped_status;
+      continue;
+    }
+    const Timestamp t = m->t_cur + td;
+    if (t < t0 || t > t_end) {
+      ++plan.skipped_outside;
+      continue;
+    }
+    BodyPoseMeasurement b;
+    b.t_cur = t;
+    b.t_ref = m->t_ref + td;
+    if (m->is_absolute()) {
+      if (!o.coupling.world_is_filter_world)
+        throw std::invalid_argument(
+            "graph: absolute camera poses must already be in W (coupling world_is_filter_world); VO in the paper's "
+            "absolute mode needs the filter's anchoring, use relative coupling for VO in the graph");
+      camera_to_body_absolute(Pose(m->q, m->p), m->cov, o.coupling.T_b_c, &b.T, &b.cov);
+    } else {
+      camera_to_body_relative(Pose(m->q, m->p), m->cov, o.coupling.T_b_c, &b.T, &b.cov);
+      if (!near(plan.keyframes, b.t_ref, gap)) {
+        ++plan.skipped_outside;  // its reference frame has no keyframe
+        continue;
+      }
+    }
+    // Periodic keyframes up to this measurement, then its own (or the previous one when closer than the gap).
+    if (period > 0)
+      while (plan.keyframes.back().t + period <= t - std::max(gap, period / 2))
+        plan.keyframes.push_back({plan.keyframes.back().t + period, {}});
+    if (t - plan.keyframes.back().t >= gap) plan.keyframes.push_back({t, {}});
+    plan.keyframes.back().measurements.push_back(b);
+    ++(b.absolute() ? plan.absolute : plan.relative);
+  }
+  if (period > 0)
+    while (plan.keyframes.back().t + period <= t_end) plan.keyframes.push_back({plan.keyframes.back().t + period, {}});
+  return plan;
+}
+
+std::string plan_degeneracy(const KeyframePlan& plan, const GraphOptions& o) {
+  if (plan.keyframes.size() < 2) return "degenerate: no measurement after the start (one keyframe only)";
+  if (plan.relative == 0 && plan.absolute < o.min_absolute_measurements)
+    return "degenerate: " + std::to_string(plan.absolute) + " absolute pose(s) and no relative ones (need " +
+           std::to_string(o.min_absolute_measurements) + "): the trajectory would be IMU dead reckoning";
+  return "";
+}
+
+void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavState& x0, const Mat15& P0,
+                        const GraphOptions& o) {
+  if (x0.t != plan.keyframes.front().t) throw std::invalid_argument("graph: the start state is not at the plan's start");
+  const std::int64_t k = graph.add_keyframe(x0);
+  graph.add_factor(gaussian_prior_factor(k, x0, P0));
+  for (const BodyPoseMeasurement& m : plan.keyframes.front().measurements)
+    if (m.absolute()) graph.add_factor(absolute_pose_factor(k, m.T, m.cov, o.huber_sigma()));
+}
+
+std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, std::size_t k,
+                                  const std::vector<ImuSample>& imu, const GraphOptions& o) {
+  const PlannedKeyframe& pk = plan.keyframes.at(k);
+  const std::int64_t i = graph.last_id();
+  const NavState xi = graph.keyframe(i).state();
+  const ProcessNoise noise = o.noise();
+  const ImuPreintegration pre = preintegrate(imu, xi.t, pk.t, o.sins, noise, xi.bg, xi.ba);
+  NavState xj = pre.predict(xi);
+  for (const BodyPoseMeasurement& m : pk.measurements)
+    if (m.absolute()) {
+      xj.q = m.T.q;  // a fix is a better start than 1 s of dead reckoning
+      xj.p = m.T.p;
+    }
+  xj.t = pk.t;
+  const std::int64_t j = graph.add_keyframe(xj);
+  graph.add_factor(imu_factor(i, j, pre, Sins(o.sins).gravity(xi.p)));
+  graph.add_factor(bias_walk_factor(i, j, pre.dt(), noise));
+  const double huber = o.huber_sigma();
+  const Timestamp gap = static_cast<Timestamp>(std::llround(o.min_keyframe_gap_s * 1e9));
+  for (const BodyPoseMeasurement& m : pk.measurements) {
+    if (m.absolute()) {
+      graph.add_factor(absolute_pose_factor(j, m.T, m.cov, huber));
+      continue;
+    }
+    for (std::int64_t r = graph.last_id() - 1; r >= graph.first_id(); --r)
+      if (std::llabs(graph.keyframe(r).t - m.t_ref) < gap) {
+        graph.add_factor(relative_pose_factor(r, j, m.T, m.cov, huber));
+        break;
+      }
+  }
+  return j;
+}
+
+}  // namespace vinav

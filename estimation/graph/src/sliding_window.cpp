@@ -1,0 +1,72 @@
+// The sliding-window smoother (see sliding_window.h).
+#include "vinav/estimation/graph/sliding_window.h"
+
+#include <stdexcept>
+
+#include "vinav/estimation/graph/graph_trajectory.h"
+
+namespace vinav {
+
+bool WindowOptions::IsValid(std::string* error) const {
+  if (size >= 2 && marginalization.eigen_floor > 0 && marginalization.eigen_floor < 1) return true;
+  if (error) *error = size < 2 ? "window size must be >= 2" : "window eigen_floor must be in (0, 1)";
+  return false;
+}
+
+SlidingWindow::SlidingWindow(const GraphOptions& graph, const WindowOptions& window, const KeyframePlan& plan,
+                             const NavState& x0, const Mat15& P0)
+    : options_(graph), window_(window), plan_(plan) {
+  std::string why;
+  if (!graph.IsValid(&why)) throw std::invalid_argument("GraphOptions: " + why);
+  if (!window.IsValid(&why)) throw std::invalid_argument("WindowOptions: " + why);
+  add_start_keyframe(graph_, plan_, x0, P0, options_);
+}
+
+bool SlidingWindow::step(const std::vector<ImuSample>& imu) {
+  if (next_ >= plan_.keyframes.size()) return false;
+  add_planned_keyframe(graph_, plan_, next_++, imu, options_);
+  report_ = graph_.solve(options_.solver);
+  if (static_cast<int>(graph_.size()) > window_.size) {
+    left_.push_back(graph_.keyframe(graph_.first_id()).state());
+    graph_.marginalize_oldest(window_.marginalization);
+  }
+  return true;
+}
+
+void SlidingWindow::flush() {
+  for (std::int64_t id = graph_.first_id(); id <= graph_.last_id(); ++id) left_.push_back(graph_.keyframe(id).state());
+}
+
+WindowOutput run_window(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
+                        const GraphOptions& o, const WindowOptions& w, const NavState& x0, const Mat15& P0) {
+  if (imu.empty()) throw std::invalid_argument("run_window: empty IMU log");
+  WindowOutput out;
+  const KeyframePlan plan = plan_keyframes(measurements, x0.t, imu.back().t, o);
+  out.counts.absolute = plan.absolute;
+  out.counts.relative = plan.relative;
+  out.counts.skipped_status = plan.skipped_status;
+  out.counts.skipped_outside = plan.skipped_outside;
+  out.counts.keyframes = static_cast<int>(plan.keyframes.size());
+  out.message = plan_degeneracy(plan, o);
+  if (!out.message.empty()) return out;
+  SlidingWindow window(o, w, plan, x0, P0);
+  out.newest.push_back(x0);
+  while (window.step(imu)) {
+    const GraphSolveReport& r = window.last_report();
+    if (!r.usable) {
+      out.message = "window solve at keyframe " + std::to_string(window.next() - 1) + " failed: " + r.message;
+      return out;
+    }
+    out.solve_seconds.push_back(r.seconds);
+    out.newest.push_back(window.newest());
+  }
+  window.flush();
+  out.lag = window.left();
+  out.counts.imu_factors = static_cast<int>(plan.keyframes.size()) - 1;
+  out.body = imu_rate_trajectory(imu, out.newest, o.sins, false);
+  out.body_lag = imu_rate_trajectory(imu, out.lag, o.sins, true);
+  out.ok = true;
+  return out;
+}
+
+}  // namespace vinav

@@ -54,15 +54,25 @@ int automatic_octaves(int w, int h, int border, bool upsample) {
 
 ScaleSpace build_scale_space(const cv::Mat& image, const DogDetectorOptions& o) {
   ScaleSpace ss;
+  build_scale_space(image, o, &ss);
+  return ss;
+}
+
+void build_scale_space(const cv::Mat& image, const DogDetectorOptions& o, ScaleSpace* out) {
+  ScaleSpace& ss = *out;
   ss.layers_per_octave = o.layers_per_octave;
   ss.sigma = o.sigma;
   ss.first_octave = o.upsample ? -1 : 0;
-  if (image.empty()) return ss;
+  const auto clear = [&] {
+    ss.gaussian.clear();
+    ss.dog.clear();
+  };
+  if (image.empty()) return clear();
   if (image.type() != CV_32FC1) throw std::invalid_argument("build_scale_space: expected a CV_32FC1 image");
   const int s = o.layers_per_octave;
   int n_oct = o.octaves > 0 ? o.octaves : automatic_octaves(image.cols, image.rows, o.border, o.upsample);
   n_oct = std::min(n_oct, automatic_octaves(image.cols, image.rows, o.border, o.upsample));
-  if (n_oct <= 0) return ss;
+  if (n_oct <= 0) return clear();
 
   cv::Mat base;
   double present = o.assumed_blur;
@@ -72,9 +82,7 @@ ScaleSpace build_scale_space(const cv::Mat& image, const DogDetectorOptions& o) 
   } else {
     base = image;
   }
-  cv::Mat first;
   const double d0 = std::sqrt(std::max(o.sigma * o.sigma - present * present, 0.01));
-  blur(base, first, d0);
 
   // Incremental sigmas: level i has total blur sigma·k^i; level i is level i−1 blurred by the difference.
   const double k = std::pow(2.0, 1.0 / s);
@@ -89,15 +97,15 @@ ScaleSpace build_scale_space(const cv::Mat& image, const DogDetectorOptions& o) 
     auto& g = ss.gaussian[oc];
     g.resize(s + 3);
     if (oc == 0) {
-      g[0] = first;
+      blur(base, g[0], d0);
     } else {
       // Level s of the previous octave has blur 2σ: decimated, it is this octave's σ.
       const cv::Mat& src = ss.gaussian[oc - 1][s];
       g[0].create(src.rows / 2, src.cols / 2, CV_32F);
       for (int y = 0; y < g[0].rows; ++y) {
         const float* in = src.ptr<float>(2 * y);
-        float* out = g[0].ptr<float>(y);
-        for (int x = 0; x < g[0].cols; ++x) out[x] = in[2 * x];
+        float* dst = g[0].ptr<float>(y);
+        for (int x = 0; x < g[0].cols; ++x) dst[x] = in[2 * x];
       }
     }
     for (int i = 1; i < s + 3; ++i) blur(g[i - 1], g[i], inc[i]);
@@ -105,7 +113,6 @@ ScaleSpace build_scale_space(const cv::Mat& image, const DogDetectorOptions& o) 
     d.resize(s + 2);
     tbb::parallel_for(0, s + 2, [&](int i) { cv::subtract(g[i + 1], g[i], d[i]); });
   }
-  return ss;
 }
 
 namespace {
@@ -182,7 +189,7 @@ std::vector<DogKeypoint> DogDetector::detect(const cv::Mat& image, ScaleSpace* s
   const DogDetectorOptions& o = options_;
   ScaleSpace local;
   ScaleSpace& ss = scale_space ? *scale_space : local;
-  ss = build_scale_space(image, o);
+  build_scale_space(image, o, &ss);
   std::vector<DogKeypoint> found;
   if (ss.empty()) return found;
   const int s = o.layers_per_octave;

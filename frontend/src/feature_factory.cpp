@@ -2,7 +2,9 @@
 #include "vinav/frontend/feature_factory.h"
 
 #include <chrono>
+#include <mutex>
 #include <stdexcept>
+#include <vector>
 
 namespace vinav {
 namespace {
@@ -31,24 +33,46 @@ class RingExtractor final : public FeatureExtractor {
     out.descriptors = cv::Mat(0, ring_.dimension(), CV_32F);
     if (image.empty()) return out;
     auto t0 = std::chrono::steady_clock::now();
+    std::unique_ptr<Workspace> ws = take_workspace();
     const cv::Mat f = colour_channel_image(image, channel_);
-    ScaleSpace ss;
-    const std::vector<DogKeypoint> kps = detector_.detect(f, &ss);
+    const std::vector<DogKeypoint> kps = detector_.detect(f, &ws->scale_space);
     out.keypoints.reserve(kps.size());
     for (const auto& k : kps) out.keypoints.push_back(to_cv_keypoint(k));
     out.ms_detect = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
-    if (!kps.empty()) out.descriptors = describe_rings(ss, kps, ring_);
+    if (!kps.empty()) out.descriptors = describe_rings(ws->scale_space, kps, ring_, &ws->ring);
     out.ms_describe = ms_since(t0);
+    give_back(std::move(ws));
     return out;
   }
   std::string name() const override { return name_; }
 
  private:
+  // The pyramid and gradient images of one extraction, reused by the next one (a frame's pyramid is ~20 MB: fresh
+  // memory each frame costs more in page faults than the blurs). One per concurrent caller, so extract stays const
+  // and thread-safe.
+  struct Workspace {
+    ScaleSpace scale_space;
+    RingWorkspace ring;
+  };
+  std::unique_ptr<Workspace> take_workspace() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return std::make_unique<Workspace>();
+    std::unique_ptr<Workspace> ws = std::move(free_.back());
+    free_.pop_back();
+    return ws;
+  }
+  void give_back(std::unique_ptr<Workspace> ws) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(ws));
+  }
+
   std::string name_;
   ColourInvariantOptions channel_;
   DogDetector detector_;
   RingDescriptorOptions ring_;
+  mutable std::mutex mutex_;
+  mutable std::vector<std::unique_ptr<Workspace>> free_;
 };
 
 // The measured winner (tests/accuracy/features_accuracy.cpp): grey, our DoG, radial ring.

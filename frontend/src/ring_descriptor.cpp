@@ -156,23 +156,26 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
   return t;
 }
 
-// Central-difference gradients of one pyramid level, interleaved (gx, gy) so a bilinear lookup touches 2 lines.
-cv::Mat gradient_of(const cv::Mat& img) {
-  cv::Mat g = cv::Mat::zeros(img.size(), CV_32FC2);
+// Central-difference gradients of one pyramid level, interleaved (gx, gy) so a bilinear lookup touches 2 lines;
+// written into g's memory when it has the size already (only the one-pixel border is zeroed, not the whole image).
+void gradient_of(const cv::Mat& img, cv::Mat& g) {
+  g.create(img.size(), CV_32FC2);
   const int rows = img.rows, cols = img.cols;
+  std::fill_n(g.ptr<float>(0), 2 * cols, 0.0f);
+  std::fill_n(g.ptr<float>(rows - 1), 2 * cols, 0.0f);
   tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, rows - 1), 32), [&](const tbb::blocked_range<int>& rr) {
     for (int y = rr.begin(); y < rr.end(); ++y) {
       const float* up = img.ptr<float>(y - 1);
       const float* mid = img.ptr<float>(y);
       const float* dn = img.ptr<float>(y + 1);
       float* o = g.ptr<float>(y);
+      o[0] = o[1] = o[2 * cols - 2] = o[2 * cols - 1] = 0.0f;
       for (int x = 1; x < cols - 1; ++x) {
         o[2 * x] = 0.5f * (mid[x + 1] - mid[x - 1]);
         o[2 * x + 1] = 0.5f * (dn[x] - up[x]);
       }
     }
   });
-  return g;
 }
 
 void normalise(float* d, int n, float clamp) {
@@ -194,7 +197,8 @@ void normalise(float* d, int n, float clamp) {
 
 }  // namespace
 
-cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps, const RingDescriptorOptions& o) {
+cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps, const RingDescriptorOptions& o,
+                       RingWorkspace* workspace) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const int dim = o.dimension();
@@ -218,10 +222,12 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   std::vector<int> used(level);
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
-  std::vector<cv::Mat> grads(ss.gaussian.size() * n_levels);
+  RingWorkspace local;
+  std::vector<cv::Mat>& grads = (workspace ? *workspace : local).gradients;
+  grads.resize(ss.gaussian.size() * n_levels);
   tbb::parallel_for(0, static_cast<int>(used.size()), [&](int j) {
     const int id = used[j];
-    grads[id] = gradient_of(ss.gaussian[id / n_levels][id % n_levels]);
+    gradient_of(ss.gaussian[id / n_levels][id % n_levels], grads[id]);
   });
 
   std::vector<Harmonics> tmpl_h;

@@ -235,8 +235,9 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   bool have_first_failure = false, first_failure_guided = false;
   RansacResult first_failure;
   // With a motion prediction, the keyframe's points are first matched around their predicted projection (cheap);
-  // full descriptor matching is the fallback when that gives no good RANSAC result.
-  const bool can_guide = o.guided_initial_radius_px > 0 && good_frames_ >= 2;
+  // full descriptor matching is the fallback when that gives no good RANSAC result. The second frame has no
+  // velocity yet: it is predicted at rest (the last pose), which the fallback covers when the camera did move.
+  const bool can_guide = o.guided_initial_radius_px > 0;
   const KeypointGrid grid(geom, o.guided_radius_px);
   std::vector<std::pair<double, int>> claim;
   std::vector<std::pair<int, bool>> attempts;  // (candidate, guided)

@@ -1,8 +1,13 @@
 // One VO step of vinav against OpenCV's cv::rgbd::RgbdOdometry::compute on the same real frame pair
-// (../shared/data/tum_fr1_xyz frames 0 -> 1), in one process. Report the ratio of the medians.
+// (../shared/data/tum_fr1_xyz frames 0 -> 1), in one process, on one thread (TBB and OpenCV); the ratios to
+// RgbdOdometry are printed at the end.
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
+#include <cstdio>
+#include <map>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd.hpp>
 
@@ -54,10 +59,13 @@ void BM_RgbdOdometry(benchmark::State& state) {
 BENCHMARK(BM_RgbdOdometry)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 /// A full vinav VO step on frame 1 (features + matching + RANSAC + refinement) after frame 0 made the keyframe.
-void vo_step(benchmark::State& state, const std::string& method, bool features_included) {
+/// The step matches the keyframe's points around their projection at the predicted pose (at rest for the second
+/// frame, as for every later one at constant velocity); *_FullMatching measures the fallback, descriptor matching.
+void vo_step(benchmark::State& state, const std::string& method, bool features_included, bool full_matching = false) {
   const Pair& p = pair();
   if (!p.ok) return state.SkipWithError("no ../shared/data/tum_fr1_xyz");
-  const VoRunConfig c = default_vo_run_config(method);
+  VoRunConfig c = default_vo_run_config(method);
+  if (full_matching) c.vo.guided_initial_radius_px = 0;  // the fallback path: descriptor matching against the keyframe
   const auto extractor = make_feature_extractor(c.features);
   const FeatureSet f1 = extractor->extract(p.rgb[1]);
   int inliers = 0;
@@ -78,9 +86,46 @@ void vo_step(benchmark::State& state, const std::string& method, bool features_i
 void BM_VinavVoStep_Default(benchmark::State& s) { vo_step(s, "default", true); }
 void BM_VinavVoStep_Sift(benchmark::State& s) { vo_step(s, "sift", true); }
 void BM_VinavTrackingOnly_Default(benchmark::State& s) { vo_step(s, "default", false); }
+void BM_VinavVoStep_Default_FullMatching(benchmark::State& s) { vo_step(s, "default", true, true); }
 BENCHMARK(BM_VinavVoStep_Default)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_VinavVoStep_Default_FullMatching)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_VinavVoStep_Sift)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_VinavTrackingOnly_Default)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// Keeps every run's wall and CPU time so main() can print the ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& r : runs) {
+      std::string name = r.benchmark_name();
+      const auto cut = name.find("/min_time");
+      if (cut != std::string::npos) name.erase(cut);
+      ms[name] = r.GetAdjustedRealTime();
+      cpu_ms[name] = r.GetAdjustedCPUTime();
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  std::map<std::string, double> ms, cpu_ms;
+};
+
 }  // namespace
 }  // namespace vinav
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  // One thread for every contender: the goal is stated per core, and a shared machine disturbs it least.
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+  cv::setNumThreads(1);
+  vinav::RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const std::string peer = "BM_RgbdOdometry";
+  if (reporter.ms.count(peer))
+    for (const auto& [name, ms] : reporter.ms) {
+      if (name == peer) continue;
+      std::printf("time ratio %s / RgbdOdometry::compute (one thread): wall %.3f (%.1f vs %.1f ms), CPU %.3f "
+                  "(%.1f vs %.1f ms)\n", name.c_str(), ms / reporter.ms[peer], ms, reporter.ms[peer],
+                  reporter.cpu_ms[name] / reporter.cpu_ms[peer], reporter.cpu_ms[name], reporter.cpu_ms[peer]);
+    }
+  benchmark::Shutdown();
+  return 0;
+}

@@ -38,6 +38,9 @@ struct ScaleSpace {
 
 /// Builds the pyramid (separable blur, incremental sigmas, TBB-parallel over rows).
 ScaleSpace build_scale_space(const cv::Mat& image_f32, const DogDetectorOptions& options);
+/// The same into *out, writing into its images where their size and type match: a caller that keeps one ScaleSpace
+/// across frames of one size allocates (and page-faults) nothing per frame. Images shared with *out are overwritten.
+void build_scale_space(const cv::Mat& image_f32, const DogDetectorOptions& options, ScaleSpace* out);
 
 /// A detected extremum. Packed into cv::KeyPoint as: pt (input pixels), size = 2·σ (σ in input pixels, as OpenCV
 /// SIFT), response = |D(x̂)|, octave = o | (layer << 8), class_id = -1, angle = -1 (no orientation).
@@ -54,7 +57,7 @@ class DogDetector {
  public:
   explicit DogDetector(const DogDetectorOptions& options = {});  ///< throws std::invalid_argument when !IsValid
   /// Detects on a CV_32F single-channel image (values nominally in [0, 1]). A constant image gives none.
-  /// The pyramid is returned in *scale_space when non-null (the descriptors sample it).
+  /// The pyramid is returned in *scale_space when non-null (the descriptors sample it); its images are reused.
   std::vector<DogKeypoint> detect(const cv::Mat& image_f32, ScaleSpace* scale_space = nullptr) const;
   const DogDetectorOptions& options() const { return options_; }
 

@@ -47,9 +47,15 @@ struct RingDescriptorOptions {
 RingDescriptorOptions paper_ring_options();
 RingDescriptorOptions radial_ring_options();  ///< 4 rings × 16 bins, R = 20σ, 35 × 35 samples, soft in ring and angle
 
+/// Scratch memory of describe_rings (the gradient images of the pyramid levels sampled), kept by a caller across
+/// frames so that nothing image-sized is allocated per frame.
+struct RingWorkspace {
+  std::vector<cv::Mat> gradients;
+};
+
 /// Describes keypoints found on `scale_space` (CV_32F, one row per keypoint, rows·dimension). Keypoints whose disc
 /// falls outside the level still get a row (samples outside count as zero gradient); an all-zero row stays zero.
 cv::Mat describe_rings(const ScaleSpace& scale_space, const std::vector<DogKeypoint>& keypoints,
-                       const RingDescriptorOptions& options);
+                       const RingDescriptorOptions& options, RingWorkspace* workspace = nullptr);
 
 }  // namespace vinav

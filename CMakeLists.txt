@@ -21,6 +21,12 @@ if(VINAV_SANITIZE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# ccache when installed (the Makefile installs it): rebuilds after a branch switch or a clean take seconds.
+find_program(VINAV_CCACHE ccache)
+if(VINAV_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VINAV_CCACHE})
+endif()
+
 # find_package with a message that names the Debian package to install.
 macro(vinav_require cmake_name debian_package)
   find_package(${cmake_name} ${ARGN} QUIET)
@@ -50,7 +56,9 @@ if(NOT FREENECT_FOUND)
   message(FATAL_ERROR "vinav needs libfreenect (found through pkg-config): install the Debian package 'libfreenect-dev'.")
 endif()
 
-# One static library per folder; sources are every src/*.cpp of that folder.
+# One static library per part folder: sources are <folder>/src/*.cpp, headers <folder>/include/vinav/<folder>/.
+# A target sees only the include roots of what it links, so including a header of a part it does not depend on
+# fails to compile: the one-way dependencies of DESIGN.md are checked by the build.
 function(vinav_library name folder)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${folder}/src/*.cpp)
   add_library(${name} STATIC ${sources})
@@ -58,10 +66,8 @@ function(vinav_library name folder)
 endfunction()
 
 add_subdirectory(sensors)
-add_subdirectory(sensors/live)
 add_subdirectory(frontend)
 add_subdirectory(estimation)
-add_subdirectory(estimation/graph)
 add_subdirectory(eval)
 
 if(VINAV_BUILD_TESTS)

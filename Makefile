@@ -29,7 +29,7 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) -LE "accuracy|bench"
 
 demo: build
-	bash eval/demo.sh $(BUILD_DIR) $(SHARED_DATA)
+	bash eval/cli/demo.sh $(BUILD_DIR) $(SHARED_DATA)
 
 accuracy: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -L accuracy

@@ -1,3 +1,6 @@
-# vinav_estimation: SINS, error-state AFEKF, loose coupling, Ceres smoother, 2-D SLAM. Depends on sensors only.
+# vinav_estimation: SINS, error-state (AF)EKF, loose coupling, RTS smoother. Depends on sensors only (no images).
 vinav_library(vinav_estimation estimation)
-target_link_libraries(vinav_estimation PUBLIC vinav_sensors Ceres::ceres)
+target_link_libraries(vinav_estimation PUBLIC vinav_sensors)
+
+add_subdirectory(slam2d)
+add_subdirectory(graph)

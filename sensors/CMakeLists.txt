@@ -1,4 +1,7 @@
-# vinav_sensors: measurement types, geometry kernel, dataset readers, interpolation, simulated worlds.
+# vinav_sensors: measurement types (no image decoding), geometry kernel, time, errors, readers, interpolation.
+# The lowest layer: Eigen only.
 vinav_library(vinav_sensors sensors)
-target_link_libraries(vinav_sensors PUBLIC Eigen3::Eigen ${OpenCV_LIBS} TBB::tbb)
-target_include_directories(vinav_sensors PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vinav_sensors PUBLIC Eigen3::Eigen)
+
+add_subdirectory(sim)
+add_subdirectory(live)

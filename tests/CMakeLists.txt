@@ -1,5 +1,5 @@
-# Tests: one GoogleTest program per library (tests/<library>/*_test.cpp), accuracy runs on real data
-# (tests/accuracy/*_accuracy.cpp, label "accuracy") and Google Benchmarks (tests/bench/*_bench.cpp, label "bench").
+# Tests: one GoogleTest program per part (tests/<part>/*_test.cpp links vinav_<part> only), accuracy runs on real
+# data (tests/accuracy/*_accuracy.cpp, label "accuracy") and Google Benchmarks (tests/bench/*_bench.cpp, label "bench").
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
@@ -14,44 +14,58 @@ target_compile_definitions(vinav_test_support INTERFACE
   VINAV_TEST_DATA_DIR="${VINAV_TEST_DATA_DIR}" VINAV_SHARED_DATA="${VINAV_SHARED_DATA}"
   VINAV_BINARY="${CMAKE_BINARY_DIR}/vinav")
 
-foreach(lib sensors live frontend estimation graph eval)
-  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cpp)
-  if(test_sources)
-    add_executable(vinav_${lib}_tests ${test_sources})
-    # Each suite links only the library it tests, so one library's work in progress does not block another's tests.
-    target_link_libraries(vinav_${lib}_tests PRIVATE vinav_${lib} vinav_test_support GTest::gtest_main GTest::gmock)
-    if(lib STREQUAL "eval")
-      add_dependencies(vinav_${lib}_tests vinav)  # eval tests also run the CLI
-    endif()
-    gtest_discover_tests(vinav_${lib}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
+# vinav_test_suite(part library...): tests/<part>/*_test.cpp as one program linking the given libraries.
+function(vinav_test_suite part)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*_test.cpp)
+  if(NOT test_sources)
+    return()
   endif()
-endforeach()
+  add_executable(vinav_${part}_tests ${test_sources})
+  target_link_libraries(vinav_${part}_tests PRIVATE ${ARGN} vinav_test_support GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(vinav_${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
+endfunction()
 
-# The live tests replay fakenect recordings in a child process through Debian's fakenect libfreenect build.
-if(TARGET vinav_live_tests)
-  pkg_get_variable(FREENECT_LIBDIR libfreenect libdir)
-  target_compile_definitions(vinav_live_tests PRIVATE VINAV_FAKENECT_DIR="${FREENECT_LIBDIR}/fakenect")
+vinav_test_suite(sensors vinav_sensors)
+vinav_test_suite(sim vinav_sim)
+vinav_test_suite(live vinav_live)
+vinav_test_suite(frontend vinav_frontend)
+vinav_test_suite(estimation vinav_estimation)
+vinav_test_suite(graph vinav_graph)
+vinav_test_suite(slam2d vinav_slam2d)
+vinav_test_suite(metrics vinav_metrics)
+vinav_test_suite(config vinav_config)
+vinav_test_suite(run vinav_run)
+vinav_test_suite(report vinav_report)
+# The CLI suite runs the `vinav` binary end to end and reads what it wrote with the libraries.
+vinav_test_suite(cli vinav_report vinav_sim)
+if(TARGET vinav_cli_tests)
+  add_dependencies(vinav_cli_tests vinav)
 endif()
 
 option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)
 if(VINAV_BUILD_SLOW_CHECKS)
-# Accuracy runs: each file is its own GoogleTest program on ../shared/data.
-file(GLOB accuracy_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/*_accuracy.cpp)
-foreach(src ${accuracy_sources})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE vinav_eval vinav_graph vinav_test_support GTest::gtest_main)
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS accuracy TIMEOUT 3600)
-endforeach()
+  # vinav_check_program(kind name library...): tests/<kind>/<name>.cpp, labelled <kind>, linking the given libraries.
+  function(vinav_check_program kind name)
+    add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/${name}.cpp)
+    target_link_libraries(${name} PRIVATE ${ARGN} vinav_test_support)
+    if(kind STREQUAL "bench")
+      target_link_libraries(${name} PRIVATE benchmark::benchmark benchmark::benchmark_main)
+      add_test(NAME ${name} COMMAND ${name} --benchmark_counters_tabular=true)
+    else()
+      target_link_libraries(${name} PRIVATE GTest::gtest_main)
+      add_test(NAME ${name} COMMAND ${name})
+    endif()
+    set_tests_properties(${name} PROPERTIES LABELS ${kind} TIMEOUT 3600)
+  endfunction()
 
-# Benchmarks: each file is its own Google Benchmark program.
-file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
-foreach(src ${bench_sources})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE vinav_eval vinav_graph vinav_test_support benchmark::benchmark benchmark::benchmark_main)
-  add_test(NAME ${name} COMMAND ${name} --benchmark_counters_tabular=true)
-  set_tests_properties(${name} PROPERTIES LABELS bench TIMEOUT 3600)
-endforeach()
+  # Accuracy runs on ../shared/data (make accuracy).
+  vinav_check_program(accuracy euroc_fusion_accuracy vinav_report)
+  vinav_check_program(accuracy features_accuracy vinav_frontend)
+  vinav_check_program(accuracy slam2d_accuracy vinav_report)
+  vinav_check_program(accuracy vo_accuracy vinav_run)
+  vinav_check_program(accuracy graph_accuracy vinav_graph)
+  # Benchmarks, each against its reference in the same process (make bench).
+  vinav_check_program(bench backend_bench vinav_estimation)
+  vinav_check_program(bench features_bench vinav_frontend)
+  vinav_check_program(bench vo_bench vinav_run)
 endif()

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "test_utils.h"
-#include "vinav/eval/slam_report.h"
+#include "vinav/eval/report/slam_report.h"
 
 namespace vinav {
 namespace {

@@ -16,9 +16,10 @@
 #include <sstream>
 
 #include "test_utils.h"
-#include "vinav/eval/config.h"
-#include "vinav/eval/metrics.h"
-#include "vinav/eval/vo_run.h"
+#include "vinav/frontend/rgbd_images.h"
+#include "vinav/eval/config/config.h"
+#include "vinav/eval/metrics/metrics.h"
+#include "vinav/eval/run/vo_run.h"
 #include "vinav/sensors/tum_dataset.h"
 
 namespace vinav {
@@ -79,8 +80,8 @@ Row run_opencv(const std::string& name, const cv::Ptr<cv::rgbd::Odometry>& odome
   cv::Mat prev_grey, prev_depth;
   for (const RgbdFrame& f : ds.frames) {
     cv::Mat grey;
-    cv::cvtColor(f.rgb(), grey, cv::COLOR_BGR2GRAY);
-    cv::Mat depth = f.depth();
+    cv::cvtColor(load_rgb(f), grey, cv::COLOR_BGR2GRAY);
+    cv::Mat depth = load_depth(f);
     if (!prev_grey.empty()) {
       cv::Mat Rt;
       const auto t0 = std::chrono::steady_clock::now();

@@ -12,8 +12,9 @@
 #include <opencv2/rgbd.hpp>
 
 #include "test_utils.h"
-#include "vinav/eval/config.h"
-#include "vinav/eval/vo_run.h"
+#include "vinav/frontend/rgbd_images.h"
+#include "vinav/eval/config/config.h"
+#include "vinav/eval/run/vo_run.h"
 #include "vinav/sensors/tum_dataset.h"
 
 namespace vinav {
@@ -34,9 +35,9 @@ const Pair& pair() {
     q.camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
     const TumDataset ds = load_tum_dataset(root);
     for (int i = 0; i < 2; ++i) {
-      q.rgb[i] = ds.frames[i].rgb();
+      q.rgb[i] = load_rgb(ds.frames[i]);
       cv::cvtColor(q.rgb[i], q.grey[i], cv::COLOR_BGR2GRAY);
-      q.depth[i] = ds.frames[i].depth();
+      q.depth[i] = load_depth(ds.frames[i]);
       q.t[i] = ds.frames[i].t_rgb;
     }
     q.ok = true;

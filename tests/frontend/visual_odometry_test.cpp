@@ -5,6 +5,7 @@
 #include <random>
 
 #include "test_utils.h"
+#include "vinav/frontend/rgbd_images.h"
 #include "vinav/frontend/absolute_orientation.h"
 #include "vinav/frontend/feature_factory.h"
 #include "vinav/frontend/visual_odometry.h"
@@ -46,7 +47,7 @@ VoRun run_vo(const TumDataset& ds, VoOptions o, size_t max_frames = 1000) {
   VoRun r;
   for (size_t i = 0; i < std::min(max_frames, ds.frames.size()); ++i) {
     const RgbdFrame& frame = ds.frames[i];
-    r.results.push_back(vo.process(frame.t_rgb, frame.rgb(), frame.depth()));
+    r.results.push_back(vo.process(frame.t_rgb, load_rgb(frame), load_depth(frame)));
     if (r.results.back().ok()) r.poses.push_back({frame.t_rgb, r.results.back().absolute.q, r.results.back().absolute.p});
   }
   return r;
@@ -108,26 +109,26 @@ TEST_F(VoOnExcerpt, BlankImageAndMissingDepthFailWithReasonAndTheRunGoesOn) {
   FeatureOptions f;
   VisualOdometry vo(fr1(), VoOptions{}, make_feature_extractor(f));
   const auto& fr = ds_->frames;
-  ASSERT_TRUE(vo.process(fr[0].t_rgb, fr[0].rgb(), fr[0].depth()).ok());
+  ASSERT_TRUE(vo.process(fr[0].t_rgb, load_rgb(fr[0]), load_depth(fr[0])).ok());
   const Pose after_first = vo.pose();
   // A blank image.
   const cv::Mat blank(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
-  VoFrameResult r = vo.process(fr[1].t_rgb, blank, fr[1].depth());
+  VoFrameResult r = vo.process(fr[1].t_rgb, blank, load_depth(fr[1]));
   EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::TooFewMatches);
   EXPECT_NE(r.absolute.reason.find("no features"), std::string::npos) << r.absolute.reason;
   EXPECT_FALSE(r.has_relative);
   EXPECT_TRUE(r.absolute.p.allFinite());
   EXPECT_EQ(r.absolute.p, after_first.p);  // the last good pose
   // No valid depth anywhere.
-  r = vo.process(fr[2].t_rgb, fr[2].rgb(), cv::Mat(480, 640, CV_32F, cv::Scalar(0.0f)));
+  r = vo.process(fr[2].t_rgb, load_rgb(fr[2]), cv::Mat(480, 640, CV_32F, cv::Scalar(0.0f)));
   EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::NoDepth);
   EXPECT_NE(r.absolute.reason.find("depth"), std::string::npos);
   EXPECT_GT(r.stats.keypoints, 0);
   // An empty colour image.
-  r = vo.process(fr[3].t_rgb, cv::Mat(), fr[3].depth());
+  r = vo.process(fr[3].t_rgb, cv::Mat(), load_depth(fr[3]));
   EXPECT_EQ(r.absolute.status, PoseMeasurement::Status::ImageError);
   // The run goes on from the last good pose: the next real frame tracks, relative to frame 0.
-  r = vo.process(fr[4].t_rgb, fr[4].rgb(), fr[4].depth());
+  r = vo.process(fr[4].t_rgb, load_rgb(fr[4]), load_depth(fr[4]));
   ASSERT_TRUE(r.ok()) << r.absolute.reason;
   ASSERT_TRUE(r.has_relative);
   EXPECT_EQ(r.relative.t_ref, fr[0].t_rgb);

@@ -1,10 +1,7 @@
-// Tests of the TUM RGB-D folder reader and of RgbdFrame's image loading, on the real 20-frame excerpt and on
-// broken copies of it.
+// Tests of the TUM RGB-D folder reader on the real 20-frame excerpt and on broken copies of it.
 #include "vinav/sensors/tum_dataset.h"
 
 #include <gtest/gtest.h>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "temp_files.h"
 #include "test_utils.h"
@@ -38,33 +35,13 @@ TEST(TumDataset, LoadsTheRealExcerpt) {
   EXPECT_EQ(format_ns_as_seconds(ds.accelerometer.front().t), "1305031101.161629000");
   EXPECT_NEAR(ds.accelerometer.front().accel.norm(), 9.82, 0.05);  // gravity, m/s^2
 
-  const cv::Mat rgb = ds.frames[0].rgb();
-  EXPECT_EQ(rgb.type(), CV_8UC3);
-  EXPECT_EQ(rgb.cols, 640);
-  EXPECT_EQ(rgb.rows, 480);
-  const cv::Mat depth = ds.frames[0].depth();
-  ASSERT_EQ(depth.type(), CV_32F);
-  const cv::Mat raw = cv::imread(ds.frames[0].depth_path.string(), cv::IMREAD_UNCHANGED);
-  int valid = 0;
-  for (int v = 0; v < raw.rows; ++v)
-    for (int u = 0; u < raw.cols; ++u) {
-      const float z = depth.at<float>(v, u);
-      ASSERT_FLOAT_EQ(z, raw.at<uint16_t>(v, u) / 5000.0f);
-      if (z > 0) {
-        ++valid;
-        ASSERT_GT(z, 0.3f);
-        ASSERT_LT(z, 6.0f);
-      }
-    }
-  EXPECT_GT(valid, 640 * 480 / 2);
 }
 
 TEST(TumDataset, DepthScaleAndAssociationWindowAreOptions) {
   TumDatasetOptions o;
   o.depth_scale = 1000.0;
   const TumDataset ds = load_tum_dataset(kExcerpt, o);
-  const cv::Mat raw = cv::imread(ds.frames[3].depth_path.string(), cv::IMREAD_UNCHANGED);
-  EXPECT_FLOAT_EQ(ds.frames[3].depth().at<float>(240, 320), raw.at<uint16_t>(240, 320) / 1000.0f);
+  EXPECT_DOUBLE_EQ(ds.frames[3].depth_scale, 1000.0);
   o.max_difference_s = 0.005;  // tighter window: fewer pairs, the rest counted as unpaired
   const TumDataset tight = load_tum_dataset(kExcerpt, o);
   EXPECT_LT(tight.frames.size(), 20u);
@@ -184,50 +161,6 @@ TEST(TumDataset, GroundtruthDuplicateStampAsTheTumTools) {
   TumDatasetOptions strict;
   strict.groundtruth_tum_tool_semantics = false;
   EXPECT_THROW(load_tum_dataset(root, strict), InputError);
-}
-
-// RgbdFrame::rgb()/depth(): undecodable files, wrong size and wrong type are InputErrors naming the file.
-TEST(RgbdFrame, ImageErrors) {
-  TempDir dir;
-  RgbdFrame f;
-  f.rgb_path = dir.write("garbage.png", "this is not a png at all");
-  f.depth_path = f.rgb_path;
-  EXPECT_THROW(f.rgb(), InputError);
-  try {
-    f.depth();
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), f.rgb_path);
-    EXPECT_NE(std::string(e.what()).find("failed to decode"), std::string::npos) << e.what();
-  }
-  // Wrong size.
-  f.rgb_path = dir.path() / "small.png";
-  cv::imwrite(f.rgb_path.string(), cv::Mat(240, 320, CV_8UC3, cv::Scalar(1, 2, 3)));
-  try {
-    f.rgb();
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("320x240, expected 640x480"), std::string::npos) << e.what();
-  }
-  f.expected_width = 320;
-  f.expected_height = 240;
-  EXPECT_EQ(f.rgb().cols, 320);
-  // Wrong type: an 8-bit image as depth, a 16-bit grey image as colour.
-  f.depth_path = f.rgb_path;
-  try {
-    f.depth();
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("16-bit single channel"), std::string::npos) << e.what();
-  }
-  f.rgb_path = dir.path() / "grey16.png";
-  cv::imwrite(f.rgb_path.string(), cv::Mat(240, 320, CV_16UC1, cv::Scalar(1000)));
-  EXPECT_THROW(f.rgb(), InputError);
-  f.depth_path = f.rgb_path;
-  EXPECT_FLOAT_EQ(f.depth().at<float>(10, 10), 0.2f);
-  // Missing.
-  f.rgb_path = dir.path() / "gone.png";
-  EXPECT_THROW(f.rgb(), InputError);
 }
 
 }  // namespace

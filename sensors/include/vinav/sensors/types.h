@@ -5,7 +5,6 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
-#include <opencv2/core.hpp>
 #include <string>
 
 namespace vinav {
@@ -27,16 +26,13 @@ struct StampedPose {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
 };
 
-/// An associated colour/depth pair; images are loaded on demand and checked.
+/// An associated colour/depth pair. The images are decoded by the front end (vinav/frontend/rgbd_images.h:
+/// load_rgb, load_depth), so that this contract and every library below the front end need no image codec.
 struct RgbdFrame {
   Timestamp t_rgb = 0, t_depth = 0;
   std::filesystem::path rgb_path, depth_path;
   double depth_scale = 5000.0;  ///< raw depth units per metre (TUM: 5000)
   int expected_width = 640, expected_height = 480;
-  /// CV_8UC3 BGR. Throws vinav::InputError naming the file when it fails to decode or has the wrong size/type.
-  cv::Mat rgb() const;
-  /// CV_32F metres, 0 = invalid. Same errors as rgb().
-  cv::Mat depth() const;
 };
 
 /// What the front end hands the back end: T_ref_cur (camera cur in camera ref), or T_w_c when t_ref == t_cur.

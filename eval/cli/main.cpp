@@ -1,0 +1,30 @@
+// vinav: the command-line tool. Each subcommand lives in eval/cli/cli_<command>.cpp.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vinav " VINAV_VERSION " - RGB-D + IMU indoor localisation (improved SIFT VO + AFEKF)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vinav " VINAV_VERSION);
+  vinav::cli::add_eval_command(app);
+  vinav::cli::add_match_command(app);
+  vinav::cli::add_run_command(app);
+  CLI::App* simulate = app.add_subcommand("simulate", "Simulated worlds: RGB-D + IMU datasets, IMU logs, 2-D SLAM");
+  simulate->require_subcommand(1);
+  vinav::cli::add_simulate_world_command(*simulate);
+  vinav::cli::add_simulate_imu_command(*simulate);
+  vinav::cli::add_simulate_slam_command(*simulate);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    // Subcommand callbacks run inside parse(); a bad input surfaces here with its file:line message.
+    std::cerr << "vinav: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

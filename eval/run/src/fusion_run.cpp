@@ -1,0 +1,294 @@
+// `vinav run` fusion part: reads the IMU log and fixes (or takes VO measurements), runs the AFEKF, writes the run
+// folder's fused.tum, fused_frames.tum, filter.csv and summary.json["fusion"].
+#include "vinav/eval/run/fusion_run.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "vinav/eval/config/config.h"
+#include "vinav/estimation/fusion.h"
+#include "vinav/sensors/atomic_file.h"
+#include "vinav/sensors/imu_csv.h"
+#include "vinav/sensors/state_csv.h"
+#include "vinav/sensors/time.h"
+#include "vinav/sensors/tum_trajectory.h"
+
+namespace vinav {
+
+bool FusionCliOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (imu_path.empty()) return fail("--imu is required for fusion");
+  if (!(pose_sigma_m > 0 && std::isfinite(pose_sigma_m))) return fail("--pose-sigma-m must be > 0");
+  if (!(pose_sigma_deg > 0 && std::isfinite(pose_sigma_deg))) return fail("--pose-sigma-deg must be > 0");
+  if (!(gyro_noise_scale > 0 && accel_noise_scale > 0)) return fail("noise scales must be > 0");
+  FadingOptions::Mode fm;
+  if (!parse_fading_mode(fading, &fm)) return fail("--fading must be off, single or group, got '" + fading + "'");
+  CouplingOptions::Mode cm;
+  if (!parse_coupling_mode(coupling, &cm))
+    return fail("--coupling must be absolute or relative, got '" + coupling + "'");
+  if (init != "auto" && init != "static" && init != "first-fix")
+    return fail("--init must be auto, static or first-fix, got '" + init + "'");
+  if (!std::isfinite(td_s) || std::abs(td_s) > 1.0) return fail("--td must be within ±1 s");
+  return true;
+}
+
+bool FusionCliOptions::uses(const char* flag) const { return !base || given.count(flag) > 0; }
+
+CouplingOptions::Mode FusionCliOptions::coupling_mode() const {
+  CouplingOptions::Mode m = base ? base->coupling.mode : CouplingOptions{}.mode;
+  if (uses("--coupling")) parse_coupling_mode(coupling, &m);
+  return m;
+}
+
+FusionOptions FusionCliOptions::effective() const {
+  FusionOptions fo = base ? *base : FusionOptions{};
+  if (!imu_config.empty()) fo.filter.imu = load_imu(imu_config);
+  if (uses("--gyro-noise-scale")) fo.filter.gyro_noise_scale = gyro_noise_scale;
+  if (uses("--accel-noise-scale")) fo.filter.accel_noise_scale = accel_noise_scale;
+  if (uses("--fading")) parse_fading_mode(fading, &fo.filter.fading.mode);
+  if (uses("--no-robust")) fo.filter.robust.mode = robust ? RobustOptions::Mode::Huber : RobustOptions::Mode::Off;
+  fo.coupling.mode = coupling_mode();
+  if (uses("--td")) fo.coupling.td_s = td_s;
+  if (uses("--zupt")) fo.zupt = zupt;
+  fo.smooth = smooth;
+  return fo;
+}
+
+namespace {
+
+std::vector<PoseMeasurement> fixes_from_file(const std::filesystem::path& path, double sigma_m, double sigma_deg) {
+  const TumTrajectory tum = read_tum_trajectory(path);
+  if (tum.poses.empty()) throw InputError(path, 0, "no poses");
+  return pose_fixes(tum.poses, sigma_m, sigma_deg * M_PI / 180.0);
+}
+
+std::string json_text(const nlohmann::json& j) { return j.dump(2) + "\n"; }
+
+}  // namespace
+
+FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::path& out_dir,
+                            const std::vector<PoseMeasurement>* vo, const CameraImuCalibration& calib) {
+  std::string error;
+  if (!cli.IsValid(&error)) throw std::invalid_argument(error);
+  if (!vo && cli.poses_path.empty()) throw std::invalid_argument("fusion needs --poses FIXES.tum or visual odometry");
+  std::filesystem::create_directories(out_dir);
+  auto say = [&](const std::string& s) {
+    if (!cli.quiet) fmt::print(stderr, "{}\n", s);
+  };
+
+  // Inputs.
+  const ImuLog log = read_imu_csv(cli.imu_path);
+  if (log.samples.size() < 2) throw InputError(cli.imu_path, 0, "fewer than two IMU samples");
+  FusionOptions fo = cli.effective();
+  if (!fo.IsValid(&error)) throw std::invalid_argument("fusion options: " + error);
+  std::vector<PoseMeasurement> measurements;
+  const bool fixes = vo == nullptr;
+  if (fixes) {
+    measurements = fixes_from_file(cli.poses_path, cli.pose_sigma_m, cli.pose_sigma_deg);
+    fo.coupling.world_is_filter_world = true;
+    fo.coupling.T_b_c = Pose();
+  } else {
+    measurements = *vo;
+    fo.coupling.T_b_c = calib.T_b_c;
+    fo.coupling.world_is_filter_world = false;
+  }
+  std::stable_sort(measurements.begin(), measurements.end(),
+                   [](const PoseMeasurement& a, const PoseMeasurement& b) { return a.t_cur < b.t_cur; });
+  const Timestamp td_ns = static_cast<Timestamp>(std::llround(fo.coupling.td_s * 1e9));
+  // Measurements outside the IMU log cannot be applied, and the first fix must not start the filter off the log.
+  const Timestamp imu_t0 = log.samples.front().t, imu_t1 = log.samples.back().t;
+  const size_t given = measurements.size();
+  measurements.erase(std::remove_if(measurements.begin(), measurements.end(),
+                                    [&](const PoseMeasurement& m) {
+                                      const Timestamp t = m.t_cur + td_ns;
+                                      return t < imu_t0 || t > imu_t1;
+                                    }),
+                     measurements.end());
+  const size_t outside = given - measurements.size();
+  const std::string source = fixes ? cli.poses_path : std::string("the visual odometry");
+  if (measurements.empty() && given > 0)
+    throw InputError(fixes ? cli.poses_path : cli.imu_path, 0,
+                     fmt::format("none of the {} measurements of {} lies inside the IMU log's span {} – {} s (td {} s)",
+                                 given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1),
+                                 fo.coupling.td_s));
+  if (outside > 0)
+    say(fmt::format("fusion: {} of {} measurements of {} lie outside the IMU log's span {} – {} s: not used", outside,
+                    given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1)));
+
+  // Initial state.
+  const AlignmentOptions ao = cli.base_alignment ? *cli.base_alignment : AlignmentOptions{};
+  const AlignmentResult align = static_coarse_alignment(log.samples, ao, fo.filter.imu.rate_hz);
+  NavState x0;
+  std::string init_used;
+  double sigma_p = 0.01, sigma_v = 0.3, sigma_att = 2.0 * M_PI / 180.0;
+  size_t first_meas = 0;
+  if (cli.init == "static" && !align.ok) throw std::runtime_error("--init static: " + align.reason);
+  if (fixes && cli.init != "static") {
+    // The first fix gives the pose; velocity from the first two fixes; gyro bias from a static window if any.
+    const PoseMeasurement& f0 = measurements.front();
+    x0.t = f0.t_cur + td_ns;
+    x0.q = f0.q;
+    x0.p = f0.p;
+    if (measurements.size() > 1)
+      x0.v = (measurements[1].p - f0.p) / ((measurements[1].t_cur - f0.t_cur) * 1e-9);
+    sigma_p = cli.pose_sigma_m;
+    sigma_att = cli.pose_sigma_deg * M_PI / 180.0;
+    if (align.ok) x0.bg = align.gyro_bias;
+    first_meas = 1;
+    init_used = "first-fix";
+  } else if (align.ok) {
+    x0.t = align.t_end;
+    x0.q = align.q_w_b;
+    x0.bg = align.gyro_bias;
+    sigma_v = 0.01;
+    if (fixes) {  // static alignment for attitude and bias, position from the first fix
+      x0.p = measurements.front().p;
+    }
+    init_used = "static";
+  } else {
+    // No static window: level from the mean specific force of the first 0.5 s (for VO; the anchor fixes the rest).
+    Vec3 f = Vec3::Zero();
+    int n = 0;
+    for (const ImuSample& s : log.samples)
+      if (s.t - log.samples.front().t < 500'000'000) f += s.accel, ++n;
+    x0.t = measurements.empty() ? log.samples.front().t : std::max(log.samples.front().t,
+                                                                   measurements.front().t_cur + td_ns - 1);
+    x0.q = attitude_from_specific_force(f / n, 0.0);
+    sigma_att = 5.0 * M_PI / 180.0;
+    init_used = "level-from-mean-accel";
+  }
+  if (!cli.init_state.empty()) {
+    const auto states = read_state_csv(cli.init_state);
+    const auto s = nearest_state(states, x0.t, 30'000'000);
+    if (!s) throw InputError(cli.init_state, 0, "no state row within 30 ms of the start " + format_ns_as_seconds(x0.t));
+    x0.v = s->v;
+    x0.bg = s->bg;
+    x0.ba = s->ba;
+    sigma_v = 0.02;
+    init_used += "+init-state";
+  }
+  x0.t = std::clamp(x0.t, log.samples.front().t, log.samples.back().t - 1);
+  const Mat15 P0 = initial_covariance(sigma_p, sigma_v, sigma_att, fo.filter.imu);
+  std::vector<PoseMeasurement> to_apply(measurements.begin() + static_cast<long>(first_meas), measurements.end());
+  say(fmt::format("fusion: {} IMU samples, {} {} , init {}, fading {}, coupling {}", log.samples.size(),
+                  to_apply.size(), fixes ? "fixes" : "visual measurements", init_used,
+                  to_string(fo.filter.fading.mode), to_string(fo.coupling.mode)));
+
+  const Timestamp t_begin = x0.t, t_end = log.samples.back().t;
+  const FusionOutput out = run_loose_fusion(log.samples, to_apply, fo, x0, P0, [&](Timestamp t) {
+    if (!cli.quiet && (t - t_begin) % 10'000'000'000LL < 1'000'000'000)
+      fmt::print(stderr, "fusion: {:.0f} / {:.0f} s\n", (t - t_begin) * 1e-9, (t_end - t_begin) * 1e-9);
+  });
+
+  // Outputs.
+  write_tum_trajectory(out_dir / "fused.tum", out.body, "body (IMU) B in world W",
+                       "vinav fused trajectory, IMU rate, forward filter");
+  if (fo.smooth)
+    write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
+                         "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");
+  std::vector<StampedPose> frames;
+  frames.reserve(out.epochs.size());
+  for (size_t i = 0; i < out.epochs.size(); ++i) {
+    const Pose T_w_c = out.epoch_states[i].pose() * fo.coupling.T_b_c;
+    frames.push_back(StampedPose{out.epoch_camera_t[i], T_w_c.q, T_w_c.p});
+  }
+  write_tum_trajectory(out_dir / "fused_frames.tum", frames, fixes ? "body (IMU) B in world W (fix stamps)"
+                                                                   : "camera C in world W",
+                       "vinav fused pose at each measurement stamp (camera clock), after its update");
+  std::ostringstream csv;
+  csv << "t,nis,dof,gated,lambda";
+  for (const char* b : {"p", "v", "att", "bg", "ba"})
+    for (const char* a : {"x", "y", "z"}) csv << ",sigma_" << b << "_" << a;
+  csv << ",outcome,weight,nis0,lambda_vel,lambda_bias\n";
+  double nis_sum = 0, lambda_sum = 0;
+  int nis_n = 0;
+  for (const EpochReport& r : out.epochs) {
+    csv << format_ns_as_seconds(r.t) << fmt::format(",{:.6g},{},{},{:.6g}", r.nis, r.dof, r.gated() ? 1 : 0,
+                                                    r.lambdas[0]);
+    for (int i = 0; i < 15; ++i) csv << fmt::format(",{:.6g}", r.sigmas[i]);
+    csv << "," << to_string(r.outcome) << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", r.weight, r.nis0,
+                                                       r.lambdas[1], r.lambdas[2]);
+    if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
+    lambda_sum += r.lambdas[0];
+  }
+  write_file_atomically(out_dir / "filter.csv", csv.str());
+
+  FusionRunSummary sum;
+  sum.plot_title =
+      fmt::format("vinav fusion: {}, fading {}, coupling {}",
+                  fixes ? std::filesystem::path(cli.poses_path).filename().string() : "visual odometry",
+                  to_string(fo.filter.fading.mode), to_string(fo.coupling.mode));
+  sum.epoch_reports = out.epochs;
+  sum.imu_samples = out.counts.imu_samples;
+  sum.epochs = out.counts.epochs;
+  sum.applied = out.counts.applied;
+  sum.huber_weighted = out.counts.huber_weighted;
+  sum.rejected = out.counts.rejected;
+  sum.coasting = out.counts.coasting;
+  sum.zupts = out.counts.zupts;
+  sum.reanchors = out.reanchors;
+  sum.nis_mean = nis_n ? nis_sum / nis_n : 0.0;
+  sum.lambda_mean = out.epochs.empty() ? 1.0 : lambda_sum / out.epochs.size();
+  sum.seconds_cpu = out.cpu_seconds;
+  const double span_s = (out.body.empty() ? 0.0 : (out.body.back().t - out.body.front().t) * 1e-9);
+  nlohmann::json j = {
+      {"imu", cli.imu_path},
+      {"imu_bytes", std::filesystem::file_size(cli.imu_path)},
+      {"measurements", fixes ? cli.poses_path : std::string("visual odometry")},
+      {"init", init_used},
+      {"fading", to_string(fo.filter.fading.mode)},
+      {"coupling", to_string(fo.coupling.mode)},
+      {"robust", fo.filter.robust.mode != RobustOptions::Mode::Off},
+      {"zupt", fo.zupt},
+      {"smoothed", fo.smooth},
+      {"td_s", fo.coupling.td_s},
+      {"gyro_noise_scale", fo.filter.gyro_noise_scale},
+      {"accel_noise_scale", fo.filter.accel_noise_scale},
+      {"options_from", cli.base ? "pipeline file + given flags" : "command line"},
+      {"counts",
+       {{"imu_samples", sum.imu_samples}, {"epochs", sum.epochs}, {"applied", sum.applied},
+        {"huber_weighted", sum.huber_weighted}, {"rejected", sum.rejected}, {"coasting", sum.coasting},
+        {"zupts", sum.zupts}, {"reanchors", sum.reanchors}, {"skipped_measurements", out.counts.skipped_measurements},
+        {"measurements_outside_imu", outside},
+        {"imu_bad_records_skipped", log.skipped.skipped}}},
+      {"nis_mean", sum.nis_mean},
+      {"lambda_mean", sum.lambda_mean},
+      {"filter_cpu_s", sum.seconds_cpu},
+      {"real_time_factor", span_s > 0 ? sum.seconds_cpu / span_s : 0.0},
+      {"initial_bias", {{"gyro_radps", {x0.bg.x(), x0.bg.y(), x0.bg.z()}},
+                        {"accel_mps2", {x0.ba.x(), x0.ba.y(), x0.ba.z()}}}},
+  };
+  if (!out.epoch_states.empty()) {
+    const NavState& xf = out.epoch_states.back();
+    j["final_bias"] = {{"gyro_radps", {xf.bg.x(), xf.bg.y(), xf.bg.z()}},
+                       {"accel_mps2", {xf.ba.x(), xf.ba.y(), xf.ba.z()}}};
+  }
+  sum.json = j;
+  nlohmann::json summary = nlohmann::json::object();
+  const auto summary_path = out_dir / "summary.json";
+  if (std::filesystem::exists(summary_path)) {
+    std::ifstream in(summary_path);
+    try {
+      summary = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      throw InputError(summary_path, 0, std::string("existing summary.json is not JSON: ") + e.what());
+    }
+  }
+  summary["fusion"] = j;
+  if (!summary.contains("vinav_version")) summary["vinav_version"] = VINAV_VERSION;
+  write_file_atomically(summary_path, json_text(summary));
+  say(fmt::format("fusion: {} epochs ({} applied, {} Huber-weighted, {} rejected, {} coasting), NIS mean {:.2f}, "
+                  "filter {:.2f} s CPU",
+                  sum.epochs, sum.applied, sum.huber_weighted, sum.rejected, sum.coasting, sum.nis_mean,
+                  sum.seconds_cpu));
+  return sum;
+}
+
+}  // namespace vinav

@@ -27,7 +27,7 @@ endfunction()
 
 vinav_test_suite(sensors vinav_sensors)
 vinav_test_suite(sim vinav_sim)
-vinav_test_suite(live vinav_live)
+vinav_test_suite(live vinav_live vinav_sim)
 vinav_test_suite(frontend vinav_frontend)
 vinav_test_suite(estimation vinav_estimation)
 vinav_test_suite(graph vinav_graph)
@@ -40,6 +40,12 @@ vinav_test_suite(report vinav_report)
 vinav_test_suite(cli vinav_report vinav_sim)
 if(TARGET vinav_cli_tests)
   add_dependencies(vinav_cli_tests vinav)
+endif()
+
+# The live tests replay fakenect recordings in a child process through Debian's fakenect libfreenect build.
+if(TARGET vinav_live_tests)
+  pkg_get_variable(FREENECT_LIBDIR libfreenect libdir)
+  target_compile_definitions(vinav_live_tests PRIVATE VINAV_FAKENECT_DIR="${FREENECT_LIBDIR}/fakenect")
 endif()
 
 option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)

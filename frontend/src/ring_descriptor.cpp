@@ -9,6 +9,9 @@
 #include <functional>
 #include <map>
 #include <stdexcept>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vinav {
 
@@ -72,7 +75,7 @@ inline float fast_atan2(float y, float x) {
   return r;
 }
 
-// atan2 mapped to [0, 2π), written without branches so that a loop over it vectorises; 0 for (0, 0).
+// atan2 mapped to [0, 2π); 0 for (0, 0). Same polynomial as fast_atan2.
 inline float atan2_positive(float y, float x) {
   const float ax = std::abs(x), ay = std::abs(y);
   const float mx = std::max(ax, ay), mn = std::min(ax, ay);
@@ -84,6 +87,37 @@ inline float atan2_positive(float y, float x) {
   return r >= kTwoPi ? 0.0f : r;
 }
 
+// Magnitude and atan2_positive of n gradients (gr, gt), four at a time where SSE2 exists: GCC keeps the scalar loop
+// scalar (its selects are not if-converted without -ffinite-math-only, which would break isfinite checks elsewhere).
+void magnitude_and_angle(const float* gr, const float* gt, int n, float* mag, float* ang) {
+  int j = 0;
+#if defined(__SSE2__)
+  const __m128 sign = _mm_set1_ps(-0.0f), tiny = _mm_set1_ps(1e-30f), zero = _mm_setzero_ps();
+  const __m128 c0 = _mm_set1_ps(-0.0464964749f), c1 = _mm_set1_ps(0.15931422f), c2 = _mm_set1_ps(0.327622764f);
+  const __m128 half_pi = _mm_set1_ps(1.57079637f), pi = _mm_set1_ps(kPi), two_pi = _mm_set1_ps(kTwoPi);
+  const auto select = [](__m128 mask, __m128 a, __m128 b) {  // mask ? a : b
+    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+  };
+  for (; j + 4 <= n; j += 4) {
+    const __m128 x = _mm_loadu_ps(gr + j), y = _mm_loadu_ps(gt + j);
+    _mm_storeu_ps(mag + j, _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y))));
+    const __m128 ax = _mm_andnot_ps(sign, x), ay = _mm_andnot_ps(sign, y);
+    const __m128 mx = _mm_max_ps(ax, ay), mn = _mm_min_ps(ax, ay);
+    const __m128 a = _mm_div_ps(mn, _mm_max_ps(mx, tiny)), s = _mm_mul_ps(a, a);
+    __m128 r = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(c0, s), c1), s);  // ((c0·s + c1)·s − c2)·s·a + a
+    r = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(r, c2), s), a), a);
+    r = select(_mm_cmpgt_ps(ay, ax), _mm_sub_ps(half_pi, r), r);
+    r = select(_mm_cmplt_ps(x, zero), _mm_sub_ps(pi, r), r);
+    r = select(_mm_cmplt_ps(y, zero), _mm_sub_ps(two_pi, r), r);
+    _mm_storeu_ps(ang + j, _mm_and_ps(_mm_cmplt_ps(r, two_pi), r));
+  }
+#endif
+  for (; j < n; ++j) {
+    mag[j] = std::sqrt(gr[j] * gr[j] + gt[j] * gt[j]);
+    ang[j] = atan2_positive(gt[j], gr[j]);
+  }
+}
+
 // One sample of the disc, in units of the radius R: offset, ring votes, weight and its radial direction.
 struct Sample {
   float ux, uy;       // offset / R
@@ -91,6 +125,7 @@ struct Sample {
   float cphi, sphi;   // its cosine and sine
   int ring0, ring1;   // ring votes (ring1 = -1: none)
   float w0, w1;       // weight of each ring vote, Gaussian and area element included
+  int offset0, offset1;  // ring0 · bins and (ring1, or ring0 when none: w1 = 0) · bins, into the histogram
 };
 
 // cos / sin of f·phi, f = 1 … 4, of one sample (only read when harmonics are on; kept apart to keep Sample small).
@@ -98,7 +133,16 @@ struct Harmonics {
   float cs[4], sn[4];
 };
 
-std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Harmonics>* harmonics) {
+// One row of the square sampling grid: its offset / R, the grid columns inside the disc, and the template index of
+// the first of them (the template holds the disc's samples row by row).
+struct GridRow {
+  float uy;
+  int ix_lo, ix_hi;
+  int j0;
+};
+
+std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Harmonics>* harmonics,
+                                  std::vector<GridRow>* grid_rows, std::vector<float>* grid_u) {
   std::vector<Sample> t;
   const int n = o.rings;
   auto add = [&](float ux, float uy, float area) {
@@ -107,7 +151,7 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
     const float g = area * std::exp(-r * r / (2.0f * static_cast<float>(o.weight_sigma * o.weight_sigma)));
     const float rc = (o.equal_area_rings ? r * r : r) * n;  // ring coordinate in [0, n]
     const float phi = fast_atan2(uy, ux);
-    Sample s{ux, uy, phi, r > 0 ? ux / r : 1.0f, r > 0 ? uy / r : 0.0f, 0, -1, g, 0.0f};
+    Sample s{ux, uy, phi, r > 0 ? ux / r : 1.0f, r > 0 ? uy / r : 0.0f, 0, -1, g, 0.0f, 0, 0};
     Harmonics hs;
     for (int f = 0; f < 4; ++f) {
       hs.cs[f] = std::cos((f + 1) * phi);
@@ -130,6 +174,8 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
     } else {
       s.ring0 = std::min(n - 1, static_cast<int>(rc));
     }
+    s.offset0 = s.ring0 * o.angle_bins;
+    s.offset1 = (s.ring1 >= 0 ? s.ring1 : s.ring0) * o.angle_bins;
     t.push_back(s);
     if (harmonics) harmonics->push_back(hs);
   };
@@ -150,8 +196,18 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
     }
   } else {
     const float step = 2.0f / (o.samples - 1);
-    for (int iy = 0; iy < o.samples; ++iy)
-      for (int ix = 0; ix < o.samples; ++ix) add(-1.0f + ix * step, -1.0f + iy * step, 1.0f);
+    for (int i = 0; i < o.samples; ++i) grid_u->push_back(-1.0f + i * step);
+    for (int iy = 0; iy < o.samples; ++iy) {
+      GridRow row{-1.0f + iy * step, -1, -2, static_cast<int>(t.size())};
+      for (int ix = 0; ix < o.samples; ++ix) {
+        const size_t before = t.size();
+        add(-1.0f + ix * step, -1.0f + iy * step, 1.0f);
+        if (t.size() == before) continue;
+        if (row.ix_lo < 0) row.ix_lo = ix;
+        row.ix_hi = ix;
+      }
+      if (row.ix_lo >= 0) grid_rows->push_back(row);
+    }
   }
   return t;
 }
@@ -231,16 +287,32 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   });
 
   std::vector<Harmonics> tmpl_h;
-  const std::vector<Sample> tmpl = make_template(o, &tmpl_h);
+  std::vector<GridRow> grid_rows;
+  std::vector<float> grid_u;
+  const std::vector<Sample> tmpl = make_template(o, &tmpl_h, &grid_rows, &grid_u);
+  const bool on_grid = !grid_rows.empty();
   const int bins = o.angle_bins;
   const int base = o.rings * bins, H = o.harmonics;
   const float bin_scale = bins / kTwoPi;
+  // Keypoints come strongest first, scattered over the image; described in level-then-row order instead, neighbours
+  // share the gradient rows already in cache (the gradient images are far larger than the cache).
+  std::vector<int> order(kps.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    if (level[a] != level[b]) return level[a] < level[b];
+    if (kps[a].y != kps[b].y) return kps[a].y < kps[b].y;
+    return a < b;
+  });
   tbb::parallel_for(tbb::blocked_range<int>(0, static_cast<int>(kps.size()), 16), [&](const tbb::blocked_range<int>& range) {
-    std::vector<float> hist(dim), cplx(2 * H * base);
+    std::vector<float> hist(dim), hist2(base), cplx(2 * H * base);
     const int n_tmpl = static_cast<int>(tmpl.size());
     std::vector<float> buf_r(n_tmpl), buf_t(n_tmpl), buf_m(n_tmpl), buf_a(n_tmpl);
     std::vector<int> buf_j(n_tmpl);
-    for (int i = range.begin(); i < range.end(); ++i) {
+    const int ns = static_cast<int>(grid_u.size());
+    std::vector<float> xs(ns), fx(ns), line;
+    std::vector<int> x0s(ns);
+    for (int oi = range.begin(); oi < range.end(); ++oi) {
+      const int i = order[oi];
       const DogKeypoint& k = kps[i];
       const int id = level[i];
       const int oc = id / n_levels;
@@ -275,33 +347,89 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
         const float radius = static_cast<float>(o.radius_sigmas) * sigma_oct;
         // Pass 1: bilinear gradient at each sample inside the level, rotated into the sample's radial frame.
         int n = 0;
-        for (int j = 0; j < n_tmpl; ++j) {
-          const Sample& t = tmpl[j];
-          const float x = kx + t.ux * radius, y = ky + t.uy * radius;
-          if (!(x >= 1.0f && y >= 1.0f)) continue;
-          const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y ≥ 1
-          if (x0 >= cols - 2 || y0 >= rows - 2) continue;
-          const float fx = x - x0, fy = y - y0;
-          const float* p0 = g.ptr<float>(y0) + 2 * x0;
-          const float* p1 = p0 + g.step1();
-          const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-          const float gx = w00 * p0[0] + w01 * p0[2] + w10 * p1[0] + w11 * p1[2];
-          const float gy = w00 * p0[1] + w01 * p0[3] + w10 * p1[1] + w11 * p1[3];
+        const auto rotate_into_radial = [&](int j, float gx, float gy) {
           // In the radial frame of the sample, the gradient's angle is its orientation relative to the direction
           // keypoint -> sample, which a rotation of the image leaves unchanged.
+          const Sample& t = tmpl[j];
           buf_r[n] = gx * t.cphi + gy * t.sphi;
           buf_t[n] = gy * t.cphi - gx * t.sphi;
           buf_j[n] = j;
           ++n;
+        };
+        if (on_grid) {
+          // A grid row of samples shares y and a grid column shares x: the two gradient lines under a row are blended
+          // vertically once (contiguous, vectorised), then each sample blends horizontally — the same bilinear
+          // value as below at a fraction of the loads. Validity is separable too (x and y inside the level).
+          int vx_lo = ns, vx_hi = -1;
+          for (int ix = 0; ix < ns; ++ix) {
+            const float x = kx + grid_u[ix] * radius;
+            if (!(x >= 1.0f) || static_cast<int>(x) >= cols - 2) continue;
+            vx_lo = std::min(vx_lo, ix), vx_hi = ix;
+            x0s[ix] = static_cast<int>(x);
+            fx[ix] = x - x0s[ix];
+          }
+          for (const GridRow& gr : grid_rows) {
+            const float y = ky + gr.uy * radius;
+            if (!(y >= 1.0f)) continue;
+            const int y0 = static_cast<int>(y);
+            if (y0 >= rows - 2) continue;
+            const int a = std::max(gr.ix_lo, vx_lo), b = std::min(gr.ix_hi, vx_hi);
+            if (a > b) continue;
+            const float fy = y - y0, gy0 = 1 - fy;
+            const int xa = x0s[a], len = 2 * (x0s[b] + 2 - xa);
+            if (static_cast<int>(line.size()) < len) line.resize(len);
+            const float* p0 = g.ptr<float>(y0) + 2 * xa;
+            const float* p1 = p0 + g.step1();
+            float* l = line.data();
+            for (int q = 0; q < len; ++q) l[q] = gy0 * p0[q] + fy * p1[q];
+            for (int ix = a; ix <= b; ++ix) {
+              const float* lp = l + 2 * (x0s[ix] - xa);
+              const float f = fx[ix], f0 = 1 - f;
+              rotate_into_radial(gr.j0 + ix - gr.ix_lo, f0 * lp[0] + f * lp[2], f0 * lp[1] + f * lp[3]);
+            }
+          }
+        } else {
+          for (int j = 0; j < n_tmpl; ++j) {
+            const Sample& t = tmpl[j];
+            const float x = kx + t.ux * radius, y = ky + t.uy * radius;
+            if (!(x >= 1.0f && y >= 1.0f)) continue;
+            const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // floor: x, y ≥ 1
+            if (x0 >= cols - 2 || y0 >= rows - 2) continue;
+            const float fx = x - x0, fy = y - y0;
+            const float* p0 = g.ptr<float>(y0) + 2 * x0;
+            const float* p1 = p0 + g.step1();
+            const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+            rotate_into_radial(j, w00 * p0[0] + w01 * p0[2] + w10 * p1[0] + w11 * p1[2],
+                               w00 * p0[1] + w01 * p0[3] + w10 * p1[1] + w11 * p1[3]);
+          }
         }
-        // Pass 2 (branch-free, vectorisable): magnitude and angle in [0, 2π).
-        for (int j = 0; j < n; ++j) {
-          const float gr = buf_r[j], gt = buf_t[j];
-          buf_m[j] = std::sqrt(gr * gr + gt * gt);
-          buf_a[j] = atan2_positive(gt, gr);
+        // Pass 2: magnitude and angle in [0, 2π).
+        magnitude_and_angle(buf_r.data(), buf_t.data(), n, buf_m.data(), buf_a.data());
+        // Pass 3: votes. The plain soft histogram (the default) has its own loop: no harmonics, no branches.
+        if (H == 0 && o.soft_angles) {
+          // Neighbouring samples vote into the same bins: alternating two histograms halves the chains of dependent
+          // read-modify-writes through memory, which bound this loop.
+          std::fill(hist2.begin(), hist2.end(), 0.0f);
+          float* hs[2] = {hist.data(), hist2.data()};
+          for (int j = 0; j < n; ++j) {
+            const Sample& t = tmpl[buf_j[j]];
+            const float c = buf_a[j] * bin_scale + 0.5f;  // in [0.5, bins + 0.5]
+            int b0 = static_cast<int>(c) - 1;              // floor(c) − 1: bin centres at (b + 0.5)
+            const float f = c - 1.0f - b0;
+            int b1 = b0 + 1;
+            b0 += b0 < 0 ? bins : 0;
+            b1 -= b1 >= bins ? bins : 0;
+            const float m1 = buf_m[j] * f, m0 = buf_m[j] - m1;
+            float* h0 = hs[j & 1] + t.offset0;
+            float* h1 = hs[j & 1] + t.offset1;
+            h0[b0] += t.w0 * m0;
+            h0[b1] += t.w0 * m1;
+            h1[b0] += t.w1 * m0;
+            h1[b1] += t.w1 * m1;
+          }
+          for (int b = 0; b < base; ++b) hist[b] += hist2[b];
         }
-        // Pass 3: votes.
-        for (int j = 0; j < n; ++j) {
+        for (int j = 0; j < n && !(H == 0 && o.soft_angles); ++j) {
           const float mag = buf_m[j];
           if (mag == 0.0f) continue;
           const Sample& t = tmpl[buf_j[j]];

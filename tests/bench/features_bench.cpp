@@ -6,11 +6,11 @@
 #include <tbb/global_control.h>
 
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <opencv2/core/utility.hpp>
 
 #include "../accuracy/feature_study.h"
+#include "ratio_reporter.h"
 #include "test_utils.h"
 
 namespace vinav {
@@ -64,41 +64,24 @@ BENCHMARK(BM_vinav_default)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinT
 BENCHMARK(BM_vinav_fast)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_cv_sift)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
-// Keeps every run's time so main() can print the ratios.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs) {
-      // "BM_x/1/min_time:3.000" -> "BM_x/1"
-      std::string name = r.benchmark_name();
-      const auto cut = name.find("/min_time");
-      if (cut != std::string::npos) name.erase(cut);
-      ms[name] = r.GetAdjustedRealTime();
-      cpu_ms[name] = r.GetAdjustedCPUTime();
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-  std::map<std::string, double> ms, cpu_ms;
-};
-
 }  // namespace
 }  // namespace vinav
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  vinav::RatioReporter reporter;
+  vinav::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   // Wall time for both thread settings; with one thread also CPU time, which a shared machine disturbs least.
   for (const char* ours : {"BM_vinav_default", "BM_vinav_fast"})
     for (const char* arg : {"/0", "/1"}) {
       const std::string a = std::string(ours) + arg, b = std::string("BM_cv_sift") + arg;
-      if (!reporter.ms.count(a) || !reporter.ms.count(b)) continue;
+      if (!reporter.has(a) || !reporter.has(b)) continue;
       std::printf("time ratio %s / cv::SIFT (%s): wall %.3f (%.1f vs %.1f ms per frame)", ours,
-                  arg[1] == '1' ? "one thread" : "all threads", reporter.ms[a] / reporter.ms[b], reporter.ms[a],
-                  reporter.ms[b]);
+                  arg[1] == '1' ? "one thread" : "all threads", reporter.wall_ms(a) / reporter.wall_ms(b),
+                  reporter.wall_ms(a), reporter.wall_ms(b));
       if (arg[1] == '1')
-        std::printf(", CPU %.3f (%.1f vs %.1f ms)", reporter.cpu_ms[a] / reporter.cpu_ms[b], reporter.cpu_ms[a],
-                    reporter.cpu_ms[b]);
+        std::printf(", CPU %.3f (%.1f vs %.1f ms)", reporter.cpu_ms(a) / reporter.cpu_ms(b), reporter.cpu_ms(a),
+                    reporter.cpu_ms(b));
       std::printf("\n");
     }
   // Correct matches per pair on the same data, so the ratio is read at known matching quality.

@@ -5,12 +5,12 @@
 #include <tbb/global_control.h>
 
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd.hpp>
 
+#include "ratio_reporter.h"
 #include "test_utils.h"
 #include "vinav/frontend/rgbd_images.h"
 #include "vinav/eval/config/config.h"
@@ -93,22 +93,6 @@ BENCHMARK(BM_VinavVoStep_Default_FullMatching)->Unit(benchmark::kMillisecond)->M
 BENCHMARK(BM_VinavVoStep_Sift)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_VinavTrackingOnly_Default)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// Keeps every run's wall and CPU time so main() can print the ratios.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs) {
-      std::string name = r.benchmark_name();
-      const auto cut = name.find("/min_time");
-      if (cut != std::string::npos) name.erase(cut);
-      ms[name] = r.GetAdjustedRealTime();
-      cpu_ms[name] = r.GetAdjustedCPUTime();
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-  std::map<std::string, double> ms, cpu_ms;
-};
-
 }  // namespace
 }  // namespace vinav
 
@@ -117,15 +101,16 @@ int main(int argc, char** argv) {
   // One thread for every contender: the goal is stated per core, and a shared machine disturbs it least.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
   cv::setNumThreads(1);
-  vinav::RatioReporter reporter;
+  vinav::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const std::string peer = "BM_RgbdOdometry";
-  if (reporter.ms.count(peer))
-    for (const auto& [name, ms] : reporter.ms) {
+  if (reporter.has(peer))
+    for (const std::string& name : reporter.names()) {
       if (name == peer) continue;
+      const double w = reporter.wall_ms(name), c = reporter.cpu_ms(name);
       std::printf("time ratio %s / RgbdOdometry::compute (one thread): wall %.3f (%.1f vs %.1f ms), CPU %.3f "
-                  "(%.1f vs %.1f ms)\n", name.c_str(), ms / reporter.ms[peer], ms, reporter.ms[peer],
-                  reporter.cpu_ms[name] / reporter.cpu_ms[peer], reporter.cpu_ms[name], reporter.cpu_ms[peer]);
+                  "(%.1f vs %.1f ms)\n", name.c_str(), w / reporter.wall_ms(peer), w, reporter.wall_ms(peer),
+                  c / reporter.cpu_ms(peer), c, reporter.cpu_ms(peer));
     }
   benchmark::Shutdown();
   return 0;

@@ -78,7 +78,7 @@ NavState start_state(const std::vector<PoseMeasurement>& meas) {
 }
 
 struct SeedFigures {
-  double fused = 0, rts = 0, batch_1hz = 0, batch_20hz = 0, window_lag = 0, window_newest_fix = 0, window_causal = 0;
+  double fused = 0, rts = 0, batch_1hz = 0, batch_20hz = 0, batch_gravity = 0, tilt_deg = 0, window_lag = 0, window_newest_fix = 0, window_causal = 0;
   double batch_seconds = 0, window_ms_median = 0;
   int batch_keyframes = 0, batch_iterations = 0;
   std::string solver;
@@ -113,6 +113,12 @@ SeedFigures run_seed(int s) {
   f.batch_keyframes = b20.counts.keyframes;
   f.batch_iterations = b20.report.iterations;
   f.solver = b20.report.linear_solver;
+  GraphOptions tilt = graph_options(0.0);
+  tilt.estimate_gravity_direction = true;
+  const BatchOutput bg = run_batch(d.imu, rest, tilt, x0, P0);
+  EXPECT_TRUE(bg.ok) << bg.report.message;
+  f.batch_gravity = test::ate_vs_states(bg.body, d.states, t0, t1);
+  f.tilt_deg = std::acos(-bg.gravity.normalized().z()) / kDeg;
 
   const WindowOutput w = run_window(d.imu, rest, graph_options(0.0), WindowOptions{}, x0, P0);
   EXPECT_TRUE(w.ok) << w.message;
@@ -140,6 +146,9 @@ TEST(GraphAccuracy, EurocBatchAndWindowAgainstTheFilterAndRts) {
   const double rts = row("RTS smoother over the EKF", &SeedFigures::rts, "(1.20)");
   const double b1 = row("batch, keyframes at the fixes (1 Hz)", &SeedFigures::batch_1hz, "");
   const double b20 = row("batch, keyframes every 50 ms (20 Hz)", &SeedFigures::batch_20hz, "<= RTS, <= 1.15");
+  const double bgr = row("batch, gravity direction estimated", &SeedFigures::batch_gravity, "");
+  std::printf("estimated tilt of W against gravity: %.3f / %.3f / %.3f deg\n", f[0].tilt_deg, f[1].tilt_deg,
+              f[2].tilt_deg);
   const double lag = row("window N=10, fixed lag (9 keyframes)", &SeedFigures::window_lag, "<= 1.4");
   const double fix = row("window N=10, newest state at the fix epochs", &SeedFigures::window_newest_fix, "<= 1.55");
   row("window N=10, newest state propagated (causal)", &SeedFigures::window_causal, "");
@@ -157,6 +166,7 @@ TEST(GraphAccuracy, EurocBatchAndWindowAgainstTheFilterAndRts) {
   EXPECT_LE(lag, 0.014) << "fixed lag mean " << 100 * lag << " cm";
   EXPECT_LE(fix, 0.0160) << "newest at fixes mean " << 100 * fix << " cm (goal 1.55: missed)";
   (void)rts;
+  (void)bgr;
 }
 
 }  // namespace

@@ -57,10 +57,13 @@ GraphOptions test_options() {
 
 Mat15 start_cov() { return initial_covariance(0.01, 0.05, 0.5 * kDeg, ImuNoiseParams{}); }
 
-// Residual of one factor at keyframes perturbed in the vinav error state.
+const double kGravity[3] = {0, 0, -9.80665};
+
+// Residual of one factor at keyframes perturbed in the vinav error state (gravity constant).
 Eigen::VectorXd factor_residual(const Factor& f, const std::vector<Keyframe>& kfs) {
   std::vector<const double*> params;
-  for (const FactorBlock& b : f.blocks) params.push_back(kfs[b.keyframe].block(b.block));
+  for (const FactorBlock& b : f.blocks)
+    params.push_back(b.block == KeyframeBlock::Gravity ? kGravity : kfs[b.keyframe].block(b.block));
   Eigen::VectorXd r(f.cost->num_residuals());
   EXPECT_TRUE(f.cost->Evaluate(params.data(), r.data(), nullptr));
   return r;
@@ -87,7 +90,7 @@ TEST(Factors, JacobiansInTheVinavErrorStateMatchNumericOnes) {
   const Pose T01 = w.truth[0].pose().inverse() * w.truth[100].pose();
   Eigen::MatrixXd A = Eigen::MatrixXd::Random(9, 15);
   const std::vector<Factor> factors = {
-      imu_factor(0, 1, pre, Sins().gravity(w.truth[0].p)),
+      imu_factor(0, 1, pre),
       bias_walk_factor(0, 1, pre.dt(), noise),
       linear_prior_factor(1, w.truth[100], A, Eigen::VectorXd::Random(9)),
       gaussian_prior_factor(0, w.truth[0], start_cov()),
@@ -95,7 +98,8 @@ TEST(Factors, JacobiansInTheVinavErrorStateMatchNumericOnes) {
       relative_pose_factor(0, 1, T01, cov, 0.0),
   };
   for (const Factor& f : factors) {
-    const LinearizedFactor lin = linearize(f, {0, 1}, [&](std::int64_t id) -> const Keyframe& { return kfs[id]; });
+    const LinearizedFactor lin =
+        linearize(f, {0, 1}, [&](std::int64_t id) -> const Keyframe& { return kfs[id]; }, kGravity);
     using V = Eigen::VectorXd;
     const Eigen::MatrixXd numeric = test::numeric_jacobian<V>(
         [&](const V& d) { return factor_residual(f, perturbed(kfs, d)); },

@@ -30,7 +30,9 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   out.ok = out.report.usable;
   if (!out.ok) return out;
   for (std::int64_t id = graph.first_id(); id <= graph.last_id(); ++id) out.keyframes.push_back(graph.keyframe(id).state());
-  out.body = imu_rate_trajectory(imu, out.keyframes, o.sins, true);
+  out.gravity = graph.gravity();
+  out.body = imu_rate_trajectory(imu, out.keyframes, o.sins, true,
+                                 o.estimate_gravity_direction ? &out.gravity : nullptr);
   return out;
 }
 

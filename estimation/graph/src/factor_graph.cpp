@@ -43,8 +43,18 @@ Keyframe& FactorGraph::keyframe(std::int64_t id) {
   return const_cast<Keyframe&>(static_cast<const FactorGraph&>(*this).keyframe(id));
 }
 
+void FactorGraph::set_gravity(const Vec3& g, bool estimate_direction) {
+  gravity_ = {g.x(), g.y(), g.z()};
+  estimate_gravity_ = estimate_direction;
+}
+
+double* FactorGraph::block(const FactorBlock& b) {
+  return b.block == KeyframeBlock::Gravity ? gravity_.data() : keyframe(b.keyframe).block(b.block);
+}
+
 void FactorGraph::add_factor(Factor f) {
-  for (const FactorBlock& b : f.blocks) keyframe(b.keyframe);  // throws for an unknown keyframe
+  for (const FactorBlock& b : f.blocks)
+    if (b.block != KeyframeBlock::Gravity) keyframe(b.keyframe);  // throws for an unknown keyframe
   factors_.push_back(std::move(f));
 }
 
@@ -80,10 +90,16 @@ GraphSolveReport FactorGraph::solve(const GraphSolverOptions& o) {
     problem.AddParameterBlock(k.bg.data(), 3);
     problem.AddParameterBlock(k.ba.data(), 3);
   }
+  ceres::SphereManifold<3> sphere;
+  problem.AddParameterBlock(gravity_.data(), 3);
+  if (estimate_gravity_)
+    problem.SetManifold(gravity_.data(), &sphere);
+  else
+    problem.SetParameterBlockConstant(gravity_.data());
   std::vector<double*> blocks;
   for (const Factor& f : factors_) {
     blocks.clear();
-    for (const FactorBlock& b : f.blocks) blocks.push_back(keyframe(b.keyframe).block(b.block));
+    for (const FactorBlock& b : f.blocks) blocks.push_back(block(b));
     problem.AddResidualBlock(f.cost.get(), f.loss.get(), blocks);
   }
 
@@ -161,6 +177,7 @@ void schur_marginal_prior(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, in
 
 void FactorGraph::marginalize_oldest(const MarginalizationOptions& o) {
   if (keyframes_.size() < 2) throw std::logic_error("marginalize_oldest: needs at least two keyframes");
+  if (estimate_gravity_) throw std::logic_error("marginalize_oldest: gravity must be held constant in a window");
   const std::int64_t m = first_id_, next = m + 1;
   const std::vector<std::int64_t> ids = {m, next};
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2 * kErrorDim, 2 * kErrorDim);
@@ -173,7 +190,8 @@ void FactorGraph::marginalize_oldest(const MarginalizationOptions& o) {
     }
     if (f.last_keyframe() > next)
       throw std::logic_error("marginalize_oldest: a factor links the oldest keyframe to one beyond the next");
-    const LinearizedFactor lin = linearize(f, ids, [&](std::int64_t id) -> const Keyframe& { return keyframe(id); });
+    const LinearizedFactor lin =
+        linearize(f, ids, [&](std::int64_t id) -> const Keyframe& { return keyframe(id); }, gravity_.data());
     H += lin.J.transpose() * lin.J;
     g += lin.J.transpose() * lin.r;
   }

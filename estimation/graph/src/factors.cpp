@@ -42,20 +42,20 @@ Eigen::Quaternion<T> quat_exp(const V3<T>& a) {
 
 struct ImuCost {
   Quat dq;
-  Vec3 dv, dp, bg0, ba0, g;
+  Vec3 dv, dp, bg0, ba0;
   Eigen::Matrix<double, 9, 6> Jb;
   double T;
   Mat9 S;
   template <typename X>
   bool operator()(const X* pose_i, const X* v_i, const X* bg_i, const X* ba_i, const X* pose_j, const X* v_j,
-                  X* residual) const {
+                  const X* gravity, X* residual) const {
     const V3<X> dbg = vec3(bg_i) - bg0.cast<X>(), dba = vec3(ba_i) - ba0.cast<X>();
     const V3<X> dp_c = dp.cast<X>() + Jb.block<3, 3>(0, 0).cast<X>() * dbg + Jb.block<3, 3>(0, 3).cast<X>() * dba;
     const V3<X> dv_c = dv.cast<X>() + Jb.block<3, 3>(3, 0).cast<X>() * dbg + Jb.block<3, 3>(3, 3).cast<X>() * dba;
     const Eigen::Quaternion<X> dq_c = dq.cast<X>() * quat_exp<X>(Jb.block<3, 3>(6, 0).cast<X>() * dbg);
     const Eigen::Quaternion<X> qi = pose_q(pose_i), qj = pose_q(pose_j);
     const V3<X> pi = pose_p(pose_i), pj = pose_p(pose_j), vi = vec3(v_i), vj = vec3(v_j);
-    const V3<X> gx = g.cast<X>();
+    const V3<X> gx = vec3(gravity);
     Eigen::Matrix<X, 9, 1> e;
     e.template segment<3>(0) = qi.conjugate() * (pj - pi - vi * X(T) - X(0.5 * T * T) * gx) - dp_c;
     e.template segment<3>(3) = qi.conjugate() * (vj - vi - gx * X(T)) - dv_c;
@@ -168,12 +168,13 @@ std::shared_ptr<ceres::LossFunction> huber(double sigma) {
 }  // namespace
 
 std::int64_t Factor::first_keyframe() const {
-  std::int64_t k = blocks.front().keyframe;
-  for (const FactorBlock& b : blocks) k = std::min(k, b.keyframe);
+  std::int64_t k = INT64_MAX;
+  for (const FactorBlock& b : blocks)
+    if (b.keyframe != kGraphBlock) k = std::min(k, b.keyframe);
   return k;
 }
 std::int64_t Factor::last_keyframe() const {
-  std::int64_t k = blocks.front().keyframe;
+  std::int64_t k = kGraphBlock;
   for (const FactorBlock& b : blocks) k = std::max(k, b.keyframe);
   return k;
 }
@@ -186,22 +187,22 @@ Eigen::MatrixXd sqrt_information(const Eigen::MatrixXd& covariance) {
   return llt.matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
 }
 
-Factor imu_factor(std::int64_t i, std::int64_t j, const ImuPreintegration& pre, const Vec3& gravity) {
+Factor imu_factor(std::int64_t i, std::int64_t j, const ImuPreintegration& pre) {
   auto* c = new ImuCost;
   c->dq = pre.delta_q();
   c->dv = pre.delta_v();
   c->dp = pre.delta_p();
   c->bg0 = pre.bias_gyro();
   c->ba0 = pre.bias_accel();
-  c->g = gravity;
   c->Jb = pre.bias_jacobian();
   c->T = pre.dt();
   c->S = sqrt_information(pre.covariance());
   Factor f;
   f.kind = Factor::Kind::Imu;
-  f.cost.reset(new ceres::AutoDiffCostFunction<ImuCost, 9, 7, 3, 3, 3, 7, 3>(c));
+  f.cost.reset(new ceres::AutoDiffCostFunction<ImuCost, 9, 7, 3, 3, 3, 7, 3, 3>(c));
   f.blocks = {{i, KeyframeBlock::Pose}, {i, KeyframeBlock::Velocity}, {i, KeyframeBlock::GyroBias},
-              {i, KeyframeBlock::AccelBias}, {j, KeyframeBlock::Pose}, {j, KeyframeBlock::Velocity}};
+              {i, KeyframeBlock::AccelBias}, {j, KeyframeBlock::Pose}, {j, KeyframeBlock::Velocity},
+              {kGraphBlock, KeyframeBlock::Gravity}};
   return f;
 }
 
@@ -254,14 +255,16 @@ Factor relative_pose_factor(std::int64_t i, std::int64_t j, const Pose& T_bi_bj,
 }
 
 LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyframe*>& kf,
-                                  const std::vector<int>& col, int columns) {
+                                  const std::vector<int>& col, int columns, const double* gravity) {
   const int m = f.cost->num_residuals();
   const size_t nb = f.blocks.size();
   std::vector<const double*> params(nb);
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(nb);
   std::vector<double*> jac_ptr(nb);
   for (size_t n = 0; n < nb; ++n) {
-    params[n] = kf[n]->block(f.blocks[n].block);
+    const bool g = f.blocks[n].block == KeyframeBlock::Gravity;
+    if (g && !gravity) throw std::invalid_argument("linearize: the factor reads gravity and none was given");
+    params[n] = g ? gravity : kf[n]->block(f.blocks[n].block);
     jac[n].resize(m, Keyframe::block_size(f.blocks[n].block));
     jac_ptr[n] = jac[n].data();
   }
@@ -271,6 +274,7 @@ LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyfr
     throw std::runtime_error("factor evaluation failed");
   out.J = Eigen::MatrixXd::Zero(m, columns);
   for (size_t n = 0; n < nb; ++n) {
+    if (f.blocks[n].block == KeyframeBlock::Gravity) continue;  // held constant here
     if (col[n] < 0) throw std::invalid_argument("linearize: a factor reads a keyframe outside the given set");
     out.J.middleCols(col[n], kErrorDim) += jac[n] * ambient_lift(*kf[n], f.blocks[n].block);
   }

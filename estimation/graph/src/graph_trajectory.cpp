@@ -10,9 +10,25 @@
 namespace vinav {
 
 std::vector<StampedPose> imu_rate_trajectory(const std::vector<ImuSample>& imu, const std::vector<NavState>& states,
-                                             const SinsOptions& options, bool blend) {
+                                             const SinsOptions& options, bool blend, const Vec3* gravity_w) {
   std::vector<StampedPose> out;
   if (states.empty()) return out;
+  if (gravity_w) {
+    // Into the level frame W', through the SINS there, and back.
+    const Quat q_w_l = Quat::FromTwoVectors(Vec3(0, 0, -1), gravity_w->normalized());
+    std::vector<NavState> level = states;
+    for (NavState& x : level) {
+      x.q = q_w_l.conjugate() * x.q;
+      x.v = q_w_l.conjugate() * x.v;
+      x.p = q_w_l.conjugate() * x.p;
+    }
+    std::vector<StampedPose> body = imu_rate_trajectory(imu, level, options, blend);
+    for (StampedPose& p : body) {
+      p.q = q_w_l * p.q;
+      p.p = q_w_l * p.p;
+    }
+    return body;
+  }
   if (imu.empty() || imu.front().t > states.front().t || imu.back().t < states.back().t)
     throw std::invalid_argument("imu_rate_trajectory: the IMU log does not cover the keyframes");
   const Sins sins(options);

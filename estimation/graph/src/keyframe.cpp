@@ -35,6 +35,7 @@ const double* Keyframe::block(KeyframeBlock b) const {
     case KeyframeBlock::Velocity: return v.data();
     case KeyframeBlock::GyroBias: return bg.data();
     case KeyframeBlock::AccelBias: return ba.data();
+    case KeyframeBlock::Gravity: break;
   }
   return nullptr;
 }
@@ -54,6 +55,7 @@ Eigen::MatrixXd ambient_lift(const Keyframe& k, KeyframeBlock b) {
     case KeyframeBlock::Velocity: L.block<3, 3>(0, kDv).setIdentity(); break;
     case KeyframeBlock::GyroBias: L.block<3, 3>(0, kBg).setIdentity(); break;
     case KeyframeBlock::AccelBias: L.block<3, 3>(0, kBa).setIdentity(); break;
+    case KeyframeBlock::Gravity: break;  // not a keyframe variable
   }
   return L;
 }

@@ -107,6 +107,7 @@ std::string plan_degeneracy(const KeyframePlan& plan, const GraphOptions& o) {
 void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavState& x0, const Mat15& P0,
                         const GraphOptions& o) {
   if (x0.t != plan.keyframes.front().t) throw std::invalid_argument("graph: the start state is not at the plan's start");
+  graph.set_gravity(Sins(o.sins).gravity(x0.p), o.estimate_gravity_direction);
   const std::int64_t k = graph.add_keyframe(x0);
   graph.add_factor(gaussian_prior_factor(k, x0, P0));
   for (const BodyPoseMeasurement& m : plan.keyframes.front().measurements)
@@ -128,7 +129,7 @@ std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, 
     }
   xj.t = pk.t;
   const std::int64_t j = graph.add_keyframe(xj);
-  graph.add_factor(imu_factor(i, j, pre, Sins(o.sins).gravity(xi.p)));
+  graph.add_factor(imu_factor(i, j, pre));
   graph.add_factor(bias_walk_factor(i, j, pre.dt(), noise));
   const double huber = o.huber_sigma();
   const Timestamp gap = static_cast<Timestamp>(std::llround(o.min_keyframe_gap_s * 1e9));

@@ -19,6 +19,8 @@ SlidingWindow::SlidingWindow(const GraphOptions& graph, const WindowOptions& win
   std::string why;
   if (!graph.IsValid(&why)) throw std::invalid_argument("GraphOptions: " + why);
   if (!window.IsValid(&why)) throw std::invalid_argument("WindowOptions: " + why);
+  if (graph.estimate_gravity_direction)
+    throw std::invalid_argument("GraphOptions: estimate_gravity_direction is for the batch; the window keeps g fixed");
   add_start_keyframe(graph_, plan_, x0, P0, options_);
 }
 

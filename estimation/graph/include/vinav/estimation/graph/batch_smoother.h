@@ -18,6 +18,7 @@ struct BatchOutput {
   GraphSolveReport report;
   std::vector<NavState> keyframes;   ///< the solution at every keyframe
   std::vector<StampedPose> body;     ///< T_w_b at the IMU rate through them (imu_rate_trajectory, blended)
+  Vec3 gravity = Vec3::Zero();       ///< gravity in W (estimated with estimate_gravity_direction)
   GraphCounts counts;
 };
 

@@ -15,6 +15,7 @@
 // are evaluated once, at the marginalisation point (no first-estimate Jacobians for the remaining factors).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <string>
@@ -55,6 +56,10 @@ class FactorGraph {
  public:
   /// Appends a keyframe (id = last_id() + 1, or first_id for the first one); its stamp must increase.
   std::int64_t add_keyframe(const NavState& x);
+  /// The graph's gravity vector in W (read by every IMU factor): held constant, or with estimate_direction its
+  /// direction is a variable (|g| fixed) — then marginalize_oldest() refuses (the window keeps g fixed).
+  void set_gravity(const Vec3& g, bool estimate_direction);
+  Vec3 gravity() const { return Vec3(gravity_[0], gravity_[1], gravity_[2]); }
   /// Adds a factor; every keyframe it reads must be in the graph.
   void add_factor(Factor f);
   GraphSolveReport solve(const GraphSolverOptions& options);
@@ -75,6 +80,9 @@ class FactorGraph {
   std::deque<Keyframe> keyframes_;
   std::int64_t first_id_ = 0;
   std::vector<Factor> factors_;
+  std::array<double, 3> gravity_{0, 0, -9.80665};
+  bool estimate_gravity_ = false;
+  double* block(const FactorBlock& b);
 };
 
 /// The Schur complement of the first m variables of (H, g), with the eigenvalue floor: returns the prior's A, b

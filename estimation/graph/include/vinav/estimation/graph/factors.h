@@ -1,7 +1,7 @@
 // The factors of the graph as Ceres cost functions, each residual whitened by its square-root information.
 //
 // Residuals, in the vinav convention (z = h(x) ⊞ n, n ~ N(0, Σ); r = S·n with SᵀS = Σ⁻¹):
-//   IMU (i, j):        [R_iᵀ(p_j − p_i − v_i T − ½gT²) − Δp(b_i);  R_iᵀ(v_j − v_i − gT) − Δv(b_i);
+//   IMU (i, j, g):     [R_iᵀ(p_j − p_i − v_i T − ½gT²) − Δp(b_i);  R_iᵀ(v_j − v_i − gT) − Δv(b_i);
 //                       Log(ΔR(b_i)ᵀ R_iᵀ R_j)],   Σ = the preintegration's 9×9 covariance
 //   bias walk (i, j):  [b_g,j − b_g,i;  b_a,j − b_a,i],   Σ = diag(σ_gw², σ_aw²)·T
 //   linear prior (k):  A·(x̄ ⊟ x) + b  (15; x̄ ⊟ x = NavState::boxminus; A = Σ^{-½} for a Gaussian prior)
@@ -22,7 +22,9 @@
 
 namespace vinav {
 
-/// One parameter block a factor reads: keyframe id (its index in the run) and which block.
+/// One parameter block a factor reads: keyframe id (its index in the run) and which block; the graph's gravity
+/// vector has keyframe kGraphBlock.
+constexpr std::int64_t kGraphBlock = -1;
 struct FactorBlock {
   std::int64_t keyframe = 0;
   KeyframeBlock block = KeyframeBlock::Pose;
@@ -34,7 +36,7 @@ struct Factor {
   std::shared_ptr<ceres::CostFunction> cost;
   std::shared_ptr<ceres::LossFunction> loss;  ///< null: plain squared loss
   std::vector<FactorBlock> blocks;            ///< in the order the cost function takes them
-  /// Lowest and highest keyframe id read.
+  /// Lowest and highest keyframe id read (the gravity block aside).
   std::int64_t first_keyframe() const;
   std::int64_t last_keyframe() const;
 };
@@ -42,7 +44,8 @@ struct Factor {
 /// S with SᵀS = Σ⁻¹ (upper triangular); throws std::invalid_argument when Σ is not positive definite.
 Eigen::MatrixXd sqrt_information(const Eigen::MatrixXd& covariance);
 
-Factor imu_factor(std::int64_t i, std::int64_t j, const ImuPreintegration& pre, const Vec3& gravity);
+/// Reads the graph's gravity vector as its last block (constant unless the graph estimates it).
+Factor imu_factor(std::int64_t i, std::int64_t j, const ImuPreintegration& pre);
 Factor bias_walk_factor(std::int64_t i, std::int64_t j, double dt_s, const ProcessNoise& noise);
 /// r = A (x̄ ⊟ x) + b; A is m × 15 (m ≤ 15).
 Factor linear_prior_factor(std::int64_t k, const NavState& x_bar, const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
@@ -53,28 +56,35 @@ Factor relative_pose_factor(std::int64_t i, std::int64_t j, const Pose& T_bi_bj,
 
 /// Evaluates a factor at the keyframes' values: the (robustly weighted) residual and its Jacobian with respect to
 /// the vinav error states of the keyframes it reads, columns 15 per keyframe in `keyframes` order.
-/// `lookup` maps a keyframe id to the keyframe.
+/// `lookup` maps a keyframe id to the keyframe; the gravity block (if read) is taken as constant at `gravity`.
 struct LinearizedFactor {
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
 };
 template <class Lookup>
-LinearizedFactor linearize(const Factor& f, const std::vector<std::int64_t>& keyframes, Lookup lookup);
+LinearizedFactor linearize(const Factor& f, const std::vector<std::int64_t>& keyframes, Lookup lookup,
+                           const double* gravity = nullptr);
 LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyframe*>& block_keyframes,
-                                  const std::vector<int>& block_columns, int columns);
+                                  const std::vector<int>& block_columns, int columns, const double* gravity);
 
 template <class Lookup>
-LinearizedFactor linearize(const Factor& f, const std::vector<std::int64_t>& keyframes, Lookup lookup) {
+LinearizedFactor linearize(const Factor& f, const std::vector<std::int64_t>& keyframes, Lookup lookup,
+                           const double* gravity) {
   std::vector<const Keyframe*> kf;
   std::vector<int> col;
   for (const FactorBlock& b : f.blocks) {
+    if (b.block == KeyframeBlock::Gravity) {
+      kf.push_back(nullptr);
+      col.push_back(-1);
+      continue;
+    }
     kf.push_back(&lookup(b.keyframe));
     int c = -1;
     for (size_t n = 0; n < keyframes.size(); ++n)
       if (keyframes[n] == b.keyframe) c = static_cast<int>(n) * kErrorDim;
     col.push_back(c);
   }
-  return linearize_blocks(f, kf, col, static_cast<int>(keyframes.size()) * kErrorDim);
+  return linearize_blocks(f, kf, col, static_cast<int>(keyframes.size()) * kErrorDim, gravity);
 }
 
 }  // namespace vinav

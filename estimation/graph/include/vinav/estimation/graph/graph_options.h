@@ -17,6 +17,9 @@ struct GraphOptions {
   double keyframe_period_s = 0.0;      ///< extra keyframes between measurements every this many s (0: none)
   double min_keyframe_gap_s = 0.012;   ///< a measurement closer than this to the previous keyframe reuses it
   double huber_probability = 0.99;     ///< Huber threshold on the pose factors: √χ²(6, p) σ (0: no robust loss)
+  /// Estimate the direction of gravity in W (|g| fixed, SphereManifold): for a W that is not exactly level, as
+  /// EuRoC's state_20hz frame (0.24° off, ../shared/data README). Batch only; the window keeps g fixed.
+  bool estimate_gravity_direction = false;
   int min_absolute_measurements = 2;   ///< fewer (and no relative ones): reported as degenerate, not solved
   GraphSolverOptions solver;
   bool IsValid(std::string* error) const;

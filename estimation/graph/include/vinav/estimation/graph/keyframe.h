@@ -14,7 +14,8 @@
 namespace vinav {
 
 /// Which parameter block of a keyframe.
-enum class KeyframeBlock : int { Pose = 0, Velocity = 1, GyroBias = 2, AccelBias = 3 };
+/// Gravity is not a keyframe's: the one gravity vector of the graph (FactorGraph::gravity), read by IMU factors.
+enum class KeyframeBlock : int { Pose = 0, Velocity = 1, GyroBias = 2, AccelBias = 3, Gravity = 4 };
 
 struct Keyframe {
   Timestamp t = 0;
@@ -25,7 +26,7 @@ struct Keyframe {
   NavState state() const;
   double* block(KeyframeBlock b);
   const double* block(KeyframeBlock b) const;
-  static int block_size(KeyframeBlock b) { return b == KeyframeBlock::Pose ? 7 : 3; }
+  static int block_size(KeyframeBlock b) { return b == KeyframeBlock::Pose ? 7 : 3; }  // Gravity: 3
 };
 
 /// ∂(parameter block) / ∂(vinav error state x, 15) at the keyframe's value: block_size(b) × 15.

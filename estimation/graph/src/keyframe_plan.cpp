@@ -115,7 +115,7 @@ void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavS
 }
 
 std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, std::size_t k,
-                                  const std::vector<ImuSample>& imu, const GraphOptions& o) {
+                                  const std::vector<ImuSample>& imu, const GraphOptions& o, bool pose_from_fix) {
   const PlannedKeyframe& pk = plan.keyframes.at(k);
   const std::int64_t i = graph.last_id();
   const NavState xi = graph.keyframe(i).state();
@@ -123,8 +123,8 @@ std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, 
   const ImuPreintegration pre = preintegrate(imu, xi.t, pk.t, o.sins, noise, xi.bg, xi.ba);
   NavState xj = pre.predict(xi);
   for (const BodyPoseMeasurement& m : pk.measurements)
-    if (m.absolute()) {
-      xj.q = m.T.q;  // a fix is a better start than 1 s of dead reckoning
+    if (pose_from_fix && m.absolute()) {
+      xj.q = m.T.q;  // a fix is a better start than 1 s of dead reckoning from an unsolved state
       xj.p = m.T.p;
     }
   xj.t = pk.t;

@@ -26,7 +26,9 @@ SlidingWindow::SlidingWindow(const GraphOptions& graph, const WindowOptions& win
 
 bool SlidingWindow::step(const std::vector<ImuSample>& imu) {
   if (next_ >= plan_.keyframes.size()) return false;
-  add_planned_keyframe(graph_, plan_, next_++, imu, options_);
+  // The IMU prediction from the solved newest state is the better start here (a fix's pose with a predicted
+  // velocity makes an inconsistent start that costs Levenberg-Marquardt a dozen iterations).
+  add_planned_keyframe(graph_, plan_, next_++, imu, options_, false);
   report_ = graph_.solve(options_.solver);
   if (static_cast<int>(graph_.size()) > window_.size) {
     left_.push_back(graph_.keyframe(graph_.first_id()).state());

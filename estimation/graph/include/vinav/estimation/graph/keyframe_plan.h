@@ -40,10 +40,12 @@ void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavS
                         const GraphOptions& options);
 
 /// Adds plan keyframe `k` (k ≥ 1) to the graph after its newest keyframe: the keyframe, initialised by the IMU
-/// prediction from the newest keyframe (pose from an absolute measurement when it has one), the IMU and bias-walk
-/// factors from the newest keyframe and its measurements' factors. Returns the new keyframe's id.
+/// prediction from the newest keyframe (with pose_from_fix, the pose of an absolute measurement when it has one: for
+/// a batch, whose newest keyframe is not solved yet), the IMU and bias-walk factors from the newest keyframe and its
+/// measurements' factors. Returns the new keyframe's id.
 std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, std::size_t k,
-                                  const std::vector<ImuSample>& imu, const GraphOptions& options);
+                                  const std::vector<ImuSample>& imu, const GraphOptions& options,
+                                  bool pose_from_fix = true);
 
 /// The degeneracy check of a plan: an empty string, or why it cannot be solved.
 std::string plan_degeneracy(const KeyframePlan& plan, const GraphOptions& options);

@@ -33,6 +33,13 @@ void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
   run.add_flag("--zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");
   run.add_flag("--smooth", o.smooth,
                "also write smoothed.tum: an RTS smoother over the forward run (a batch check; absolute coupling)");
+  run.add_option("--smoother", o.graph.smoother,
+                 "also the Ceres graph smoothers: window (window.tum causal, window_lag.tum fixed lag) | batch "
+                 "(batch.tum) | both; same IMU, measurements, start and noise as the filter")
+      ->check(CLI::IsMember({"window", "batch", "both"}));
+  run.add_option("--window-size", o.graph.window_size, "keyframes N of the sliding window")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
   run.add_option("--init", o.init, "initial state: auto | static (coarse alignment) | first-fix")
       ->check(CLI::IsMember({"auto", "static", "first-fix"}))
       ->capture_default_str();

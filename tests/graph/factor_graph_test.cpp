@@ -60,7 +60,7 @@ Mat15 start_cov() { return initial_covariance(0.01, 0.05, 0.5 * kDeg, ImuNoisePa
 const double kGravity[3] = {0, 0, -9.80665};
 
 // Residual of one factor at keyframes perturbed in the vinav error state (gravity constant).
-Eigen::VectorXd factor_residual(const Factor& f, const std::vector<Keyframe>& kfs) {
+Eigen::VectorXd factor_residual(const Factor& f, const std::vector<GraphKeyframe>& kfs) {
   std::vector<const double*> params;
   for (const FactorBlock& b : f.blocks)
     params.push_back(b.block == KeyframeBlock::Gravity ? kGravity : kfs[b.keyframe].block(b.block));
@@ -69,16 +69,16 @@ Eigen::VectorXd factor_residual(const Factor& f, const std::vector<Keyframe>& kf
   return r;
 }
 
-std::vector<Keyframe> perturbed(const std::vector<Keyframe>& kfs, const Eigen::VectorXd& d) {
-  std::vector<Keyframe> out = kfs;
+std::vector<GraphKeyframe> perturbed(const std::vector<GraphKeyframe>& kfs, const Eigen::VectorXd& d) {
+  std::vector<GraphKeyframe> out = kfs;
   for (size_t k = 0; k < kfs.size(); ++k)
-    out[k] = Keyframe::from(kfs[k].state().boxplus(d.segment<kErrorDim>(kErrorDim * static_cast<int>(k))));
+    out[k] = GraphKeyframe::from(kfs[k].state().boxplus(d.segment<kErrorDim>(kErrorDim * static_cast<int>(k))));
   return out;
 }
 
 TEST(Factors, JacobiansInTheVinavErrorStateMatchNumericOnes) {
   const World w = make_world(1.0);
-  std::vector<Keyframe> kfs = {Keyframe::from(w.truth[0]), Keyframe::from(w.truth[100])};
+  std::vector<GraphKeyframe> kfs = {GraphKeyframe::from(w.truth[0]), GraphKeyframe::from(w.truth[100])};
   // Move away from the exact point so every residual and rotation log is non-zero.
   Eigen::VectorXd d0(30);
   for (int i = 0; i < 30; ++i) d0[i] = 0.01 * std::sin(1.0 + 3.7 * i);
@@ -99,7 +99,7 @@ TEST(Factors, JacobiansInTheVinavErrorStateMatchNumericOnes) {
   };
   for (const Factor& f : factors) {
     const LinearizedFactor lin =
-        linearize(f, {0, 1}, [&](std::int64_t id) -> const Keyframe& { return kfs[id]; }, kGravity);
+        linearize(f, {0, 1}, [&](std::int64_t id) -> const GraphKeyframe& { return kfs[id]; }, kGravity);
     using V = Eigen::VectorXd;
     const Eigen::MatrixXd numeric = test::numeric_jacobian<V>(
         [&](const V& d) { return factor_residual(f, perturbed(kfs, d)); },
@@ -174,7 +174,7 @@ TEST(SlidingWindow, NoiseFreeNewestAndLaggedStatesAreTheTruth) {
 
 // The stacked residual of a set of factors over keyframes 0..K−1, for a numeric Jacobian in the vinav error state
 // that shares no code with linearize() or marginalize_oldest().
-Eigen::VectorXd stacked(const std::vector<Factor>& fs, const std::vector<Keyframe>& kfs) {
+Eigen::VectorXd stacked(const std::vector<Factor>& fs, const std::vector<GraphKeyframe>& kfs) {
   std::vector<Eigen::VectorXd> parts;
   int n = 0;
   for (const Factor& f : fs) {
@@ -200,11 +200,11 @@ TEST(SlidingWindow, MarginalPriorEqualsTheBatchMarginal) {
   FactorGraph graph;
   add_start_keyframe(graph, plan, w.truth[0], start_cov(), o);
   for (size_t k = 1; k < 4; ++k) add_planned_keyframe(graph, plan, k, w.imu, o);
-  std::vector<Keyframe> kfs;
+  std::vector<GraphKeyframe> kfs;
   for (std::int64_t id = 0; id < 4; ++id) {
     Vec15 d;
     for (int i = 0; i < 15; ++i) d[i] = 0.003 * std::cos(0.7 * i + id);
-    graph.keyframe(id) = Keyframe::from(graph.keyframe(id).state().boxplus(d));
+    graph.keyframe(id) = GraphKeyframe::from(graph.keyframe(id).state().boxplus(d));
     kfs.push_back(graph.keyframe(id));
   }
   // The batch: every factor reading keyframes 0 or 1 (what the window folds into its prior on keyframe 2).
@@ -231,7 +231,7 @@ TEST(SlidingWindow, MarginalPriorEqualsTheBatchMarginal) {
   for (const Factor& f : graph.factors())
     if (f.kind == Factor::Kind::Prior) prior = &f;
   const LinearizedFactor lin =
-      linearize(*prior, {2}, [&](std::int64_t id) -> const Keyframe& { return graph.keyframe(id); });
+      linearize(*prior, {2}, [&](std::int64_t id) -> const GraphKeyframe& { return graph.keyframe(id); });
   const Eigen::MatrixXd H_window = lin.J.transpose() * lin.J;
   const V g_window = lin.J.transpose() * lin.r;
   const double scale = H_marg.cwiseAbs().maxCoeff();

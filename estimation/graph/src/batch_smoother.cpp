@@ -32,7 +32,7 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   for (std::int64_t id = graph.first_id(); id <= graph.last_id(); ++id) out.keyframes.push_back(graph.keyframe(id).state());
   out.gravity = graph.gravity();
   out.body = imu_rate_trajectory(imu, out.keyframes, o.sins, true,
-                                 o.estimate_gravity_direction ? &out.gravity : nullptr);
+                                 o.estimate_gravity_direction ? &out.gravity : nullptr, imu.back().t);
   return out;
 }
 

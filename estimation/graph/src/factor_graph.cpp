@@ -30,17 +30,17 @@ std::int64_t FactorGraph::add_keyframe(const NavState& x) {
   if (!keyframes_.empty() && x.t <= keyframes_.back().t)
     throw std::invalid_argument("factor graph: keyframe stamps must increase (" + std::to_string(x.t) +
                                 " ns after " + std::to_string(keyframes_.back().t) + " ns)");
-  keyframes_.push_back(Keyframe::from(x));
+  keyframes_.push_back(GraphKeyframe::from(x));
   return last_id();
 }
 
-const Keyframe& FactorGraph::keyframe(std::int64_t id) const {
+const GraphKeyframe& FactorGraph::keyframe(std::int64_t id) const {
   if (id < first_id_ || id > last_id())
     throw std::out_of_range("factor graph: keyframe " + std::to_string(id) + " is not in the graph");
   return keyframes_[static_cast<size_t>(id - first_id_)];
 }
-Keyframe& FactorGraph::keyframe(std::int64_t id) {
-  return const_cast<Keyframe&>(static_cast<const FactorGraph&>(*this).keyframe(id));
+GraphKeyframe& FactorGraph::keyframe(std::int64_t id) {
+  return const_cast<GraphKeyframe&>(static_cast<const FactorGraph&>(*this).keyframe(id));
 }
 
 void FactorGraph::set_gravity(const Vec3& g, bool estimate_direction) {
@@ -84,7 +84,7 @@ GraphSolveReport FactorGraph::solve(const GraphSolverOptions& o) {
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   ceres::ProductManifold<ceres::EigenQuaternionManifold, ceres::EuclideanManifold<3>> pose_manifold;
-  for (Keyframe& k : keyframes_) {
+  for (GraphKeyframe& k : keyframes_) {
     problem.AddParameterBlock(k.pose.data(), 7, &pose_manifold);
     problem.AddParameterBlock(k.v.data(), 3);
     problem.AddParameterBlock(k.bg.data(), 3);
@@ -130,10 +130,10 @@ GraphSolveReport FactorGraph::solve(const GraphSolverOptions& o) {
   ceres::Solve(so, &problem, &summary);
 
   bool finite = true;
-  for (const Keyframe& k : keyframes_)
+  for (const GraphKeyframe& k : keyframes_)
     for (KeyframeBlock b : {KeyframeBlock::Pose, KeyframeBlock::Velocity, KeyframeBlock::GyroBias,
                             KeyframeBlock::AccelBias})
-      for (int n = 0; n < Keyframe::block_size(b); ++n) finite = finite && std::isfinite(k.block(b)[n]);
+      for (int n = 0; n < GraphKeyframe::block_size(b); ++n) finite = finite && std::isfinite(k.block(b)[n]);
   report.usable = summary.IsSolutionUsable() && finite;
   report.message = note + summary.message + (finite ? "" : " (non-finite estimate)");
   report.linear_solver = std::string(ceres::LinearSolverTypeToString(summary.linear_solver_type_used));
@@ -191,7 +191,7 @@ void FactorGraph::marginalize_oldest(const MarginalizationOptions& o) {
     if (f.last_keyframe() > next)
       throw std::logic_error("marginalize_oldest: a factor links the oldest keyframe to one beyond the next");
     const LinearizedFactor lin =
-        linearize(f, ids, [&](std::int64_t id) -> const Keyframe& { return keyframe(id); }, gravity_.data());
+        linearize(f, ids, [&](std::int64_t id) -> const GraphKeyframe& { return keyframe(id); }, gravity_.data());
     H += lin.J.transpose() * lin.J;
     g += lin.J.transpose() * lin.r;
   }

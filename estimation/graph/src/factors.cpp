@@ -87,7 +87,7 @@ class LinearPriorCost final : public ceres::CostFunction {
     *mutable_parameter_block_sizes() = {7, 3, 3, 3};
   }
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    Keyframe k;
+    GraphKeyframe k;
     std::copy(x[0], x[0] + 7, k.pose.begin());
     std::copy(x[1], x[1] + 3, k.v.begin());
     std::copy(x[2], x[2] + 3, k.bg.begin());
@@ -254,7 +254,7 @@ Factor relative_pose_factor(std::int64_t i, std::int64_t j, const Pose& T_bi_bj,
   return f;
 }
 
-LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyframe*>& kf,
+LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const GraphKeyframe*>& kf,
                                   const std::vector<int>& col, int columns, const double* gravity) {
   const int m = f.cost->num_residuals();
   const size_t nb = f.blocks.size();
@@ -265,7 +265,7 @@ LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyfr
     const bool g = f.blocks[n].block == KeyframeBlock::Gravity;
     if (g && !gravity) throw std::invalid_argument("linearize: the factor reads gravity and none was given");
     params[n] = g ? gravity : kf[n]->block(f.blocks[n].block);
-    jac[n].resize(m, Keyframe::block_size(f.blocks[n].block));
+    jac[n].resize(m, GraphKeyframe::block_size(f.blocks[n].block));
     jac_ptr[n] = jac[n].data();
   }
   LinearizedFactor out;

@@ -1,10 +1,10 @@
-// Keyframe parameter blocks and their lift from the vinav error state (see keyframe.h).
+// GraphKeyframe parameter blocks and their lift from the vinav error state (see keyframe.h).
 #include "vinav/estimation/graph/keyframe.h"
 
 namespace vinav {
 
-Keyframe Keyframe::from(const NavState& x) {
-  Keyframe k;
+GraphKeyframe GraphKeyframe::from(const NavState& x) {
+  GraphKeyframe k;
   k.t = x.t;
   const Quat q = x.q.normalized();
   k.pose = {q.x(), q.y(), q.z(), q.w(), x.p.x(), x.p.y(), x.p.z()};
@@ -14,7 +14,7 @@ Keyframe Keyframe::from(const NavState& x) {
   return k;
 }
 
-NavState Keyframe::state() const {
+NavState GraphKeyframe::state() const {
   NavState x;
   x.t = t;
   x.q = Quat(pose[3], pose[0], pose[1], pose[2]).normalized();
@@ -25,11 +25,11 @@ NavState Keyframe::state() const {
   return x;
 }
 
-double* Keyframe::block(KeyframeBlock b) {
-  return const_cast<double*>(static_cast<const Keyframe&>(*this).block(b));
+double* GraphKeyframe::block(KeyframeBlock b) {
+  return const_cast<double*>(static_cast<const GraphKeyframe&>(*this).block(b));
 }
 
-const double* Keyframe::block(KeyframeBlock b) const {
+const double* GraphKeyframe::block(KeyframeBlock b) const {
   switch (b) {
     case KeyframeBlock::Pose: return pose.data();
     case KeyframeBlock::Velocity: return v.data();
@@ -40,8 +40,8 @@ const double* Keyframe::block(KeyframeBlock b) const {
   return nullptr;
 }
 
-Eigen::MatrixXd ambient_lift(const Keyframe& k, KeyframeBlock b) {
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(Keyframe::block_size(b), kErrorDim);
+Eigen::MatrixXd ambient_lift(const GraphKeyframe& k, KeyframeBlock b) {
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(GraphKeyframe::block_size(b), kErrorDim);
   switch (b) {
     case KeyframeBlock::Pose: {
       // q·Exp(φ) ≈ q ⊗ [φ/2; 1]: ∂[x y z] / ∂φ = ½ (w I + [q_v]×), ∂w / ∂φ = −½ q_vᵀ.

@@ -1,4 +1,4 @@
-// Keyframe planning and the shared "add one keyframe with its factors" step (see keyframe_plan.h).
+// GraphKeyframe planning and the shared "add one keyframe with its factors" step (see keyframe_plan.h).
 #include "vinav/estimation/graph/keyframe_plan.h"
 
 #include <algorithm>

@@ -67,8 +67,8 @@ WindowOutput run_window(const std::vector<ImuSample>& imu, const std::vector<Pos
   window.flush();
   out.lag = window.left();
   out.counts.imu_factors = static_cast<int>(plan.keyframes.size()) - 1;
-  out.body = imu_rate_trajectory(imu, out.newest, o.sins, false);
-  out.body_lag = imu_rate_trajectory(imu, out.lag, o.sins, true);
+  out.body = imu_rate_trajectory(imu, out.newest, o.sins, false, nullptr, imu.back().t);
+  out.body_lag = imu_rate_trajectory(imu, out.lag, o.sins, true, nullptr, imu.back().t);
   out.ok = true;
   return out;
 }

@@ -36,7 +36,7 @@ bool FusionCliOptions::IsValid(std::string* error) const {
   if (init != "auto" && init != "static" && init != "first-fix")
     return fail("--init must be auto, static or first-fix, got '" + init + "'");
   if (!std::isfinite(td_s) || std::abs(td_s) > 1.0) return fail("--td must be within ±1 s");
-  return true;
+  return graph.IsValid(error);
 }
 
 bool FusionCliOptions::uses(const char* flag) const { return !base || given.count(flag) > 0; }
@@ -193,6 +193,9 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   if (fo.smooth)
     write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
                          "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");
+  // The graph smoothers see exactly what the filter saw: samples, applied measurements, x0, P0 and noise model.
+  const nlohmann::json graph =
+      cli.graph.smoother.empty() ? nlohmann::json() : run_graph_smoothers(cli.graph, fo, log.samples, to_apply, x0, P0, out_dir, say);
   std::vector<StampedPose> frames;
   frames.reserve(out.epochs.size());
   for (size_t i = 0; i < out.epochs.size(); ++i) {
@@ -270,6 +273,7 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
     j["final_bias"] = {{"gyro_radps", {xf.bg.x(), xf.bg.y(), xf.bg.z()}},
                        {"accel_mps2", {xf.ba.x(), xf.ba.y(), xf.ba.z()}}};
   }
+  if (!graph.is_null()) j["graph"] = graph;
   sum.json = j;
   nlohmann::json summary = nlohmann::json::object();
   const auto summary_path = out_dir / "summary.json";

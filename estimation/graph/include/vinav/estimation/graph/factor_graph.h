@@ -71,13 +71,13 @@ class FactorGraph {
   std::size_t size() const { return keyframes_.size(); }
   std::int64_t first_id() const { return first_id_; }
   std::int64_t last_id() const { return first_id_ + static_cast<std::int64_t>(keyframes_.size()) - 1; }
-  const Keyframe& keyframe(std::int64_t id) const;
-  Keyframe& keyframe(std::int64_t id);
+  const GraphKeyframe& keyframe(std::int64_t id) const;
+  GraphKeyframe& keyframe(std::int64_t id);
   const std::vector<Factor>& factors() const { return factors_; }
   int count(Factor::Kind kind) const;
 
  private:
-  std::deque<Keyframe> keyframes_;
+  std::deque<GraphKeyframe> keyframes_;
   std::int64_t first_id_ = 0;
   std::vector<Factor> factors_;
   std::array<double, 3> gravity_{0, 0, -9.80665};

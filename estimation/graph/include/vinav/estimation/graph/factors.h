@@ -64,13 +64,13 @@ struct LinearizedFactor {
 template <class Lookup>
 LinearizedFactor linearize(const Factor& f, const std::vector<std::int64_t>& keyframes, Lookup lookup,
                            const double* gravity = nullptr);
-LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const Keyframe*>& block_keyframes,
+LinearizedFactor linearize_blocks(const Factor& f, const std::vector<const GraphKeyframe*>& block_keyframes,
                                   const std::vector<int>& block_columns, int columns, const double* gravity);
 
 template <class Lookup>
 LinearizedFactor linearize(const Factor& f, const std::vector<std::int64_t>& keyframes, Lookup lookup,
                            const double* gravity) {
-  std::vector<const Keyframe*> kf;
+  std::vector<const GraphKeyframe*> kf;
   std::vector<int> col;
   for (const FactorBlock& b : f.blocks) {
     if (b.block == KeyframeBlock::Gravity) {

@@ -17,12 +17,12 @@ namespace vinav {
 /// Gravity is not a keyframe's: the one gravity vector of the graph (FactorGraph::gravity), read by IMU factors.
 enum class KeyframeBlock : int { Pose = 0, Velocity = 1, GyroBias = 2, AccelBias = 3, Gravity = 4 };
 
-struct Keyframe {
+struct GraphKeyframe {
   Timestamp t = 0;
   std::array<double, 7> pose{0, 0, 0, 1, 0, 0, 0};
   std::array<double, 3> v{0, 0, 0}, bg{0, 0, 0}, ba{0, 0, 0};
 
-  static Keyframe from(const NavState& x);
+  static GraphKeyframe from(const NavState& x);
   NavState state() const;
   double* block(KeyframeBlock b);
   const double* block(KeyframeBlock b) const;
@@ -30,6 +30,6 @@ struct Keyframe {
 };
 
 /// ∂(parameter block) / ∂(vinav error state x, 15) at the keyframe's value: block_size(b) × 15.
-Eigen::MatrixXd ambient_lift(const Keyframe& k, KeyframeBlock b);
+Eigen::MatrixXd ambient_lift(const GraphKeyframe& k, KeyframeBlock b);
 
 }  // namespace vinav

@@ -19,6 +19,7 @@
 
 #include "vinav/estimation/alignment.h"
 #include "vinav/estimation/fusion.h"
+#include "vinav/eval/run/graph_run.h"
 
 #include "vinav/sensors/imu_params.h"
 #include "vinav/sensors/types.h"
@@ -40,6 +41,7 @@ struct FusionCliOptions {
   bool robust = true;                 ///< --robust/--no-robust: Huber-weighted R + gross-outlier rejection
   bool zupt = false;                  ///< --zupt: zero-velocity updates on detected standstill
   bool smooth = false;                ///< --smooth: also write smoothed.tum (RTS smoother over the forward run)
+  GraphRunOptions graph;              ///< --smoother window|batch|both, --window-size (graph_run.h)
   std::string init = "auto";          ///< --init auto|static|first-fix: static alignment or the first fix
   std::string init_state;             ///< --init-state: a state_20hz-style CSV to take v and biases from (tests)
   bool quiet = false;                 ///< progress on stderr unless set (the run command's --quiet)

@@ -1,0 +1,59 @@
+// `vinav compare RUN_DIR...`: every trajectory of the run folders against groundtruth (or the batch), one table
+// per folder and a study table, printed and written as compare.md.
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli_command.h"
+#include "commands.h"
+#include "vinav/eval/report/compare.h"
+#include "vinav/sensors/atomic_file.h"
+
+namespace vinav::cli {
+
+namespace {
+
+struct CompareCliOptions {
+  std::vector<std::string> runs;
+  std::string gt, out = "compare.md", align = "se3";
+  double delta_s = 1.0, max_dt = 0.02;
+  bool quiet = false;
+};
+
+void run_compare(const CompareCliOptions& o) {
+  CompareOptions c;
+  for (const auto& r : o.runs) c.runs.emplace_back(r);
+  c.gt = o.gt;
+  const auto align = parse_align_mode(o.align);
+  if (!align) throw std::invalid_argument("--align must be se3, sim3, posyaw or none, got '" + o.align + "'");
+  c.align = *align;
+  c.rpe_delta_s = o.delta_s;
+  c.max_difference_s = o.max_dt;
+  const std::string md = compare_markdown(compare_runs(c), c);
+  std::fputs(md.c_str(), stdout);
+  write_file_atomically(o.out, md);
+  if (!o.quiet) std::cerr << "vinav compare: wrote " << o.out << "\n";
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  const auto [cmd, o] = add_command<CompareCliOptions>(
+      app, "compare", run_compare,
+      "ATE/RPE of every trajectory in one or more run folders (vo, fused, smoothed, window, window_lag, batch) "
+      "against groundtruth — --gt, else the folder's groundtruth.txt, else its batch.tum — one table per folder and "
+      "a study table; printed and written as Markdown.");
+  cmd->add_option("RUN_DIR", o->runs, "run folders written by `vinav run`")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--gt", o->gt, "reference for every folder: TUM file, or a state CSV (EuRoC state_20hz.csv)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--align", o->align, "ATE alignment: se3 (TUM protocol) | sim3 | posyaw | none")
+      ->capture_default_str();
+  cmd->add_option("--delta", o->delta_s, "RPE delta in seconds")->capture_default_str();
+  cmd->add_option("--max-dt", o->max_dt, "association window (s)")->capture_default_str();
+  cmd->add_option("--out", o->out, "the Markdown report")->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "no notes on stderr");
+}
+
+}  // namespace vinav::cli

@@ -1,0 +1,51 @@
+// `vinav compare RUN_DIR...`: every trajectory of one or more run folders (VO, filter, RTS, window, batch) against
+// a reference with the TUM protocol, one table per run folder and a study table (one row per run), as Markdown.
+//
+// The reference of a run folder: --gt when given (a TUM file, or a state CSV such as EuRoC's state_20hz.csv), else
+// the groundtruth.txt its summary.json lists as an input (TUM RGB-D runs), else the folder's batch.tum (the filter
+// and window against the batch solution; the table says so). ATE as evaluate_ate.py (association 0.02 s, the stated
+// alignment), RPE as evaluate_rpe.py --fixed_delta with a delta in seconds.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vinav/eval/metrics/metrics.h"
+
+namespace vinav {
+
+struct CompareOptions {
+  std::vector<std::filesystem::path> runs;
+  std::filesystem::path gt;            ///< empty: per folder (see the header text)
+  AlignMode align = AlignMode::SE3;    ///< ATE alignment (TUM protocol: se3)
+  double rpe_delta_s = 1.0;            ///< RPE over this many seconds
+  double max_difference_s = 0.02;      ///< association window
+  bool IsValid(std::string* error) const;
+};
+
+/// The trajectory files a run folder may hold, in table order.
+const std::vector<std::string>& run_trajectory_files();
+
+struct TrajectoryComparison {
+  std::string file;        ///< e.g. "batch.tum"
+  std::string frame;       ///< its "# frame:" header
+  int poses = 0, pairs = 0;
+  double ate_rmse = 0, ate_max = 0;  ///< metres
+  double rpe_trans_rmse = 0, rpe_rot_rmse_deg = 0;
+  int rpe_pairs = 0;
+  std::string note;        ///< why a figure is missing (empty when all are there)
+};
+
+struct RunComparison {
+  std::filesystem::path run;
+  std::string reference;   ///< what the trajectories were compared against
+  std::vector<TrajectoryComparison> rows;
+};
+
+/// Throws InputError for a folder that is missing or holds no trajectory, or an unreadable reference.
+std::vector<RunComparison> compare_runs(const CompareOptions& options);
+/// The Markdown report: one table per run, then (with several runs) the study table of ATE RMSE per trajectory.
+std::string compare_markdown(const std::vector<RunComparison>& runs, const CompareOptions& options);
+
+}  // namespace vinav

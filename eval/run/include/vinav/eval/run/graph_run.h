@@ -1,0 +1,39 @@
+// `vinav run --smoother window|batch|both`: the Ceres graph smoothers over the same IMU log, measurements, start
+// state and noise model as the filter, written into the run folder beside fused.tum.
+//
+//   window.tum      sliding window, the newest state after each keyframe and the SINS from it (causal)
+//   window_lag.tum  sliding window, the states leaving it (fixed lag of N − 1 keyframes), blended at the IMU rate
+//   batch.tum       full batch over the whole run (SPARSE_NORMAL_CHOLESKY), blended at the IMU rate
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "vinav/estimation/fusion.h"
+#include "vinav/estimation/graph/graph_options.h"
+
+namespace vinav {
+
+struct GraphRunOptions {
+  std::string smoother;  ///< "window", "batch" or "both"; empty = none
+  int window_size = 10;  ///< N keyframes of the window
+  bool IsValid(std::string* error) const;
+  bool window() const { return smoother == "window" || smoother == "both"; }
+  bool batch() const { return smoother == "batch" || smoother == "both"; }
+};
+
+/// The graph's options for the filter's model: the same IMU noise and scales, SINS, coupling (T_b_c, td).
+GraphOptions graph_options_for(const FusionOptions& filter);
+
+/// Runs the asked smoothers from x0 / P0 over the measurements (those the filter applied) and writes their files
+/// into out_dir; returns summary.json["graph"]. Throws std::runtime_error when a solve is unusable or the problem is
+/// degenerate (the message says which), std::invalid_argument for measurements the graph cannot take (absolute VO).
+nlohmann::json run_graph_smoothers(const GraphRunOptions& options, const FusionOptions& filter,
+                                   const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
+                                   const NavState& x0, const Mat15& P0, const std::filesystem::path& out_dir,
+                                   const std::function<void(const std::string&)>& say);
+
+}  // namespace vinav

@@ -1,0 +1,89 @@
+// The graph smoothers of `vinav run --smoother` (see graph_run.h).
+#include "vinav/eval/run/graph_run.h"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "vinav/estimation/graph/batch_smoother.h"
+#include "vinav/estimation/graph/sliding_window.h"
+#include "vinav/sensors/tum_trajectory.h"
+
+namespace vinav {
+
+bool GraphRunOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!smoother.empty() && !window() && !batch())
+    return fail("--smoother must be window, batch or both, got '" + smoother + "'");
+  if (window_size < 2) return fail("--window-size must be >= 2");
+  return true;
+}
+
+GraphOptions graph_options_for(const FusionOptions& f) {
+  GraphOptions g;
+  g.imu = f.filter.imu;
+  g.gyro_noise_scale = f.filter.gyro_noise_scale * std::sqrt(f.filter.q_scale);
+  g.accel_noise_scale = f.filter.accel_noise_scale * std::sqrt(f.filter.q_scale);
+  g.sins = f.filter.sins;
+  g.coupling = f.coupling;
+  return g;
+}
+
+namespace {
+
+nlohmann::json counts_json(const GraphCounts& c) {
+  return {{"keyframes", c.keyframes}, {"absolute", c.absolute}, {"relative", c.relative},
+          {"skipped_status", c.skipped_status}, {"skipped_outside", c.skipped_outside}};
+}
+
+}  // namespace
+
+nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions& filter,
+                                   const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
+                                   const NavState& x0, const Mat15& P0, const std::filesystem::path& out_dir,
+                                   const std::function<void(const std::string&)>& say) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  const GraphOptions g = graph_options_for(filter);
+  if (!g.IsValid(&why)) throw std::invalid_argument("graph smoother: " + why);
+  nlohmann::json j = {{"sparse_backend", sparse_backend().empty() ? "none" : sparse_backend()}};
+  const std::string frame = "body (IMU) B in world W";
+  if (o.batch()) {
+    say("graph: batch over the whole run ...");
+    const BatchOutput b = run_batch(imu, measurements, g, x0, P0);
+    if (!b.ok) throw std::runtime_error("batch smoother not solved: " + b.report.message);
+    write_tum_trajectory(out_dir / "batch.tum", b.body, frame,
+                         "vinav Ceres full batch (IMU preintegration, " + b.report.linear_solver + "), IMU rate");
+    j["batch"] = {{"counts", counts_json(b.counts)}, {"linear_solver", b.report.linear_solver},
+                  {"iterations", b.report.iterations}, {"initial_cost", b.report.initial_cost},
+                  {"final_cost", b.report.final_cost}, {"solve_s", b.report.seconds},
+                  {"message", b.report.message}};
+    say(fmt::format("graph: batch {} keyframes, {} iterations, cost {:.4g} -> {:.4g}, {:.2f} s ({})",
+                    b.counts.keyframes, b.report.iterations, b.report.initial_cost, b.report.final_cost,
+                    b.report.seconds, b.report.linear_solver));
+  }
+  if (o.window()) {
+    WindowOptions w;
+    w.size = o.window_size;
+    say(fmt::format("graph: sliding window of {} keyframes ...", w.size));
+    const WindowOutput r = run_window(imu, measurements, g, w, x0, P0);
+    if (!r.ok) throw std::runtime_error("sliding window failed: " + r.message);
+    write_tum_trajectory(out_dir / "window.tum", r.body, frame,
+                         fmt::format("vinav Ceres sliding window (N = {}), newest state (causal), IMU rate", w.size));
+    write_tum_trajectory(out_dir / "window_lag.tum", r.body_lag, frame,
+                         fmt::format("vinav Ceres sliding window (N = {}), fixed lag of {} keyframes, IMU rate",
+                                     w.size, w.size - 1));
+    double total = 0;
+    for (double s : r.solve_seconds) total += s;
+    j["window"] = {{"size", w.size}, {"counts", counts_json(r.counts)}, {"solve_s_total", total},
+                   {"solve_ms_mean", r.solve_seconds.empty() ? 0.0 : 1e3 * total / r.solve_seconds.size()}};
+    say(fmt::format("graph: window {} keyframes, {:.1f} ms per update", r.counts.keyframes,
+                    r.solve_seconds.empty() ? 0.0 : 1e3 * total / r.solve_seconds.size()));
+  }
+  return j;
+}
+
+}  // namespace vinav

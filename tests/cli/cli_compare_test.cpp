@@ -1,0 +1,75 @@
+// `vinav run --smoother` and `vinav compare` end to end on the 31 s EuRoC excerpt (tests/data/euroc_30s).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+#include "test_utils.h"
+#include "vinav/sensors/tum_trajectory.h"
+
+namespace vinav {
+namespace {
+
+using test::slurp;
+
+std::filesystem::path temp(const std::string& name) { return test::temp_path("compare", name); }
+test::CliRun vinav(const std::string& args) { return test::run_vinav(args, "compare"); }
+
+std::string fixes_run(const std::filesystem::path& out, const std::string& extra) {
+  return "run --imu " + test::data_path("euroc_30s/imu0.csv").string() + " --poses " +
+         test::data_path("euroc_30s/fixes_1hz_seed1.tum").string() + " --quiet --smooth " + extra + " --out " +
+         out.string();
+}
+
+TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
+  const auto run = temp("run");
+  const test::CliRun r = vinav(fixes_run(run, "--smoother both --window-size 5"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"batch.tum", "window.tum", "window_lag.tum", "smoothed.tum", "fused.tum"})
+    EXPECT_TRUE(std::filesystem::exists(run / f)) << f;
+  const auto summary = nlohmann::json::parse(slurp(run / "summary.json"));
+  ASSERT_TRUE(summary["fusion"].contains("graph"));
+  EXPECT_EQ(summary["fusion"]["graph"]["window"]["size"], 5);
+  EXPECT_NE(summary["fusion"]["graph"]["batch"]["linear_solver"].get<std::string>().find("SPARSE_NORMAL_CHOLESKY"),
+            std::string::npos);
+  // The batch covers the same span as the filter's trajectory.
+  const auto batch = read_tum_trajectory(run / "batch.tum").poses, fused = read_tum_trajectory(run / "fused.tum").poses;
+  EXPECT_EQ(batch.back().t, fused.back().t);
+
+  const auto md = temp("compare.md");
+  const test::CliRun c = vinav("compare " + run.string() + " --gt " +
+                               test::data_path("euroc_30s/state_20hz.csv").string() + " --align none --out " +
+                               md.string());
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_EQ(slurp(md), c.out);
+  for (const char* f : {"| batch.tum |", "| window_lag.tum |", "| smoothed.tum |", "alignment none"})
+    EXPECT_NE(c.out.find(f), std::string::npos) << f << "\n" << c.out;
+  // Without groundtruth, the folder is compared against its own batch solution.
+  const test::CliRun self = vinav("compare " + run.string() + " --out " + md.string());
+  ASSERT_EQ(self.status, 0) << self.err;
+  EXPECT_NE(self.out.find("no groundtruth"), std::string::npos) << self.out;
+  EXPECT_EQ(self.out.find("| batch.tum |"), std::string::npos);
+  // Two folders make a study table.
+  const test::CliRun two = vinav("compare " + run.string() + " " + run.string() + " --out " + md.string());
+  ASSERT_EQ(two.status, 0) << two.err;
+  EXPECT_NE(two.out.find("## study"), std::string::npos);
+  std::filesystem::remove_all(run);
+  std::filesystem::remove(md);
+}
+
+TEST(CliCompare, BadInputIsNamed) {
+  const auto empty = temp("empty");
+  std::filesystem::create_directories(empty);
+  const test::CliRun r = vinav("compare " + empty.string() + " --out " + temp("x.md").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("no trajectory"), std::string::npos) << r.err;
+  const test::CliRun bad = vinav(fixes_run(temp("bad"), "--smoother sometimes"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("--smoother"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(empty);
+  std::filesystem::remove_all(temp("bad"));
+}
+
+}  // namespace
+}  // namespace vinav

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "vinav/estimation/chi2.h"
+#include "vinav/sensors/interpolation.h"
 
 namespace vinav {
 
@@ -198,12 +199,7 @@ void ErrorStateFilter::propagate_to(Timestamp t, const ImuSample& next) {
     propagate(next);
     return;
   }
-  const double s = static_cast<double>(t - last_.t) / static_cast<double>(next.t - last_.t);
-  ImuSample mid;
-  mid.t = t;
-  mid.gyro = last_.gyro + s * (next.gyro - last_.gyro);
-  mid.accel = last_.accel + s * (next.accel - last_.accel);
-  propagate(mid);
+  propagate(interpolate_imu(last_, next, t));
 }
 
 Mat15 ErrorStateFilter::covariance() const {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
@@ -68,10 +69,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
   while (k < imu.size() && imu[k].t < x0.t) ++k;
   ImuSample first = imu[k];
   if (imu[k].t != x0.t) {
-    const ImuSample& a = imu[k - 1];
-    const ImuSample& b = imu[k];
-    const double s = static_cast<double>(x0.t - a.t) / static_cast<double>(b.t - a.t);
-    first = ImuSample{x0.t, a.gyro + s * (b.gyro - a.gyro), a.accel + s * (b.accel - a.accel)};
+    first = interpolate_imu(imu[k - 1], imu[k], x0.t);
   } else {
     ++k;
   }

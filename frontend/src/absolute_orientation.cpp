@@ -51,23 +51,6 @@ AbsoluteOrientationResult failure(const std::string& reason) {
   return r;
 }
 
-bool all_finite(const std::vector<Vec3>& v) {
-  for (const auto& x : v)
-    if (!x.allFinite()) return false;
-  return true;
-}
-
-std::string check_inputs(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, const std::vector<double>& w,
-                         size_t min_points) {
-  if (src.size() != dst.size()) return "point sets differ in size";
-  if (src.size() < min_points) return "too few points (" + std::to_string(src.size()) + ", need " + std::to_string(min_points) + ")";
-  if (!w.empty() && w.size() != src.size()) return "weights differ in size from the points";
-  if (!all_finite(src) || !all_finite(dst)) return "non-finite point coordinates";
-  for (double x : w)
-    if (!(std::isfinite(x) && x >= 0)) return "weights must be finite and >= 0";
-  return "";
-}
-
 double rmse_of(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, const SimilarityTransform& T) {
   double s = 0;
   for (size_t i = 0; i < src.size(); ++i) s += (dst[i] - T.apply(src[i])).squaredNorm();
@@ -115,48 +98,18 @@ bool points_collinear(const std::vector<Vec3>& points, double ratio) {
 
 AbsoluteOrientationResult umeyama(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, bool estimate_scale,
                                   const std::vector<double>& weights) {
-  if (std::string e = check_inputs(src, dst, weights, 3); !e.empty()) return failure(e);
-  const size_t n = src.size();
-  double wsum = 0;
-  Vec3 ms = Vec3::Zero(), md = Vec3::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    const double w = weights.empty() ? 1.0 : weights[i];
-    wsum += w;
-    ms += w * src[i];
-    md += w * dst[i];
-  }
-  if (!(wsum > 0)) return failure("all weights are zero");
-  ms /= wsum;
-  md /= wsum;
-  Mat3 C = Mat3::Zero();
-  double var_s = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const double w = weights.empty() ? 1.0 : weights[i];
-    const Vec3 a = src[i] - ms, b = dst[i] - md;
-    C += w * b * a.transpose();
-    var_s += w * a.squaredNorm();
-  }
-  C /= wsum;
-  var_s /= wsum;
-  Eigen::JacobiSVD<Mat3> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec3 d = svd.singularValues();
-  if (!(d[0] > 0) || d[1] < 1e-12 * d[0] || !(var_s > 0)) return failure("degenerate geometry: collinear points");
-  Vec3 S(1, 1, 1);
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S[2] = -1;  // reflection-safe
+  const RigidFitResult fit = fit_similarity(src, dst, estimate_scale, weights);
+  if (!fit.ok) return failure(fit.reason);
   AbsoluteOrientationResult r;
-  r.transform.R = svd.matrixU() * S.asDiagonal() * svd.matrixV().transpose();
-  r.transform.scale = estimate_scale ? d.dot(S) / var_s : 1.0;
-  r.transform.t = md - r.transform.scale * r.transform.R * ms;
-  if (!r.transform.R.allFinite() || !r.transform.t.allFinite() || !(r.transform.scale > 0))
-    return failure("non-finite solution");
   r.ok = true;
+  r.transform = fit.transform;
   r.rmse = rmse_of(src, dst, r.transform);
   return r;
 }
 
 AbsoluteOrientationResult four_point_initial(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
                                              const AbsoluteOrientationOptions& options) {
-  if (std::string e = check_inputs(src, dst, {}, 3); !e.empty()) return failure(e);
+  if (std::string e = check_point_pairs(src, dst, {}, 3); !e.empty()) return failure(e);
   if (points_collinear(src, options.degenerate_ratio)) return failure("degenerate geometry: collinear points");
   const size_t n = src.size();
   Vec3 centroid = Vec3::Zero();
@@ -220,7 +173,7 @@ AbsoluteOrientationResult paper_similarity_adjustment(const std::vector<Vec3>& s
                                                       const SimilarityTransform& initial,
                                                       const AbsoluteOrientationOptions& options,
                                                       const std::vector<double>& weights) {
-  if (std::string e = check_inputs(src, dst, weights, 3); !e.empty()) return failure(e);
+  if (std::string e = check_point_pairs(src, dst, weights, 3); !e.empty()) return failure(e);
   if (points_collinear(src, options.degenerate_ratio)) return failure("degenerate geometry: collinear points");
   const int dim = options.estimate_scale ? 7 : 6;  // [Φ, Ω, K, ΔX(3), λ]
   Mat3 R_base = initial.R;
@@ -261,8 +214,7 @@ AbsoluteOrientationResult paper_similarity_adjustment(const std::vector<Vec3>& s
     if (step < options.tolerance) break;
   }
   // Re-orthonormalise the accumulated rotation (products of many small rotations drift by ~1e-16 per step).
-  Eigen::JacobiSVD<Mat3> svd(R_base, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  r.transform.R = svd.matrixU() * svd.matrixV().transpose();
+  r.transform.R = nearest_rotation(R_base);
   r.transform.t = dX;
   r.transform.scale = lambda;
   if (!(lambda > 0)) return failure("scale did not stay positive");

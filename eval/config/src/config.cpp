@@ -54,9 +54,7 @@ Pose read_T_b_c(ConfigReader& r) {
   if (orth > 1e-4 || R.determinant() < 0)
     r.fail(key, "the rotation block must be a rotation (orthonormal within 1e-4, det +1); max |RᵀR - I| = " +
                     std::to_string(orth) + ", det = " + std::to_string(R.determinant()));
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Matrix3d R_so3 = svd.matrixU() * svd.matrixV().transpose();
-  return Pose(Quat(R_so3), T.topRightCorner<3, 1>());
+  return Pose(Quat(nearest_rotation(R)), T.topRightCorner<3, 1>());
 }
 
 /// Reads a config file of its own into out with read, then rejects the keys read did not use.

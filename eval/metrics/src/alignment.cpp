@@ -68,23 +68,12 @@ Alignment align_points(const Eigen::Matrix3Xd& model, const Eigen::Matrix3Xd& da
     return a;
   }
 
-  // evaluate_ate.py: W = Σ model_c·data_cᵀ, SVD of Wᵀ = U·diag(d)·Vh, S[2,2] = −1 if det(U)·det(Vh) < 0, R = U·S·Vh.
-  const Eigen::Matrix3d Wt = dc * mc.transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Wt, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d d = svd.singularValues();
-  if (!(d(1) > 1e-12 * d(0)))
-    throw std::invalid_argument("alignment " + name + " is degenerate: the points are (nearly) collinear");
-  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1.0;
-  a.R = svd.matrixU() * S * svd.matrixV().transpose();
-  if (mode == AlignMode::Sim3) {
-    // Umeyama (1991): s = tr(D·S) / Σ|model_c|².
-    const double var = mc.squaredNorm();
-    if (!(var > 0.0)) throw std::invalid_argument("alignment sim3 is degenerate: the model points coincide");
-    a.scale = (d.asDiagonal() * S).trace() / var;
-  }
-  a.t = mean_d - a.scale * a.R * mean_m;
-  return a;
+  // evaluate_ate.py's align(): R from the SVD of Σ data_c·model_cᵀ, reflection fixed by det (the kernel's fit).
+  std::vector<Eigen::Vector3d> src(model.cols()), dst(data.cols());
+  for (Eigen::Index i = 0; i < model.cols(); ++i) src[i] = model.col(i), dst[i] = data.col(i);
+  const RigidFitResult fit = fit_similarity(src, dst, mode == AlignMode::Sim3);
+  if (!fit.ok) throw std::invalid_argument("alignment " + name + " is degenerate: " + fit.reason);
+  return fit.transform;
 }
 
 std::vector<StampedPose> apply_alignment(const Alignment& a, const std::vector<StampedPose>& poses) {

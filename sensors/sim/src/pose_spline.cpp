@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "vinav/sensors/sim/pose_spline.h"
+#include "vinav/sensors/rigid_fit.h"
 
 namespace vinav::sim {
 namespace {
@@ -169,32 +170,22 @@ KinematicState PoseSpline::Evaluate(double t) const {
 
 namespace {
 
-struct KabschResult {
+struct RotationBiasFit {
   Mat3 R = Mat3::Identity();
   Vec3 b = Vec3::Zero();
   double rms = 0;
 };
 
-KabschResult fit_rotation_bias(const std::vector<Vec3>& f, const std::vector<Vec3>& m) {
-  const size_t n = f.size();
-  Vec3 fm = Vec3::Zero(), mm = Vec3::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    fm += f[i];
-    mm += m[i];
-  }
-  fm /= n;
-  mm /= n;
-  Mat3 H = Mat3::Zero();
-  for (size_t i = 0; i < n; ++i) H += (f[i] - fm) * (m[i] - mm).transpose();
-  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 D = Mat3::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  KabschResult r;
-  r.R = svd.matrixV() * D * svd.matrixU().transpose();
-  r.b = mm - r.R * fm;
+/// m ≈ R·f + b in least squares (the kernel's rigid fit), with its RMS residual.
+RotationBiasFit fit_rotation_bias(const std::vector<Vec3>& f, const std::vector<Vec3>& m) {
+  const RigidFitResult fit = fit_similarity(f, m, false);
+  if (!fit.ok) throw std::invalid_argument("accelerometer frame fit: " + fit.reason);
+  RotationBiasFit r;
+  r.R = fit.transform.R;
+  r.b = fit.transform.t;
   double se = 0;
-  for (size_t i = 0; i < n; ++i) se += (m[i] - r.R * f[i] - r.b).squaredNorm();
-  r.rms = std::sqrt(se / n);
+  for (size_t i = 0; i < f.size(); ++i) se += (m[i] - r.R * f[i] - r.b).squaredNorm();
+  r.rms = std::sqrt(se / f.size());
   return r;
 }
 
@@ -239,7 +230,7 @@ AccelerometerFit fit_accelerometer(const Trajectory& traj, Timestamp t0,
     moving_average(ts, &fg, window_s);
     moving_average(ts, &m, window_s);
     if (f.size() < 10) throw std::invalid_argument("fewer than 10 accelerometer samples inside the trajectory");
-    const KabschResult r = fit_rotation_bias(f, m);
+    const RotationBiasFit r = fit_rotation_bias(f, m);
     if (r.rms < best.rms) {
       best.samples = static_cast<int>(f.size());
       best.R_s_x = r.R;

@@ -16,15 +16,9 @@
 #include <string>
 #include <vector>
 
-namespace vinav {
+#include "vinav/sensors/rigid_fit.h"
 
-/// dst = scale · R · src + t.
-struct SimilarityTransform {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  double scale = 1.0;
-  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return scale * (R * x) + t; }
-};
+namespace vinav {
 
 enum class AbsoluteOrientationMethod { ClosedForm, PaperAdjustment, FourPoint };
 
@@ -50,7 +44,8 @@ struct AbsoluteOrientationResult {
   double rmse = 0.0;            ///< RMS of |dst - T(src)| over the points (m)
 };
 
-/// Weighted Umeyama (weights empty = all 1). Needs >= 3 non-collinear points.
+/// Weighted Umeyama (weights empty = all 1; the kernel's fit_similarity) with the fit's RMSE. Needs >= 3
+/// non-collinear points.
 AbsoluteOrientationResult umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
                                   bool estimate_scale, const std::vector<double>& weights = {});
 

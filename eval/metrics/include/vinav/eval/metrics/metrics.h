@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vinav/sensors/rigid_fit.h"
 #include "vinav/sensors/tum_trajectory.h"
 #include "vinav/sensors/types.h"
 
@@ -34,11 +35,7 @@ const char* to_string(AlignMode mode);  ///< "se3", "sim3", "posyaw", "none"
 std::optional<AlignMode> parse_align_mode(std::string_view text);
 
 /// x_gt ≈ scale · R · x_est + t.
-struct Alignment {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  double scale = 1.0;
-};
+using Alignment = SimilarityTransform;
 
 /// The alignment that maps the columns of `model` (estimate) onto `data` (groundtruth) in least squares, for the
 /// given mode. SE3 is evaluate_ate.py's align(): SVD of Σ data_c·model_cᵀ, reflection fixed by det. Throws

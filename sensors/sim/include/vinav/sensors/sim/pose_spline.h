@@ -57,7 +57,7 @@ namespace vinav::sim {
 
 /// How well a trajectory's specific force explains a measured accelerometer (e.g. the Kinect's, TUM
 /// accelerometer.txt) after the best constant rotation and bias: m ≈ R_s_x · R_w_xᵀ(a_w − g_w) + b, fitted in
-/// closed form (Kabsch on the centred vectors), at the time offset (grid search) that fits best.
+/// closed form (the kernel's rigid fit, vinav/sensors/rigid_fit.h), at the time offset (grid search) that fits best.
 struct AccelerometerFit {
   int samples = 0;                 ///< measurements inside the trajectory's time span
   Mat3 R_s_x = Mat3::Identity();   ///< sensor frame from the trajectory frame

@@ -2,6 +2,7 @@
 #include "vinav/estimation/coupling.h"
 
 #include <cmath>
+#include "vinav/sensors/enum_names.h"
 
 namespace vinav {
 
@@ -73,16 +74,16 @@ bool CouplingOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+constexpr EnumName<CouplingOptions::Mode> kCouplingNames[] = {{CouplingOptions::Mode::Absolute, "absolute"},
+                                                             {CouplingOptions::Mode::Relative, "relative"}};
+}  // namespace
+
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
-  if (text == "absolute") *mode = CouplingOptions::Mode::Absolute;
-  else if (text == "relative") *mode = CouplingOptions::Mode::Relative;
-  else return false;
-  return true;
+  return parse_enum_name(kCouplingNames, text, mode);
 }
 
-const char* to_string(CouplingOptions::Mode mode) {
-  return mode == CouplingOptions::Mode::Relative ? "relative" : "absolute";
-}
+const char* to_string(CouplingOptions::Mode mode) { return enum_to_name(kCouplingNames, mode); }
 
 std::vector<PoseMeasurement> pose_fixes(const std::vector<StampedPose>& poses, double sigma_m, double sigma_rad) {
   std::vector<PoseMeasurement> out;

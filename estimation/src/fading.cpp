@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include "vinav/sensors/enum_names.h"
 
 namespace vinav {
 
@@ -20,22 +21,18 @@ bool FadingOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+constexpr EnumName<FadingOptions::Mode> kFadingNames[] = {{FadingOptions::Mode::Off, "off"},
+                                                         {FadingOptions::Mode::Single, "single"},
+                                                         {FadingOptions::Mode::PerGroup, "group"},
+                                                         {FadingOptions::Mode::PerGroup, "per_group"}};
+}  // namespace
+
 bool parse_fading_mode(const std::string& text, FadingOptions::Mode* mode) {
-  if (text == "off") *mode = FadingOptions::Mode::Off;
-  else if (text == "single") *mode = FadingOptions::Mode::Single;
-  else if (text == "group" || text == "per_group") *mode = FadingOptions::Mode::PerGroup;
-  else return false;
-  return true;
+  return parse_enum_name(kFadingNames, text, mode);
 }
 
-const char* to_string(FadingOptions::Mode mode) {
-  switch (mode) {
-    case FadingOptions::Mode::Off: return "off";
-    case FadingOptions::Mode::Single: return "single";
-    case FadingOptions::Mode::PerGroup: return "group";
-  }
-  return "?";
-}
+const char* to_string(FadingOptions::Mode mode) { return enum_to_name(kFadingNames, mode); }
 
 void FadingEstimator::track(const Eigen::VectorXd& nu, const Eigen::MatrixXd& S0, double weight) {
   if (nu.size() != S0.rows() || S0.rows() != S0.cols())

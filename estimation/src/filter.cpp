@@ -303,8 +303,10 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   Eigen::VectorXd sqrt_scale = Eigen::VectorXd::Ones(n);
   // With clones (relative coupling) absolute position and yaw are unobservable: fading their block each epoch would
   // grow their variance geometrically (λᵏ) until P is numerically singular, so only velocity and biases fade then.
-  for (int g = (n > 15 ? 1 : 0); g < 3; ++g)
+  const int first_faded = n > 15 ? 1 : 0;
+  for (int g = first_faded; g < 3; ++g)
     for (int i : groups[g].states) sqrt_scale[i] = std::sqrt(lambdas[g]);
+  if (first_faded > 0) rep.lambdas[0] = 1.0;  // report the factors applied, not the ones estimated
 
   // 4. Faded prediction, S and NIS.
   cov_.propagate(phi_acc_, q_acc_, sqrt_scale);

@@ -7,25 +7,22 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include "vinav/sensors/enum_names.h"
 
 namespace vinav {
 
+namespace {
+constexpr EnumName<AbsoluteOrientationMethod> kMethodNames[] = {
+    {AbsoluteOrientationMethod::ClosedForm, "closed_form"},
+    {AbsoluteOrientationMethod::PaperAdjustment, "paper"},
+    {AbsoluteOrientationMethod::FourPoint, "four_point"}};
+}  // namespace
+
 bool parse_absolute_orientation_method(const std::string& name, AbsoluteOrientationMethod* method) {
-  if (name == "closed_form") *method = AbsoluteOrientationMethod::ClosedForm;
-  else if (name == "paper") *method = AbsoluteOrientationMethod::PaperAdjustment;
-  else if (name == "four_point") *method = AbsoluteOrientationMethod::FourPoint;
-  else return false;
-  return true;
+  return parse_enum_name(kMethodNames, name, method);
 }
 
-const char* to_string(AbsoluteOrientationMethod method) {
-  switch (method) {
-    case AbsoluteOrientationMethod::ClosedForm: return "closed_form";
-    case AbsoluteOrientationMethod::PaperAdjustment: return "paper";
-    case AbsoluteOrientationMethod::FourPoint: return "four_point";
-  }
-  return "unknown";
-}
+const char* to_string(AbsoluteOrientationMethod method) { return enum_to_name(kMethodNames, method); }
 
 bool AbsoluteOrientationOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -26,24 +27,8 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-struct Data {
-  std::vector<ImuSample> imu;
-  std::vector<StateRecord> states;
-  std::vector<std::vector<StampedPose>> fixes;  // seeds 1..3
-};
-
-const Data& data() {
-  static const Data d = [] {
-    Data x;
-    const auto dir = test::shared_data_path("euroc_v1_01_easy");
-    x.imu = read_imu_csv(dir / "imu0.csv").samples;
-    x.states = read_state_csv(dir / "state_20hz.csv");
-    for (int s = 1; s <= 3; ++s)
-      x.fixes.push_back(read_tum_trajectory(dir / "fixes" / ("fixes_1hz_seed" + std::to_string(s) + ".tum")).poses);
-    return x;
-  }();
-  return d;
-}
+using Data = test::EurocData;
+const Data& data() { return test::euroc_data(); }
 
 std::vector<PoseMeasurement> measurements(const std::vector<StampedPose>& fixes, double sp = 0.01,
                                           double sa = 0.5 * kDeg) {
@@ -66,32 +51,11 @@ FusionOutput run(const FusionOptions& o, const std::vector<PoseMeasurement>& mea
   return test::run_from_first_fix(imu ? *imu : data().imu, meas, state_init ? &data().states : nullptr, o);
 }
 
-// ATE RMSE (m) of the IMU-rate trajectory against every state_20hz row in [t0, t1], no alignment.
+// ATE RMSE (m) against state_20hz, no alignment: of the IMU-rate trajectory over [t0, t1], of the epoch states.
 double ate(const std::vector<StampedPose>& body, Timestamp t0, Timestamp t1) {
-  double sum = 0;
-  int n = 0;
-  size_t j = 0;
-  for (const StateRecord& s : data().states) {
-    if (s.t < t0 || s.t > t1) continue;
-    while (j + 1 < body.size() && body[j + 1].t <= s.t + 1000) ++j;
-    if (std::llabs(body[j].t - s.t) > 1000) continue;
-    sum += (body[j].p - s.p).squaredNorm();
-    ++n;
-  }
-  return n ? std::sqrt(sum / n) : NAN;
+  return test::ate_vs_states(body, data().states, t0, t1);
 }
-
-double ate_at_epochs(const FusionOutput& out) {
-  double sum = 0;
-  int n = 0;
-  for (size_t i = 0; i < out.epoch_states.size(); ++i) {
-    const auto s = nearest_state(data().states, out.epoch_states[i].t, 1000);
-    if (!s) continue;
-    sum += (out.epoch_states[i].p - s->p).squaredNorm();
-    ++n;
-  }
-  return std::sqrt(sum / n);
-}
+double ate_at_epochs(const FusionOutput& out) { return test::ate_of_states(out.epoch_states, data().states); }
 
 struct EpochStats {
   double nis_mean = 0, lambda_mean = 0, lambda_max = 1;
@@ -343,7 +307,7 @@ TEST(EurocFusion, FadingUnderMeasurementModelMismatch) {
   }
   for (int i = 90; i < 100; ++i) bad[i].p.x() += 0.20;
   std::printf("\n== (a) measurement-model mismatch: fixes 40-69 5x noise, fixes 90-99 +20 cm step (seed 1) ==\n");
-  double ate_off = 0;
+  std::map<FadingOptions::Mode, double> robust_ate;
   for (auto m : kModes) {
     for (bool robust : {true, false}) {
       FusionOptions o = euroc_options(m);
@@ -357,11 +321,15 @@ TEST(EurocFusion, FadingUnderMeasurementModelMismatch) {
       print_case(robust ? "20 cm step (robust)" : "20 cm step (plain)", m, out, fx.front().t, fx.back().t,
                  bad[90].t, bad[99].t + 1'000'000'000);
       const double a = ate(out.body, fx.front().t, fx.back().t);
-      if (m == FadingOptions::Mode::Off && robust) ate_off = a;
-      EXPECT_LT(a, 0.5) << "diverged";
+      if (robust) robust_ate[m] = a;
+      EXPECT_LT(a, 0.20) << "diverged: " << name(m) << (robust ? " robust" : " plain") << " ATE " << 100 * a << " cm";
     }
   }
-  EXPECT_GT(ate_off, 0.0);
+  // The claim printed above: fading hurts under measurement-noise mismatch (it trusts the bad fixes more).
+  const double off = robust_ate[FadingOptions::Mode::Off];
+  EXPECT_LT(off, 0.095) << "EKF ATE " << 100 * off << " cm (measured 8.59 cm)";
+  for (auto m : {FadingOptions::Mode::Single, FadingOptions::Mode::PerGroup})
+    EXPECT_GT(robust_ate[m], off) << name(m) << " " << 100 * robust_ate[m] << " cm vs EKF " << 100 * off << " cm";
 }
 
 TEST(EurocFusion, FadingUnderProcessModelMismatch) {
@@ -378,6 +346,7 @@ TEST(EurocFusion, FadingUnderProcessModelMismatch) {
     bool jump;
     double q;
   } cases[] = {{"bias jump, Q as tuned", true, 1.0}, {"Q/100, no jump", false, 0.01}, {"bias jump and Q/100", true, 0.01}};
+  std::map<std::pair<std::string, FadingOptions::Mode>, double> case_ate;
   for (const Case& c : cases) {
     for (auto m : kModes) {
       FusionOptions o = euroc_options(m);
@@ -389,7 +358,9 @@ TEST(EurocFusion, FadingUnderProcessModelMismatch) {
         for (char& ch : slug) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
         plot_case("b_" + slug + "_" + to_string(m) + ".png", std::string("(b) ") + c.label + ": " + name(m), out);
       }
-      EXPECT_LT(ate(out.body, fx.front().t, fx.back().t), 0.5) << "diverged: " << c.label << ", " << name(m);
+      const double a = ate(out.body, fx.front().t, fx.back().t);
+      case_ate[{c.label, m}] = a;
+      EXPECT_LT(a, 0.25) << "diverged: " << c.label << ", " << name(m) << " ATE " << 100 * a << " cm";
       if (m == FadingOptions::Mode::Off) {  // the plain EKF without the robust rule, for comparison
         o.filter.robust.mode = RobustOptions::Mode::Off;
         const FusionOutput plain = run(o, measurements(fx), true, c.jump ? &jumped : nullptr);
@@ -397,6 +368,12 @@ TEST(EurocFusion, FadingUnderProcessModelMismatch) {
         std::printf("  (the line above: robust update off)\n");
       }
     }
+  }
+  // The claim of DESIGN.md's prototype, checked here: fading helps when Q is too small.
+  for (const char* label : {"Q/100, no jump", "bias jump and Q/100"}) {
+    const double ekf = case_ate[{label, FadingOptions::Mode::Off}];
+    const double single = case_ate[{label, FadingOptions::Mode::Single}];
+    EXPECT_LT(single, ekf) << label << ": AFEKF " << 100 * single << " cm vs EKF " << 100 * ekf << " cm";
   }
 }
 

@@ -22,24 +22,8 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-struct Data {
-  std::vector<ImuSample> imu;
-  std::vector<StateRecord> states;
-  std::vector<std::vector<StampedPose>> fixes;  // seeds 1..3
-};
-
-const Data& data() {
-  static const Data d = [] {
-    Data x;
-    const auto dir = test::shared_data_path("euroc_v1_01_easy");
-    x.imu = read_imu_csv(dir / "imu0.csv").samples;
-    x.states = read_state_csv(dir / "state_20hz.csv");
-    for (int s = 1; s <= 3; ++s)
-      x.fixes.push_back(read_tum_trajectory(dir / "fixes" / ("fixes_1hz_seed" + std::to_string(s) + ".tum")).poses);
-    return x;
-  }();
-  return d;
-}
+using Data = test::EurocData;
+const Data& data() { return test::euroc_data(); }
 
 // The filter configuration of euroc_fusion_accuracy (noise gyro ×3, accel ×10 the datasheet densities).
 FusionOptions filter_options() {

@@ -128,9 +128,12 @@ TEST(VoAccuracy, TumFr1Xyz300Frames) {
   if (!std::getenv("VINAV_VO_SKIP_ICP"))
     rows.push_back(run_opencv("cv::rgbd::RgbdICPOdometry (defaults)", cv::rgbd::RgbdICPOdometry::create(cv::Mat(K)), ds));
   double default_ate = -1;
+  std::vector<std::pair<std::string, double>> frame_to_frame;  // every frame-to-frame pipeline of this run
+  for (const Row& r : rows) frame_to_frame.emplace_back(r.name, r.ate_cm);
   for (const auto& m : methods) {
     rows.push_back(run_vinav(m, ds, camera));
     if (m == "default") default_ate = rows.back().ate_cm;
+    if (m == "sift-f2f") frame_to_frame.emplace_back(m, rows.back().ate_cm);
   }
 
   std::ostringstream t;
@@ -148,7 +151,11 @@ TEST(VoAccuracy, TumFr1Xyz300Frames) {
   std::cout << "\n" << t.str() << std::endl;
   std::ofstream("vo_accuracy_results.md") << t.str();
   if (default_ate >= 0) {
-    EXPECT_LE(default_ate, 1.7) << "vinav's default VO must beat every frame-to-frame pipeline (floor 1.7 cm)";
+    // The claims: vinav's default beats every frame-to-frame pipeline measured in this run, and stays at the
+    // keyframe prototype's level (README: 1.12 cm; the floor 1.7 cm).
+    for (const auto& [name, ate] : frame_to_frame)
+      EXPECT_LT(default_ate, ate) << "default " << default_ate << " cm vs " << name << " " << ate << " cm";
+    EXPECT_LE(default_ate, 1.2) << "default VO ATE " << default_ate << " cm (measured 1.12 cm)";
   }
 }
 

@@ -247,6 +247,31 @@ TEST(Filter, FadingOffIsThePlainEkf) {
   EXPECT_GT(a.boxminus(c).norm(), 0.0);  // with room to fade, this sequence (a 10 cm/s ramp) does fade
 }
 
+// With clones the pose block is not faded (it would grow without bound): the report says so (λ_pose = 1) while the
+// velocity and bias blocks carry the factor that was applied.
+TEST(Filter, ReportsTheFadingFactorsApplied) {
+  FilterOptions fo;
+  fo.fading.mode = FadingOptions::Mode::Single;
+  fo.robust.mode = RobustOptions::Mode::Off;
+  ErrorStateFilter f(fo);
+  f.initialize(NavState{}, initial_P(), level(0));
+  Timestamp t = 0;
+  bool faded = false;
+  for (int e = 0; e < 12; ++e) {
+    f.add_clone();
+    for (int i = 0; i < 40; ++i) f.propagate(level(t += kStep));
+    // A relative motion 5 cm off what the IMU says, told 1 mm: innovations far above S₀, so λ > 1.
+    const Pose motion(Quat::Identity(), Vec3(0.05, 0, 0));
+    const int c = static_cast<int>(f.clones().size()) - 1;
+    const EpochReport r = f.update(relative_pose_measurement(f.state(), f.clones()[c], c, f.error_dim(), motion,
+                                                             Mat6::Identity() * 1e-6));
+    EXPECT_EQ(r.lambdas[0], 1.0) << "epoch " << e;
+    EXPECT_EQ(r.lambdas[1], r.lambdas[2]);
+    faded |= r.lambdas[1] > 1.0;
+  }
+  EXPECT_TRUE(faded);
+}
+
 TEST(Filter, CoastingReportsAndGrowsUncertainty) {
   ErrorStateFilter f(FilterOptions{});
   f.initialize(NavState{}, initial_P(), level(0));

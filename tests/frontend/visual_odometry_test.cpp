@@ -5,9 +5,10 @@
 #include <random>
 
 #include "test_utils.h"
-#include "vinav/frontend/rgbd_images.h"
+#include "vinav/eval/metrics/metrics.h"
 #include "vinav/frontend/absolute_orientation.h"
 #include "vinav/frontend/feature_factory.h"
+#include "vinav/frontend/rgbd_images.h"
 #include "vinav/frontend/visual_odometry.h"
 #include "vinav/sensors/association.h"
 #include "vinav/sensors/time.h"
@@ -16,25 +17,13 @@
 namespace vinav {
 namespace {
 
-CameraModel fr1() {
-  CameraModel c;  // config/cameras/tum_fr1.yaml (the loader lives in eval/, which this suite does not link)
-  c.name = "tum_fr1";
-  c.fx = 517.306408, c.fy = 516.469215, c.cx = 318.643040, c.cy = 255.313989;
-  c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
-  return c;
-}
+CameraModel fr1() { return tum_fr1_camera("tum_fr1"); }
 
-/// ATE RMSE as evaluate_ate.py: associate (0.02 s), rigid Umeyama/Horn alignment of positions, RMS error.
+/// ATE RMSE (m) of the estimate as evaluate_ate.py computes it (vinav_metrics), and the number of pairs.
 double ate_rmse(const TumTrajectory& gt, const std::vector<StampedPose>& est, int* pairs) {
-  std::vector<double> est_s;
-  for (const auto& p : est) est_s.push_back(to_seconds(p.t));
-  const auto m = associate_stamps(gt.stamps_s, est_s, 0.0, 0.02);
-  std::vector<Vec3> a, b;
-  for (const auto& [ig, ie] : m) a.push_back(est[ie].p), b.push_back(gt.poses[ig].p);
-  *pairs = static_cast<int>(m.size());
-  const AbsoluteOrientationResult r = umeyama(a, b, false);
-  EXPECT_TRUE(r.ok) << r.reason;
-  return r.rmse;
+  const AteResult ate = compute_ate(gt.poses, est, AlignMode::SE3, 0.02);
+  *pairs = ate.pairs();
+  return ate.trans.rmse;
 }
 
 struct VoRun {

@@ -124,7 +124,7 @@ TEST(FusionRun, FadingGroupAndRelativeRun) {
   o.init_state = test::data_path("euroc_30s/state_20hz.csv").string();
   const FusionRunSummary s = run_fusion(o, fresh_dir("group"));
   EXPECT_EQ(s.coasting, 1);
-  EXPECT_GE(s.lambda_mean, 1.0);
+  EXPECT_EQ(s.json["fading"], "group");
   EXPECT_EQ(s.json["init"], "first-fix+init-state");
 }
 

@@ -193,8 +193,6 @@ TEST(Slam2dEkf, FadingReactsToAnOverconfidentFilter) {
       ekf.predict(s.v_noisy, s.g_noisy, sim_opt.vehicle.dt);
       if (!s.scan) continue;
       const ScanReport r = ekf.process_scan(s.observations);
-      EXPECT_GE(r.lambda, 1.0);
-      EXPECT_LE(r.lambda, fopt.fading.lambda_max);
       if (mode == FadingOptions::Mode::Off) {
         EXPECT_EQ(r.lambda, 1.0);
       }

@@ -1,13 +1,37 @@
-// The EuRoC filter tests' common start: the filter at the first fix, v and biases from state_20hz when given.
+// The EuRoC filter tests' common pieces: the real data read once, the filter started at the first fix, ATE against state_20hz.
 #pragma once
 
 #include <cmath>
 #include <vector>
 
+#include "test_utils.h"
 #include "vinav/estimation/fusion.h"
+#include "vinav/sensors/imu_csv.h"
 #include "vinav/sensors/state_csv.h"
+#include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav::test {
+
+/// The real EuRoC V1_01 log, its state_20hz reference and the 1 Hz fix files of seeds 1-3 (../shared/data),
+/// read once per program (accuracy runs only: unit tests use tests/data/euroc_30s).
+struct EurocData {
+  std::vector<ImuSample> imu;
+  std::vector<StateRecord> states;
+  std::vector<std::vector<StampedPose>> fixes;  // seeds 1..3
+};
+
+inline const EurocData& euroc_data() {
+  static const EurocData d = [] {
+    EurocData x;
+    const auto dir = shared_data_path("euroc_v1_01_easy");
+    x.imu = read_imu_csv(dir / "imu0.csv").samples;
+    x.states = read_state_csv(dir / "state_20hz.csv");
+    for (int s = 1; s <= 3; ++s)
+      x.fixes.push_back(read_tum_trajectory(dir / "fixes" / ("fixes_1hz_seed" + std::to_string(s) + ".tum")).poses);
+    return x;
+  }();
+  return d;
+}
 
 /// Runs from the first fix (its pose) over the others: v and biases from the nearest state row when `states` is
 /// given (as the reference prototype), otherwise v from the first two fixes and zero biases.

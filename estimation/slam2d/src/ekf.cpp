@@ -6,25 +6,20 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include "vinav/sensors/enum_names.h"
 
 namespace vinav::slam2d {
 
+namespace {
+constexpr EnumName<FadeBlocks> kFadeBlockNames[] = {
+    {FadeBlocks::Whole, "whole"}, {FadeBlocks::Vehicle, "vehicle"}, {FadeBlocks::VehicleBlock, "vehicle-block"}};
+}  // namespace
+
 bool parse_fade_blocks(const std::string& text, FadeBlocks* blocks) {
-  if (text == "whole") *blocks = FadeBlocks::Whole;
-  else if (text == "vehicle") *blocks = FadeBlocks::Vehicle;
-  else if (text == "vehicle-block") *blocks = FadeBlocks::VehicleBlock;
-  else return false;
-  return true;
+  return parse_enum_name(kFadeBlockNames, text, blocks);
 }
 
-const char* to_string(FadeBlocks blocks) {
-  switch (blocks) {
-    case FadeBlocks::Whole: return "whole";
-    case FadeBlocks::Vehicle: return "vehicle";
-    case FadeBlocks::VehicleBlock: return "vehicle-block";
-  }
-  return "?";
-}
+const char* to_string(FadeBlocks blocks) { return enum_to_name(kFadeBlockNames, blocks); }
 
 bool FilterOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {

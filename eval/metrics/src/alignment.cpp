@@ -6,26 +6,18 @@
 #include <string>
 
 #include "vinav/eval/metrics/metrics.h"
+#include "vinav/sensors/enum_names.h"
 
 namespace vinav {
 
-const char* to_string(AlignMode mode) {
-  switch (mode) {
-    case AlignMode::SE3: return "se3";
-    case AlignMode::Sim3: return "sim3";
-    case AlignMode::PosYaw: return "posyaw";
-    case AlignMode::None: return "none";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumName<AlignMode> kAlignNames[] = {
+    {AlignMode::SE3, "se3"}, {AlignMode::Sim3, "sim3"}, {AlignMode::PosYaw, "posyaw"}, {AlignMode::None, "none"}};
+}  // namespace
 
-std::optional<AlignMode> parse_align_mode(std::string_view text) {
-  if (text == "se3") return AlignMode::SE3;
-  if (text == "sim3") return AlignMode::Sim3;
-  if (text == "posyaw") return AlignMode::PosYaw;
-  if (text == "none") return AlignMode::None;
-  return std::nullopt;
-}
+const char* to_string(AlignMode mode) { return enum_to_name(kAlignNames, mode); }
+
+std::optional<AlignMode> parse_align_mode(std::string_view text) { return enum_from_name(kAlignNames, text); }
 
 namespace {
 int min_points(AlignMode mode) {

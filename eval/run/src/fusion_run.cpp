@@ -219,7 +219,7 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
     csv << "," << to_string(r.outcome) << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", r.weight, r.nis0,
                                                        r.lambdas[1], r.lambdas[2]);
     if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
-    lambda_sum += r.lambdas[0];
+    lambda_sum += r.lambdas.maxCoeff();  // the largest factor applied at the epoch
   }
   write_file_atomically(out_dir / "filter.csv", csv.str());
 

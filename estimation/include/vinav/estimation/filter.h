@@ -71,7 +71,9 @@ struct EpochReport {
   double nis = 0.0;             ///< after fading (recorded for every epoch)
   double log_det_s = 0.0;       ///< ln det S (after fading): −2 ln L of the innovation = NIS + ln det S + m ln 2π
   double weight = 1.0;          ///< robust weight: √(c / NIS) (Huber) or c / NIS (redescending); 1 = plain
-  Eigen::Vector3d lambdas = Eigen::Vector3d::Ones();  ///< pose, velocity, bias (all equal unless per-group)
+  /// The fading factors applied to the pose, velocity and bias blocks (equal unless per-group; the pose factor is 1
+  /// while clones are present, because the pose block is then not faded).
+  Eigen::Vector3d lambdas = Eigen::Vector3d::Ones();
   Outcome outcome = Outcome::Applied;
   CovarianceStatus covariance = CovarianceStatus::Ok;
   Vec15 sigmas = Vec15::Zero();  ///< √diag(P) after the epoch

@@ -64,7 +64,7 @@ struct FusionRunSummary {
   int imu_samples = 0, epochs = 0, applied = 0, huber_weighted = 0, rejected = 0, coasting = 0, zupts = 0;
   int reanchors = 0;
   double nis_mean = 0.0;       ///< over applied epochs (NIS after fading, before the Huber weight)
-  double lambda_mean = 1.0;    ///< mean fading factor over epochs (first group in per-group mode)
+  double lambda_mean = 1.0;    ///< mean over epochs of the largest fading factor applied
   double seconds_cpu = 0.0;    ///< filter time only (no I/O)
   nlohmann::json json;         ///< the summary.json["fusion"] object
   std::vector<EpochReport> epoch_reports;  ///< one per measurement epoch (what filter.csv holds)

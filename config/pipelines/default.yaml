@@ -88,6 +88,7 @@ vo:                                           # visual odometry (frontend/visual
       degenerate_ratio: 1e-06                 # collinear when 2nd spread < this x 1st
     seed: 42                                  # fixed seed: runs repeat exactly
   pixel_sigma: 1.0                            # keypoint noise entering the 3-D point sigma, px
+  covariance_scale: 5.5                       # variance factor on each frame-to-keyframe covariance (NEES-calibrated)
   refine: true                                # reprojection refinement (frame_to_keyframe only)
   refinement:                                 # motion-only reprojection refinement
     max_iterations: 8                         # Gauss-Newton iterations per round

@@ -82,7 +82,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     out.body.push_back(StampedPose{x0.t, x0.q, x0.p});
   }
   size_t mi = 0;
-  while (mi < meas.size() && coupling.imu_stamp(meas[mi]) <= x0.t) ++mi, ++out.counts.skipped_measurements;
+  while (mi < meas.size() && coupling.imu_stamp(meas[mi]) < x0.t) ++mi, ++out.counts.skipped_measurements;
   const Timestamp zupt_period = static_cast<Timestamp>(options.zupt_period_s * 1e9);
   Timestamp last_zupt = x0.t - zupt_period, last_progress = x0.t;
   detector.push(first);
@@ -97,6 +97,11 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     if (options.record_covariance) out.epoch_covariances.push_back(filter.covariance());
   };
 
+  // A measurement at the start itself is applied there (with VO: the anchor, before the SINS has drifted).
+  while (mi < meas.size() && coupling.imu_stamp(meas[mi]) == x0.t) {
+    record_epoch(coupling.apply(filter, meas[mi]), meas[mi].t_cur);
+    ++mi;
+  }
   for (; k < imu.size(); ++k) {
     const ImuSample& s = imu[k];
     // Every measurement stamped up to this sample: propagate to its stamp and apply it.

@@ -25,7 +25,7 @@ namespace {
 
 struct SimImuCli {
   std::string trajectory, out, imu_file, calibration_file, compare_accel, json_out;
-  double rate = 0.0, compare_window = 0.0, smoothing = 0.08, smoothing_weight = 1e-3, gravity = 9.81;
+  double rate = 0.0, compare_window = 0.0, smoothing = 0.08, smoothing_weight = 1e-3, gravity = kStandardGravity;
   double td = std::numeric_limits<double>::quiet_NaN();
   int degree = 5;
   std::uint64_t seed = 1;

@@ -42,6 +42,7 @@ bool VoOptions::IsValid(std::string* error) const {
   if (!(keyframe_min_inlier_ratio >= 0 && keyframe_min_inlier_ratio < 1))
     return fail("vo: keyframe_min_inlier_ratio must be in [0, 1)");
   if (max_keyframes < 0) return fail("vo: max_keyframes must be >= 0 (0 = unlimited)");
+  if (!(covariance_scale > 0) || !std::isfinite(covariance_scale)) return fail("vo: covariance_scale must be > 0");
   return true;
 }
 
@@ -94,13 +95,6 @@ double descriptor_distance(const cv::Mat& a, int ia, const cv::Mat& b, int ib, i
     s += d * d;
   }
   return std::sqrt(s);
-}
-
-/// Rotates the [dp; dθ] covariance of T_kf_c into that of T_w_c = T_w_kf · T_kf_c (T_w_kf error-free).
-Mat6 covariance_to_world(const Mat6& cov_kf, const Pose& T_w_kf) {
-  Mat6 A = Mat6::Identity();
-  A.topLeftCorner<3, 3>() = T_w_kf.q.toRotationMatrix();
-  return A * cov_kf * A.transpose();
 }
 
 
@@ -210,10 +204,14 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   // First frame: it defines the world (T_w_c0) and becomes the first keyframe.
   if (map_.empty()) {
     st.keyframe = true;
-    map_.add(t, T_w_c_, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
+    res.link = ChainLink{};
+    res.link.becomes_keyframe = map_.add(t, T_w_c_, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
     res.absolute.q = T_w_c_.q;
     res.absolute.p = T_w_c_.p;
     res.absolute.cov = Mat6::Identity() * 1e-12;  // the anchor of the trajectory: known by definition
+    res.link.cov_kf_c = res.absolute.cov;
+    chain_.add(res.link, T_w_c_, res.absolute.cov);
+    last_link_ = res.link;
     st.keyframes_in_map = map_.size();
     st.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
     res.stats = st;
@@ -294,7 +292,9 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   st.matches = best.measurement.matches;
   st.ransac_inliers = best.measurement.inliers;
   Pose T_w_c = ref_kf.T_w_c * best.T_ref_cur;
-  Mat6 cov = covariance_to_world(best.measurement.cov, ref_kf.T_w_c);
+  const Pose T_w_ref = ref_kf.T_w_c;
+  const int ref_id = ref_kf.id;
+  Mat6 cov_ref_c = best.measurement.cov;  // of T_ref_c, the keyframe's points taken as exact
   int inliers = best.measurement.inliers;
 
   // Steps 3-4: guided matching of the nearest keyframes' points, reprojection refinement.
@@ -326,7 +326,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     st.ms_refine = ms_since(t0);
     if (ref_result.ok) {
       T_w_c = ref_result.T_w_c;
-      cov = ref_result.cov;
+      cov_ref_c = covariance_in_frame(ref_result.cov, T_w_ref);  // world points exact ⇒ the keyframe's frame
       inliers = ref_result.inliers;
       st.rmse_px = ref_result.rmse_px;
       st.refined = true;
@@ -348,6 +348,12 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     st.rmse_px = n > 0 ? std::sqrt(sq / n) : 0.0;
   }
   st.inliers = inliers;
+  // The uncertainty of the keyframe chain (DESIGN.md "VO covariance"): absolute = the reference keyframe's
+  // covariance composed with the frame-to-keyframe one; relative = through the keyframe both frames share.
+  res.link.keyframe = ref_id;
+  res.link.T_kf_c = T_w_ref.inverse() * T_w_c;
+  res.link.cov_kf_c = o.covariance_scale * cov_ref_c;
+  const Mat6 cov = chain_.absolute_covariance(res.link);
   if (!T_w_c.p.allFinite() || !T_w_c.q.coeffs().allFinite() || !cov.allFinite())
     return finish_failure(PoseMeasurement::Status::Degenerate, "non-finite pose estimate", st.matches, inliers);
 
@@ -374,14 +380,16 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   const Pose T_prev_cur = T_w_c_.inverse() * T_w_c;
   res.relative.q = T_prev_cur.q;
   res.relative.p = T_prev_cur.p;
-  res.relative.cov = covariance_in_frame(cov, T_w_c_);
+  res.relative.cov = chain_.relative_covariance(last_link_, res.link);
   res.relative.matches = st.matches;
   res.relative.inliers = inliers;
 
   if (new_keyframe) {
     st.keyframe = true;
-    map_.add(t, T_w_c, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
+    res.link.becomes_keyframe = map_.add(t, T_w_c, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
+    chain_.add(res.link, T_w_c);
   }
+  last_link_ = res.link;
   T_w_c_prev_ = T_w_c_;
   T_w_c_ = T_w_c;
   t_last_good_ = t;

@@ -88,6 +88,26 @@ Vec6 Pose::boxminus(const Pose& other) const {
   return d;
 }
 
+Mat6 compose_covariance(const Pose& T_ab, const Mat6& cov_ab, const Pose& T_bc, const Mat6& cov_bc) {
+  const Mat3 R_ab = T_ab.q.toRotationMatrix();
+  Mat6 J_ab = Mat6::Identity(), J_bc = Mat6::Identity();
+  J_ab.topRightCorner<3, 3>() = -R_ab * skew(T_bc.p);
+  J_ab.bottomRightCorner<3, 3>() = T_bc.q.toRotationMatrix().transpose();
+  J_bc.topLeftCorner<3, 3>() = R_ab;
+  Mat6 cov = J_ab * cov_ab * J_ab.transpose() + J_bc * cov_bc * J_bc.transpose();
+  return 0.5 * (cov + cov.transpose());
+}
+
+Mat6 inverse_covariance(const Pose& T_ab, const Mat6& cov_ab) {
+  const Mat3 R_ab = T_ab.q.toRotationMatrix();
+  Mat6 J = Mat6::Zero();
+  J.topLeftCorner<3, 3>() = -R_ab.transpose();
+  J.topRightCorner<3, 3>() = -skew(R_ab.transpose() * T_ab.p);
+  J.bottomRightCorner<3, 3>() = -R_ab;
+  Mat6 cov = J * cov_ab * J.transpose();
+  return 0.5 * (cov + cov.transpose());
+}
+
 Pose interpolate(const Pose& a, const Pose& b, double s) {
   return Pose(a.q.slerp(s, b.q), (1.0 - s) * a.p + s * b.p);
 }

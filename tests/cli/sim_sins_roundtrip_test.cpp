@@ -17,7 +17,7 @@ struct DeadReckoningError {
   double max_position_m = 0, max_attitude_rad = 0, max_velocity_mps = 0;
 };
 
-DeadReckoningError dead_reckon(const Trajectory& truth, double rate_hz, double gravity = 9.81) {
+DeadReckoningError dead_reckon(const Trajectory& truth, double rate_hz, double gravity = kStandardGravity) {
   ImuSynthOptions o;
   o.rate_hz = rate_hz;
   o.gravity_mps2 = gravity;
@@ -104,8 +104,7 @@ TEST(SimSinsRoundTrip, SplineImuOfSampledPosesIsAsGoodAsTheAnalyticImu) {
   ImuSynthOptions o;
   o.white_noise = o.bias_drift = o.initial_bias = false;
   const std::vector<ImuSample> imu = synthesize_imu(spline, ImuNoiseParams{}, o);
-  SinsOptions sopt;
-  sopt.gravity_mps2 = 9.81;
+  const SinsOptions sopt;  // the default gravity is the simulator's
   const Sins sins(sopt);
   NavState x;
   const KinematicState s0 = spline.Evaluate(0);

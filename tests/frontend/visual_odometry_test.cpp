@@ -81,7 +81,18 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
     EXPECT_GT(f.stats.inliers, 30);
     EXPECT_TRUE(f.stats.refined);
     EXPECT_LT(f.stats.rmse_px, 2.5);
+    // Keyframe chain: the absolute covariance is the reference keyframe's composed with the frame-to-keyframe one,
+    // never smaller than the keyframe's; the relative motion's covariance is not the absolute one re-expressed.
+    ASSERT_GE(f.link.keyframe, 0);
+    EXPECT_GE(f.absolute.cov.trace(), 0.999 * r.results[0].absolute.cov.trace());
+    EXPECT_TRUE(f.relative.cov.allFinite());
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(f.relative.cov).eigenvalues().minCoeff(), 0.0);
   }
+  // Uncertainty accumulates along the chain: the last frame is less certain than the second.
+  auto position_variance = [](const Mat6& c) { return c.topLeftCorner<3, 3>().trace(); };
+  const double last_abs = position_variance(r.results.back().absolute.cov);
+  EXPECT_GT(last_abs, position_variance(r.results[1].absolute.cov));
+  EXPECT_LT(position_variance(r.results.back().relative.cov), last_abs);
 }
 
 TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {

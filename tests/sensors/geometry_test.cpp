@@ -1,6 +1,8 @@
 // Tests of the SO(3)/SE(3) kernel: Exp/Log round trips, Jacobians, box-plus/minus invariants, slerp.
 #include "vinav/sensors/geometry.h"
 
+#include <Eigen/Cholesky>
+#include <functional>
 #include <random>
 
 #include "test_utils.h"
@@ -75,6 +77,58 @@ TEST(Geometry, InterpolateEndpointsAndMidpoint) {
   EXPECT_LT((m.p - Vec3(1, 0, 0)).norm(), 1e-15);
   EXPECT_LT((so3_log(m.q) - Vec3(0, 0, 0.5)).norm(), 1e-12);
   EXPECT_LT(rotation_angle(interpolate(a, b, 1.0).q, b.q), 1e-12);
+}
+
+// Monte Carlo of the composed / inverted pose with small independent [dp; dθ] errors on the operands.
+Mat6 sample_covariance(const std::function<Vec6(std::mt19937&)>& error, int n, std::mt19937& rng) {
+  Mat6 c = Mat6::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Vec6 e = error(rng);
+    c += e * e.transpose();
+  }
+  return c / n;
+}
+
+Mat6 random_covariance(std::mt19937& rng, double sigma_p, double sigma_r) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Mat6 A;
+  for (int i = 0; i < 36; ++i) A(i) = n(rng);
+  Vec6 s;
+  s << Vec3::Constant(sigma_p), Vec3::Constant(sigma_r);
+  return s.asDiagonal() * (A * A.transpose() / 6.0 + Mat6::Identity()) * s.asDiagonal();
+}
+
+TEST(Geometry, ComposeAndInverseCovarianceMatchMonteCarlo) {
+  std::mt19937 rng(7);
+  const Pose T_ab(so3_exp(Vec3(0.3, -0.8, 1.2)), Vec3(1.0, -2.0, 0.5));
+  const Pose T_bc(so3_exp(Vec3(-0.5, 0.2, 0.9)), Vec3(0.4, 1.5, -0.7));
+  const Mat6 C_ab = random_covariance(rng, 1e-3, 1e-3), C_bc = random_covariance(rng, 2e-3, 5e-4);
+  const Eigen::LLT<Mat6> L_ab(C_ab), L_bc(C_bc);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto draw = [&](std::mt19937& g, const Eigen::LLT<Mat6>& L) {
+    Vec6 z;
+    for (int i = 0; i < 6; ++i) z(i) = n01(g);
+    return Vec6(L.matrixL() * z);
+  };
+  const Pose T_ac = T_ab * T_bc;
+  const Mat6 mc_compose = sample_covariance(
+      [&](std::mt19937& g) { return T_ac.boxminus(T_ab.boxplus(draw(g, L_ab)) * T_bc.boxplus(draw(g, L_bc))); },
+      40000, rng);
+  const Mat6 mc_inverse =
+      sample_covariance([&](std::mt19937& g) { return T_ab.inverse().boxminus(T_ab.boxplus(draw(g, L_ab)).inverse()); },
+                        40000, rng);
+  auto relative_error = [](const Mat6& a, const Mat6& b) {
+    // Whitened by the analytic covariance, so metres and radians weigh alike.
+    const Eigen::LLT<Mat6> l(a);
+    const Mat6 Li = l.matrixL().solve(Mat6::Identity());
+    return (Li * b * Li.transpose() - Mat6::Identity()).cwiseAbs().maxCoeff();
+  };
+  EXPECT_LT(relative_error(compose_covariance(T_ab, C_ab, T_bc, C_bc), mc_compose), 0.05);
+  EXPECT_LT(relative_error(inverse_covariance(T_ab, C_ab), mc_inverse), 0.05);
+  // A wrong Jacobian (the rotation block left unrotated) is caught by the same measure.
+  Mat6 wrong = compose_covariance(T_ab, C_ab, T_bc, C_bc);
+  wrong.bottomRightCorner<3, 3>() = C_ab.bottomRightCorner<3, 3>() + C_bc.bottomRightCorner<3, 3>();
+  EXPECT_GT(relative_error(wrong, mc_compose), 0.2);
 }
 
 }  // namespace

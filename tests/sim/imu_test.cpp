@@ -50,12 +50,12 @@ TEST(ImuSynth, LevelBodyAtRestReadsGravityUp) {
   const auto imu = synthesize_imu(level, xsens_mti_noise(), exact());
   ASSERT_EQ(imu.size(), 101u);  // 0..1 s at 100 Hz
   for (const auto& s : imu) {
-    EXPECT_LT((s.accel - Vec3(0, 0, 9.81)).norm(), 1e-12);
+    EXPECT_LT((s.accel - Vec3(0, 0, kStandardGravity)).norm(), 1e-12);
     EXPECT_LT(s.gyro.norm(), 1e-15);
   }
   const Quat tilt = so3_exp(Vec3(0.3, -0.2, 1.0));
   const auto tilted = synthesize_imu(StaticTrajectory(0.1, tilt), xsens_mti_noise(), exact());
-  EXPECT_LT((tilted[0].accel - tilt.conjugate() * Vec3(0, 0, 9.81)).norm(), 1e-12);
+  EXPECT_LT((tilted[0].accel - tilt.conjugate() * Vec3(0, 0, kStandardGravity)).norm(), 1e-12);
 }
 
 TEST(ImuSynth, StampsAreInTheImuClock) {
@@ -72,7 +72,7 @@ TEST(ImuSynth, StampsAreInTheImuClock) {
   EXPECT_EQ(imu[0].t, o.t0 + 12300000LL);
   EXPECT_EQ(imu[1].t - imu[0].t, 5000000LL);
   // Sample k measures the motion at camera time k/rate.
-  const ImuSample ideal = ideal_imu(tr.Evaluate(0.5), 9.81, 0);
+  const ImuSample ideal = ideal_imu(tr.Evaluate(0.5), kStandardGravity, 0);
   EXPECT_LT((imu[100].gyro - ideal.gyro).norm(), 1e-15);
   EXPECT_LT((imu[100].accel - ideal.accel).norm(), 1e-12);
 }
@@ -123,7 +123,7 @@ TEST(ImuSynth, BiasRandomWalkAndGaussMarkovMatchTheirModels) {
   }
   EXPECT_NEAR(c / v, std::exp(-0.01 / n.accel_bias_tau), 2e-3);
   // The measurement carries the bias.
-  EXPECT_LT((imu[500].accel - Vec3(0, 0, 9.81) - b[500].accel).norm(), 1e-12);
+  EXPECT_LT((imu[500].accel - Vec3(0, 0, kStandardGravity) - b[500].accel).norm(), 1e-12);
 }
 
 TEST(ImuSynth, InitialBiasFollowsTheInitSigma) {
@@ -200,8 +200,8 @@ TEST(PoseSplineImu, ReproducesTheAnalyticRatesOfAKnownTrajectory) {
   double se_g = 0, se_a = 0, max_g = 0, max_a = 0;
   int n = 0;
   for (double t = 1.0; t < cam.duration() - 1.0; t += 0.0137) {  // interior, between samples
-    const ImuSample truth = ideal_imu(cam.Evaluate(t), 9.81, 0);
-    const ImuSample fit = ideal_imu(spline.Evaluate(t), 9.81, 0);
+    const ImuSample truth = ideal_imu(cam.Evaluate(t), kStandardGravity, 0);
+    const ImuSample fit = ideal_imu(spline.Evaluate(t), kStandardGravity, 0);
     const double eg = (truth.gyro - fit.gyro).norm(), ea = (truth.accel - fit.accel).norm();
     se_g += eg * eg;
     se_a += ea * ea;
@@ -242,7 +242,7 @@ TEST(PoseSplineImu, SmoothTrajectoryIsReproducedTightly) {
   const PoseSpline spline(poses, so);
   double max_g = 0, max_a = 0;
   for (double t = 0.5; t < 19.5; t += 0.0091) {
-    const ImuSample a = ideal_imu(truth.Evaluate(t), 9.81, 0), b = ideal_imu(spline.Evaluate(t), 9.81, 0);
+    const ImuSample a = ideal_imu(truth.Evaluate(t), kStandardGravity, 0), b = ideal_imu(spline.Evaluate(t), kStandardGravity, 0);
     max_g = std::max(max_g, (a.gyro - b.gyro).norm());
     max_a = std::max(max_a, (a.accel - b.accel).norm());
   }
@@ -276,10 +276,10 @@ TEST(AccelerometerFit, RecoversAKnownRotationBiasAndOffset) {
   const double offset = 0.02;
   for (double t = 1; t < 30; t += 0.01) {
     const KinematicState s = tr.Evaluate(t - offset);
-    const Vec3 f = s.q_w_b.conjugate() * (s.a_w - Vec3(0, 0, -9.81));
+    const Vec3 f = s.q_w_b.conjugate() * (s.a_w - Vec3(0, 0, -kStandardGravity));
     meas.emplace_back(static_cast<Timestamp>(std::llround(t * 1e9)), R * f + bias + Vec3(nd(rng), nd(rng), nd(rng)));
   }
-  const AccelerometerFit fit = fit_accelerometer(tr, 0, meas, 9.81, 0.05, 0.005);
+  const AccelerometerFit fit = fit_accelerometer(tr, 0, meas, kStandardGravity, 0.05, 0.005);
   EXPECT_NEAR(fit.time_offset_s, offset, 1e-9);
   EXPECT_LT(so3_log_matrix(fit.R_s_x.transpose() * R).norm(), 2e-3);
   EXPECT_LT((fit.bias - bias).norm(), 0.02);

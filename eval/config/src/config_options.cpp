@@ -152,6 +152,8 @@ void visit(V& v, VoOptions& o) {
   v.section("depth", "how depth is read at a keypoint", [&](auto& s) { visit(s, o.depth); });
   v.section("ransac", "3-point RANSAC + refit", [&](auto& s) { visit(s, o.ransac); });
   v.value("pixel_sigma", o.pixel_sigma, Bounds::positive(), "keypoint noise entering the 3-D point sigma, px");
+  v.value("covariance_scale", o.covariance_scale, Bounds::positive(),
+          "variance factor on each frame-to-keyframe covariance (NEES-calibrated)");
   v.value("refine", o.refine, "reprojection refinement (frame_to_keyframe only)");
   v.section("refinement", "motion-only reprojection refinement", [&](auto& s) { visit(s, o.refinement); });
   v.value("local_keyframes", o.local_keyframes, IntRange{1, 1000}, "keyframes nearest in pose used to refine");

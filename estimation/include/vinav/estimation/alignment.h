@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "vinav/estimation/sins.h"
+#include "vinav/sensors/gravity.h"
 #include "vinav/sensors/types.h"
 
 namespace vinav {
@@ -14,7 +15,7 @@ struct StandstillOptions {
   double gyro_std_max = 0.01;       ///< rad/s, per-axis standard deviation over the window
   double accel_std_max = 0.08;      ///< m/s², per-axis standard deviation over the window
   double gravity_tolerance = 0.5;   ///< m/s², | |mean f| − g | must be below this
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity;  ///< the same constant as the simulator and the SINS
   bool IsValid(std::string* error) const;
 };
 

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "vinav/sensors/geometry.h"
+#include "vinav/sensors/gravity.h"
 #include "vinav/sensors/imu_params.h"
 #include "vinav/sensors/types.h"
 
@@ -50,7 +51,7 @@ struct NavState {
 struct SinsOptions {
   enum class Gravity { Constant, Normal };
   Gravity gravity = Gravity::Constant;  ///< Normal = Somigliana normal gravity at latitude and height
-  double gravity_mps2 = 9.80665;        ///< |g| of the constant model
+  double gravity_mps2 = kStandardGravity;  ///< |g| of the constant model
   bool earth_rate = false;              ///< include Earth rotation; needs latitude_deg and heading_deg
   double latitude_deg = 0.0;            ///< geodetic latitude (normal gravity, Earth rate)
   double height_m = 0.0;                ///< ellipsoidal height of the world origin (normal gravity)

@@ -23,6 +23,7 @@
 #include "vinav/frontend/features.h"
 #include "vinav/frontend/keyframe_map.h"
 #include "vinav/frontend/matching.h"
+#include "vinav/frontend/pose_chain.h"
 #include "vinav/frontend/pose_refinement.h"
 #include "vinav/frontend/ransac.h"
 #include "vinav/sensors/camera.h"
@@ -41,6 +42,11 @@ struct VoOptions {
   DepthSamplingOptions depth;              ///< how depth is read at a keypoint
   RansacOptions ransac;                    ///< 3-point RANSAC + refit
   double pixel_sigma = 1.0;                ///< keypoint noise (px) entering the 3-D point σ of RANSAC
+  /// Global variance factor on each frame-to-keyframe covariance (refinement or RANSAC fit, which take the keyframe's
+  /// points as exact): the mean 1 s relative-motion NEES / 6 over the simulated worlds at scale 1 (line, ellipse,
+  /// polygon, 1 Hz, seeds 1-3: 32.8 / 6 = 5.5; fusion_vo_accuracy re-estimates it). README "Fusion" has the check
+  /// on real frames.
+  double covariance_scale = 5.5;
   bool refine = true;                      ///< steps 3-4 (FrameToKeyframe only)
   PoseRefinementOptions refinement;        ///< motion-only reprojection refinement
   int local_keyframes = 5;                 ///< keyframes nearest in pose whose points enter the refinement
@@ -83,6 +89,7 @@ struct VoFrameResult {
   bool has_relative = false;  ///< false for the first frame and for failed frames
   PoseMeasurement relative;   ///< T_prev_cur from the previous good frame (t_ref) to this one
   VoFrameStats stats;
+  ChainLink link;             ///< how the pose was measured (keyframe, T_kf_c and its covariance); see pose_chain.h
   bool ok() const { return absolute.ok(); }
 };
 
@@ -101,6 +108,8 @@ class VisualOdometry {
 
   const FeatureExtractor& extractor() const { return *extractor_; }
   const KeyframeMap& map() const { return map_; }
+  /// Every keyframe's pose covariance (kept when the map forgets the keyframe's features).
+  const KeyframeChain& chain() const { return chain_; }
   const VoOptions& options() const { return options_; }
   const CameraModel& camera() const { return camera_; }
   /// The last good pose T_w_c.
@@ -112,6 +121,8 @@ class VisualOdometry {
   VoOptions options_;
   std::unique_ptr<FeatureExtractor> extractor_;
   KeyframeMap map_;
+  KeyframeChain chain_;
+  ChainLink last_link_;        // link of the last good frame (relative covariance)
   Pose T_w_c_;                 // last good pose
   Pose T_w_c_prev_;            // the good pose before it (for constant-velocity prediction)
   Timestamp t_last_good_ = 0;

@@ -52,6 +52,13 @@ struct Pose {
   Vec6 boxminus(const Pose& other) const;
 };
 
+/// First-order covariances of [dp; dθ] through pose algebra (errors of the operands independent).
+/// T_a_c = T_a_b · T_b_c: Σ = J_ab Σ_ab J_abᵀ + J_bc Σ_bc J_bcᵀ with
+///   J_ab = [I, −R_a_b [p_b_c]×; 0, R_b_cᵀ],  J_bc = [R_a_b, 0; 0, I].
+Mat6 compose_covariance(const Pose& T_a_b, const Mat6& cov_a_b, const Pose& T_b_c, const Mat6& cov_b_c);
+/// T_b_a = T_a_b⁻¹: Σ = J Σ_ab Jᵀ with J = [−R_a_bᵀ, −[R_a_bᵀ p_a_b]×; 0, −R_a_b].
+Mat6 inverse_covariance(const Pose& T_a_b, const Mat6& cov_a_b);
+
 /// Spherical interpolation of orientation and linear interpolation of position, s in [0, 1].
 Pose interpolate(const Pose& a, const Pose& b, double s);
 

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "vinav/sensors/gravity.h"
 #include "vinav/sensors/imu_params.h"
 #include "vinav/sensors/sim/trajectory.h"
 #include "vinav/sensors/types.h"
@@ -19,7 +20,7 @@ namespace vinav::sim {
 
 struct ImuSynthOptions {
   double rate_hz = 100.0;        ///< sample rate (the paper's Xsens: 100 Hz)
-  double gravity_mps2 = 9.81;    ///< |g|, g_w = (0, 0, −gravity)
+  double gravity_mps2 = kStandardGravity;  ///< |g|, g_w = (0, 0, −gravity)
   double td_s = 0.0;             ///< camera–IMU time offset, t_imu = t_cam + td
   Timestamp t0 = 0;              ///< camera-clock stamp of trajectory time 0, ns
   bool white_noise = true;       ///< add n_g, n_a

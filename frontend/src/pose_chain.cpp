@@ -1,0 +1,94 @@
+// Keyframe chain covariances: propagation along parents, composition, relative motion through the common keyframe.
+#include "vinav/frontend/pose_chain.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace vinav {
+
+namespace {
+/// A frame that became keyframe k is keyframe k itself (so its own edge is not counted twice).
+ChainLink as_node(const ChainLink& f) {
+  if (f.becomes_keyframe < 0) return f;
+  ChainLink n;
+  n.keyframe = f.becomes_keyframe;
+  return n;
+}
+}  // namespace
+
+void KeyframeChain::add(const ChainLink& link, const Pose& T_w_c, const Mat6& cov_w) {
+  if (link.becomes_keyframe < 0) return;
+  const int id = link.becomes_keyframe;
+  if (has(id)) throw std::invalid_argument("KeyframeChain: keyframe " + std::to_string(id) + " added twice");
+  Node n;
+  n.T_w_kf = T_w_c;
+  if (link.keyframe < 0) {
+    n.cov_w = cov_w;
+  } else {
+    const Node& p = node(link.keyframe);
+    n.parent = link.keyframe;
+    n.depth = p.depth + 1;
+    n.T_parent_kf = link.T_kf_c;
+    n.cov_edge = link.cov_kf_c;
+    n.cov_w = compose_covariance(p.T_w_kf, p.cov_w, link.T_kf_c, link.cov_kf_c);
+  }
+  if (static_cast<int>(nodes_.size()) <= id) nodes_.resize(static_cast<size_t>(id) + 1), present_.resize(nodes_.size(), 0);
+  nodes_[static_cast<size_t>(id)] = n;
+  present_[static_cast<size_t>(id)] = 1;
+}
+
+bool KeyframeChain::has(int id) const {
+  return id >= 0 && id < static_cast<int>(present_.size()) && present_[static_cast<size_t>(id)];
+}
+
+const KeyframeChain::Node& KeyframeChain::node(int id) const {
+  if (!has(id)) throw std::out_of_range("KeyframeChain: no keyframe " + std::to_string(id));
+  return nodes_[static_cast<size_t>(id)];
+}
+
+const Mat6& KeyframeChain::keyframe_covariance(int id) const { return node(id).cov_w; }
+const Pose& KeyframeChain::keyframe_pose(int id) const { return node(id).T_w_kf; }
+
+Mat6 KeyframeChain::absolute_covariance(const ChainLink& f) const {
+  if (f.keyframe < 0) return f.becomes_keyframe >= 0 ? node(f.becomes_keyframe).cov_w : f.cov_kf_c;
+  const Node& k = node(f.keyframe);
+  return compose_covariance(k.T_w_kf, k.cov_w, f.T_kf_c, f.cov_kf_c);
+}
+
+void KeyframeChain::relative_to_ancestor(const ChainLink& f, int ancestor, Pose* T, Mat6* cov) const {
+  *T = f.T_kf_c;
+  *cov = f.cov_kf_c;
+  for (int id = f.keyframe; id != ancestor;) {
+    const Node& n = node(id);
+    *cov = compose_covariance(n.T_parent_kf, n.cov_edge, *T, *cov);
+    *T = n.T_parent_kf * *T;
+    id = n.parent;
+    if (id < 0) throw std::logic_error("KeyframeChain: ancestor not on the chain");
+  }
+}
+
+Mat6 KeyframeChain::relative_covariance(const ChainLink& a_in, const ChainLink& b_in) const {
+  const ChainLink a = as_node(a_in), b = as_node(b_in);
+  if (a.keyframe < 0 || b.keyframe < 0) return absolute_covariance(a.keyframe < 0 ? b_in : a_in);
+  // The nearest common keyframe: climb the deeper chain, then both, until they meet.
+  int ia = a.keyframe, ib = b.keyframe;
+  while (ia != ib) {
+    const Node &na = node(ia), &nb = node(ib);
+    if (na.depth >= nb.depth && na.parent >= 0) ia = na.parent;
+    else if (nb.parent >= 0) ib = nb.parent;
+    else if (na.parent >= 0) ia = na.parent;
+    else {
+      // Different roots (the VO restarted): no shared part, both absolute covariances count.
+      const Pose T_wa = node(a.keyframe).T_w_kf * a.T_kf_c, T_wb = node(b.keyframe).T_w_kf * b.T_kf_c;
+      return compose_covariance(T_wa.inverse(), inverse_covariance(T_wa, absolute_covariance(a)), T_wb,
+                                absolute_covariance(b));
+    }
+  }
+  Pose T_ca, T_cb;
+  Mat6 C_ca, C_cb;
+  relative_to_ancestor(a, ia, &T_ca, &C_ca);
+  relative_to_ancestor(b, ia, &T_cb, &C_cb);
+  return compose_covariance(T_ca.inverse(), inverse_covariance(T_ca, C_ca), T_cb, C_cb);
+}
+
+}  // namespace vinav

@@ -1,0 +1,74 @@
+// End to end `vinav run --dataset --imu` on a short simulated world made here (4 s of the polygon, 10 Hz camera at
+// half resolution, Xsens-grade IMU): the fused trajectory at the camera stamps is no worse than the visual odometry
+// alone and the filter's NIS is consistent, for both couplings.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+#include "test_utils.h"
+#include "vinav/eval/metrics/metrics.h"
+#include "vinav/sensors/tum_trajectory.h"
+
+namespace vinav {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FusionCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(test::temp_path("fusion_cli", "world"));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    // Half the Kinect's resolution keeps rendering and tracking to a few seconds.
+    std::ofstream(*dir_ / "camera.yaml") << "name: half_res\nwidth: 320\nheight: 240\nfx: 260.0\nfy: 260.0\n"
+                                            "cx: 159.5\ncy: 119.5\ndistortion: [0.0, 0.0, 0.0, 0.0, 0.0]\n";
+    const auto sim = test::run_vinav("simulate world --scenario polygon --camera-hz 10 --duration 4 --seed 3 --camera " +
+                                         (*dir_ / "camera.yaml").string() + " --quiet --out " + world().string(),
+                                     "fusion_cli");
+    ASSERT_EQ(sim.status, 0) << sim.err;
+    std::ofstream(*dir_ / "pipeline.yaml") << "camera: camera.yaml\nimu: "
+                                           << test::data_path("../../config/imus/xsens_mti.yaml").string()
+                                           << "\ncalibration: world/calibration.yaml\n";
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path world() { return *dir_ / "world"; }
+  static fs::path* dir_;
+};
+fs::path* FusionCli::dir_ = nullptr;
+
+double ate_m(const fs::path& gt, const fs::path& est) {
+  return compute_ate(read_tum_trajectory(gt).poses, read_tum_trajectory(est).poses, AlignMode::SE3, 0.02).trans.rmse;
+}
+
+void expect_fused_no_worse_and_consistent(const std::string& coupling) {
+  const fs::path out = FusionCli::world().parent_path() / ("run_" + coupling);
+  const auto r = test::run_vinav("run --dataset " + FusionCli::world().string() + " --config " +
+                                     (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
+                                     (FusionCli::world() / "imu.csv").string() + " --coupling " + coupling +
+                                     " --quiet --out " + out.string(),
+                                 "fusion_cli");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const fs::path gt = FusionCli::world() / "groundtruth.txt";
+  const double vo = ate_m(gt, out / "vo.tum"), fused = ate_m(gt, out / "fused_frames.tum");
+  const nlohmann::json s = nlohmann::json::parse(test::slurp(out / "summary.json"));
+  const double nis = s["fusion"]["nis_mean"].get<double>();
+  std::cout << coupling << ": VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
+  EXPECT_LE(fused, vo) << coupling << ": fused ATE " << fused << " m, VO " << vo << " m";
+  // 6-D epochs; ~40 of them: a consistent filter's NIS mean lies within a factor of ~2 of 6 here.
+  EXPECT_GT(nis, 2.5) << coupling;
+  EXPECT_LT(nis, 12.0) << coupling;
+  EXPECT_EQ(s["fusion"]["counts"]["rejected"].get<int>(), 0) << coupling;
+}
+
+TEST_F(FusionCli, RelativeCouplingIsNoWorseThanVoAndConsistent) { expect_fused_no_worse_and_consistent("relative"); }
+TEST_F(FusionCli, AbsoluteCouplingIsNoWorseThanVoAndConsistent) { expect_fused_no_worse_and_consistent("absolute"); }
+
+}  // namespace
+}  // namespace vinav

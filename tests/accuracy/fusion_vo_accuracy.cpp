@@ -271,13 +271,8 @@ TEST(FusionVoAccuracy, Table) {
     row.vo_ate = ate_cm(in.groundtruth, good_poses(frames));
     row.nees = vo_consistency(frames, in.groundtruth, 1.0);
     row.nees_before = vo_consistency(frames, in.groundtruth, 1.0, 1.0, 0.05, true);
-    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0}) {
-      const VoConsistency c = vo_consistency(frames, in.groundtruth, 1.0, k);
-      std::printf("  %s scale %g: NEES abs %.2f (%.0f %%) rel %.2f (%.0f %%)\n", w.name().c_str(), k, c.absolute.mean,
-                  100 * c.absolute.inside_band, c.relative.mean, 100 * c.relative.inside_band);
-    }
-    std::printf("  %s keyframes exact (before): NEES abs %.1f rel %.1f\n", w.name().c_str(), row.nees_before.absolute.mean,
-                row.nees_before.relative.mean);
+    std::printf("  %s keyframes taken as exact (the covariance before the chain): NEES abs %.1f rel %.1f\n",
+                w.name().c_str(), row.nees_before.absolute.mean, row.nees_before.relative.mean);
     for (const Variant& v : variants()) {
       std::string tag = v.name;
       for (char& c : tag) c = (c == ' ' || c == '/') ? '_' : c;
@@ -294,6 +289,42 @@ TEST(FusionVoAccuracy, Table) {
     rows.push_back(row);
   }
   ASSERT_FALSE(rows.empty());
+
+  // Claims. Simulated worlds: the variance factor in VoOptions was estimated there (mean 1 s relative NEES = 6).
+  double sim_rel = 0, sim_abs = 0, real_rel = 0, real_abs = 0, before_rel = 0;
+  int n_sim = 0, n_real = 0;
+  for (const Row& r : rows) {
+    before_rel += r.nees_before.relative.mean / r.nees.relative.mean / rows.size();
+    if (r.world.path == "fr1") {
+      real_rel += r.nees.relative.mean, real_abs += r.nees.absolute.mean, ++n_real;
+    } else {
+      sim_rel += r.nees.relative.mean, sim_abs += r.nees.absolute.mean, ++n_sim;
+    }
+  }
+  if (n_sim > 0) {
+    sim_rel /= n_sim, sim_abs /= n_sim;
+    std::printf("CLAIM simulated worlds (%d): mean VO NEES, 1 s relative %.2f, absolute %.2f (6 = consistent)\n", n_sim,
+                sim_rel, sim_abs);
+    EXPECT_GT(sim_rel, 4.5);
+    EXPECT_LT(sim_rel, 8.0);
+  }
+  if (n_real > 0) {
+    real_rel /= n_real, real_abs /= n_real;
+    std::printf("CLAIM fr1_xyz (%d runs): mean VO NEES, 1 s relative %.1f, absolute %.1f: the simulated factor does "
+                "NOT transfer to the real frames (over-confident)\n", n_real, real_rel, real_abs);
+    EXPECT_GT(real_rel, 8.0);
+  }
+  std::printf("CLAIM the keyframe chain lowers the 1 s relative NEES %.0fx against keyframes taken as exact\n",
+              before_rel);
+  EXPECT_GT(before_rel, 1.5);
+  // Relative coupling (EKF) on the loops (ellipse, polygon: ≥ 40 epochs): fused ATE below VO's in every run.
+  for (const Row& r : rows) {
+    if (r.world.path != "ellipse" && r.world.path != "polygon") continue;
+    const Fused& rel = r.fused[1];
+    EXPECT_LT(rel.ate_cm, r.vo_ate) << r.world.name() << ": EKF relative " << rel.ate_cm << " cm, VO " << r.vo_ate;
+    EXPECT_GT(rel.nis, 4.5) << r.world.name();
+    EXPECT_LT(rel.nis, 12.0) << r.world.name();
+  }
 }
 
 }  // namespace

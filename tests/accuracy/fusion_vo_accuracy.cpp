@@ -44,8 +44,8 @@ std::vector<World> worlds_from_env() {
   std::string spec = e ? e : "";
   if (spec.empty()) {
     for (const char* p : {"line", "ellipse", "polygon"})
-      for (int s = 1; s <= 5; ++s) spec += std::string(spec.empty() ? "" : ",") + p + ":1:" + std::to_string(s);
-    for (int s = 1; s <= 3; ++s) spec += ",fr1:" + std::to_string(s);
+      for (int s = 1; s <= 3; ++s) spec += std::string(spec.empty() ? "" : ",") + p + ":1:" + std::to_string(s);
+    spec += ",fr1:1";  // the README's table; more seeds and 30 Hz worlds through VINAV_FUSION_WORLDS
   }
   std::vector<World> out;
   std::stringstream ss(spec);

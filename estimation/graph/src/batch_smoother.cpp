@@ -7,6 +7,17 @@
 
 namespace vinav {
 
+GraphCounts GraphCounts::of(const KeyframePlan& plan) {
+  GraphCounts c;
+  c.keyframes = static_cast<int>(plan.keyframes.size());
+  c.imu_factors = c.keyframes - 1;
+  c.absolute = plan.absolute;
+  c.relative = plan.relative;
+  c.skipped_status = plan.skipped_status;
+  c.skipped_outside = plan.skipped_outside;
+  return c;
+}
+
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
                       const GraphOptions& o, const NavState& x0, const Mat15& P0) {
   std::string why;
@@ -14,18 +25,13 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   if (imu.empty()) throw std::invalid_argument("run_batch: empty IMU log");
   BatchOutput out;
   const KeyframePlan plan = plan_keyframes(measurements, x0.t, imu.back().t, o);
-  out.counts.absolute = plan.absolute;
-  out.counts.relative = plan.relative;
-  out.counts.skipped_status = plan.skipped_status;
-  out.counts.skipped_outside = plan.skipped_outside;
+  out.counts = GraphCounts::of(plan);
   out.report.message = plan_degeneracy(plan, o);
   if (!out.report.message.empty()) return out;
 
   FactorGraph graph;
   add_start_keyframe(graph, plan, x0, P0, o);
   for (size_t k = 1; k < plan.keyframes.size(); ++k) add_planned_keyframe(graph, plan, k, imu, o);
-  out.counts.keyframes = static_cast<int>(graph.size());
-  out.counts.imu_factors = graph.count(Factor::Kind::Imu);
   out.report = graph.solve(o.solver);
   out.ok = out.report.usable;
   if (!out.ok) return out;

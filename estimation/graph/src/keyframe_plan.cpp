@@ -32,6 +32,16 @@ bool GraphOptions::IsValid(std::string* error) const {
   return true;
 }
 
+GraphOptions graph_options_for(const FusionOptions& f) {
+  GraphOptions g;
+  g.imu = f.filter.imu;
+  g.gyro_noise_scale = f.filter.gyro_noise_scale * std::sqrt(f.filter.q_scale);
+  g.accel_noise_scale = f.filter.accel_noise_scale * std::sqrt(f.filter.q_scale);
+  g.sins = f.filter.sins;
+  g.coupling = f.coupling;
+  return g;
+}
+
 double GraphOptions::huber_sigma() const {
   return huber_probability > 0 ? std::sqrt(chi2_quantile(huber_probability, 6)) : 0.0;
 }

@@ -46,11 +46,7 @@ WindowOutput run_window(const std::vector<ImuSample>& imu, const std::vector<Pos
   if (imu.empty()) throw std::invalid_argument("run_window: empty IMU log");
   WindowOutput out;
   const KeyframePlan plan = plan_keyframes(measurements, x0.t, imu.back().t, o);
-  out.counts.absolute = plan.absolute;
-  out.counts.relative = plan.relative;
-  out.counts.skipped_status = plan.skipped_status;
-  out.counts.skipped_outside = plan.skipped_outside;
-  out.counts.keyframes = static_cast<int>(plan.keyframes.size());
+  out.counts = GraphCounts::of(plan);
   out.message = plan_degeneracy(plan, o);
   if (!out.message.empty()) return out;
   SlidingWindow window(o, w, plan, x0, P0);
@@ -66,7 +62,6 @@ WindowOutput run_window(const std::vector<ImuSample>& imu, const std::vector<Pos
   }
   window.flush();
   out.lag = window.left();
-  out.counts.imu_factors = static_cast<int>(plan.keyframes.size()) - 1;
   out.body = imu_rate_trajectory(imu, out.newest, o.sins, false, nullptr, imu.back().t);
   out.body_lag = imu_rate_trajectory(imu, out.lag, o.sins, true, nullptr, imu.back().t);
   out.ok = true;

@@ -11,6 +11,8 @@ namespace vinav {
 struct GraphCounts {
   int keyframes = 0, imu_factors = 0, absolute = 0, relative = 0;
   int skipped_status = 0, skipped_outside = 0;
+  /// The measurement counts of a plan and its keyframes.
+  static GraphCounts of(const KeyframePlan& plan);
 };
 
 struct BatchOutput {

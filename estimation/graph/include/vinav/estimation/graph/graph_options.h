@@ -4,6 +4,7 @@
 #include <string>
 
 #include "vinav/estimation/coupling.h"
+#include "vinav/estimation/fusion.h"
 #include "vinav/estimation/graph/factor_graph.h"
 
 namespace vinav {
@@ -28,5 +29,9 @@ struct GraphOptions {
   /// The Huber threshold in σ of the whitened 6-D residual (0 when off).
   double huber_sigma() const;
 };
+
+/// The graph's options for a filter's model: the same IMU noise and scales (q_scale folded into both), SINS and
+/// coupling (T_b_c, td), so that filter and graph solve the same problem.
+GraphOptions graph_options_for(const FusionOptions& filter);
 
 }  // namespace vinav

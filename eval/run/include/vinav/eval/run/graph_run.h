@@ -25,9 +25,6 @@ struct GraphRunOptions {
   bool batch() const { return smoother == "batch" || smoother == "both"; }
 };
 
-/// The graph's options for the filter's model: the same IMU noise and scales, SINS, coupling (T_b_c, td).
-GraphOptions graph_options_for(const FusionOptions& filter);
-
 /// Runs the asked smoothers from x0 / P0 over the measurements (those the filter applied) and writes their files
 /// into out_dir; returns summary.json["graph"]. Throws std::runtime_error when a solve is unusable or the problem is
 /// degenerate (the message says which), std::invalid_argument for measurements the graph cannot take (absolute VO).

@@ -13,6 +13,9 @@ target_include_directories(vinav_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(vinav_test_support INTERFACE
   VINAV_TEST_DATA_DIR="${VINAV_TEST_DATA_DIR}" VINAV_SHARED_DATA="${VINAV_SHARED_DATA}"
   VINAV_BINARY="${CMAKE_BINARY_DIR}/vinav")
+# Live tests replay fakenect recordings in a child process through Debian's fakenect build of libfreenect.
+pkg_get_variable(FREENECT_LIBDIR libfreenect libdir)
+target_compile_definitions(vinav_test_support INTERFACE VINAV_FAKENECT_DIR="${FREENECT_LIBDIR}/fakenect")
 
 # vinav_test_suite(part library...): tests/<part>/*_test.cpp as one program linking the given libraries.
 function(vinav_test_suite part)
@@ -35,18 +38,12 @@ vinav_test_suite(graph vinav_graph)
 vinav_test_suite(slam2d vinav_slam2d)
 vinav_test_suite(metrics vinav_metrics)
 vinav_test_suite(config vinav_config)
-vinav_test_suite(run vinav_run)
+vinav_test_suite(run vinav_run vinav_sim)  # the live pipeline test runs on a simulated world
 vinav_test_suite(report vinav_report)
 # The CLI suite runs the `vinav` binary end to end and reads what it wrote with the libraries.
-vinav_test_suite(cli vinav_report vinav_sim)
+vinav_test_suite(cli vinav_report vinav_sim vinav_live)
 if(TARGET vinav_cli_tests)
   add_dependencies(vinav_cli_tests vinav)
-endif()
-
-# The live tests replay fakenect recordings in a child process through Debian's fakenect libfreenect build.
-if(TARGET vinav_live_tests)
-  pkg_get_variable(FREENECT_LIBDIR libfreenect libdir)
-  target_compile_definitions(vinav_live_tests PRIVATE VINAV_FAKENECT_DIR="${FREENECT_LIBDIR}/fakenect")
 endif()
 
 option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)
@@ -77,4 +74,5 @@ if(VINAV_BUILD_SLOW_CHECKS)
   vinav_check_program(bench features_bench vinav_frontend)
   vinav_check_program(bench vo_bench vinav_run)
   vinav_check_program(bench graph_bench vinav_graph vinav_sim)
+  vinav_check_program(bench live_replay_bench vinav_run)
 endif()

@@ -39,6 +39,28 @@ void fuse_and_plot(const FusionCliOptions& options, const std::filesystem::path&
   plot_filter_epochs(out / "filter.png", s.epoch_reports, s.plot_title);
 }
 
+// A `vinav live --record` folder carries its own camera.yaml, calibration.yaml and imu.csv: used unless a flag or
+// the pipeline file says otherwise, so that the recording replays with no flags.
+void use_recording_files(const std::filesystem::path& dir, const VoRunConfig& config, RunCliOptions* o,
+                         CameraImuCalibration* calibration) {
+  auto say = [&](const std::string& what) {
+    if (!o->quiet) std::cerr << "vinav run: " << what << " (a vinav live recording)\n";
+  };
+  if (o->camera.empty() && !config.has_camera && std::filesystem::exists(dir / "camera.yaml")) {
+    o->camera = (dir / "camera.yaml").string();
+    say("camera from " + o->camera);
+  }
+  if (o->config.empty() && std::filesystem::exists(dir / "calibration.yaml")) {
+    *calibration = load_calibration(dir / "calibration.yaml");
+    if (!o->fusion.given.count("--td")) o->fusion.td_s = calibration->td_s;
+    say("camera-IMU calibration from " + (dir / "calibration.yaml").string());
+  }
+  if (o->fusion.imu_path.empty() && std::filesystem::exists(dir / "imu.csv")) {
+    o->fusion.imu_path = (dir / "imu.csv").string();
+    say("fusing with " + o->fusion.imu_path);
+  }
+}
+
 void run_vo_and_fusion(RunCliOptions& o) {
   namespace fs = std::filesystem;
   o.fusion.quiet = o.quiet;
@@ -75,6 +97,7 @@ void run_vo_and_fusion(RunCliOptions& o) {
       for (size_t i = 1; i < config.sources.size(); ++i) inputs.push_back({"config_include", config.sources[i], true});
     }
     calibration = config.calibration;
+    if (fs::exists(fs::path(o.dataset) / "recording.json")) use_recording_files(o.dataset, config, &o, &calibration);
     VoRunOptions ro;
     ro.dataset = o.dataset;
     ro.features = config.features;

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   vinav::cli::add_match_command(app);
   vinav::cli::add_run_command(app);
   vinav::cli::add_compare_command(app);
+  vinav::cli::add_live_command(app);
   CLI::App* simulate = app.add_subcommand("simulate", "Simulated worlds: RGB-D + IMU datasets, IMU logs, 2-D SLAM");
   simulate->require_subcommand(1);
   vinav::cli::add_simulate_world_command(*simulate);

@@ -18,16 +18,13 @@
 #include "vinav/sensors/live/device_error.h"
 #include "vinav/sensors/live/fakenect_dump.h"
 #include "vinav/sensors/live/kinect_source.h"
-#include "vinav/sensors/sim/renderer.h"
-#include "vinav/sensors/sim/scene.h"
+#include "fakenect_world.h"
 
 namespace vinav::live {
 namespace {
 
 constexpr int kFrames = 5;
-constexpr double kFrameDt = 1.0 / 30.0;
-
-std::int16_t accel_count(int k, int axis) { return static_cast<std::int16_t>(axis == 1 ? -819 + 3 * k : 10 * k - 20 * axis); }
+constexpr double kFrameDt = 1.0 / 30.0;  // as write_fakenect_world records them
 
 std::filesystem::path scratch_dir(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("vinav_fakenect_" + name + "_" + std::to_string(::getpid()));
@@ -86,83 +83,20 @@ TEST(FakenectChild, DISABLED_ReplayIntoFiles) {
   std::ofstream(out / "stats.txt") << st.frames << " " << st.dropped << " " << st.unpaired << "\n";
 }
 
-/// Runs this test binary's child test under fakenect; returns its exit status (-1 on timeout).
-int run_child(const std::filesystem::path& dump, const std::filesystem::path& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setenv("LD_LIBRARY_PATH", VINAV_FAKENECT_DIR, 1);
-    ::setenv("FAKENECT_PATH", dump.c_str(), 1);
-    ::setenv("VINAV_FAKENECT_OUT", out.c_str(), 1);
-    std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
-    ::execl(exe.c_str(), exe.c_str(), "--gtest_filter=FakenectChild.DISABLED_ReplayIntoFiles",
-            "--gtest_also_run_disabled_tests", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
-}
-
-/// IR camera pose at frame k: 1 m above the floor, looking along +x, moving 2 cm and turning 1° per frame.
-Pose ir_pose(int k) {
-  Mat3 R_w_c;
-  R_w_c.col(0) = Vec3(0, -1, 0);
-  R_w_c.col(1) = Vec3(0, 0, -1);
-  R_w_c.col(2) = Vec3(1, 0, 0);
-  const Quat yaw(Eigen::AngleAxisd(0.0175 * k, Vec3::UnitZ()));
-  return Pose(yaw * Quat(R_w_c), Vec3(0.02 * k, 0.01 * k, 1.0));
-}
-
 TEST(FakenectReplay, FramesAccelerometerAndRegisteredDepth) {
-  if (!std::filesystem::exists(std::filesystem::path(VINAV_FAKENECT_DIR) / "libfreenect.so.0.5"))
+  if (!test::fakenect_installed())
     GTEST_SKIP() << "fakenect is not installed at " << VINAV_FAKENECT_DIR << " (Debian package libfreenect0.5)";
   const KinectCalibration calib = default_kinect_v1_calibration();
-  const std::vector<Eigen::Vector2d> path{{-0.5, -0.5}, {0.5, 0.5}};
-  sim::RoomSceneOptions room;
-  room.seed = 3;
-  const sim::RoomScene scene = sim::make_room_scene(path, room);
-  sim::RenderOptions exact;  // the IR camera's truth: no noise, no quantisation, no missing pixels
-  exact.depth_noise = false;
-  exact.disparity_step = 0;
-  exact.depth_edges = false;
-  exact.grazing_cos_min = 0;
-  exact.dropout = 0;
-  exact.colour_noise_dn = 0;
-  exact.shot_noise = 0;
-  const sim::Renderer ir(scene, calib.ir, exact), rgb(scene, calib.rgb, exact);
-
   const std::filesystem::path dump = scratch_dir("dump"), out = scratch_dir("out");
-  std::vector<cv::Mat> rgb_truth, depth_truth;
-  {
-    FakenectDumpWriter writer(dump);
-    for (int k = 0; k < kFrames; ++k) {
-      const Pose T_w_ir = ir_pose(k);
-      const sim::RenderedFrame f_ir = ir.Render(T_w_ir, 1);
-      const sim::RenderedFrame f_rgb = rgb.Render(T_w_ir * calib.T_rgb_ir.inverse(), 1);
-      cv::Mat raw(480, 640, CV_16UC1);
-      for (int v = 0; v < 480; ++v)
-        for (int u = 0; u < 640; ++u) {
-          const double z = f_ir.depth_true.at<float>(v, u);
-          raw.at<std::uint16_t>(v, u) = (z >= calib.ir.depth_min && z <= calib.ir.depth_max)
-                                            ? kinect_depth_to_raw(z, calib) : calib.raw_invalid;
-        }
-      const double t = 100.0 + k * kFrameDt;
-      writer.add_accel(t, 1000u * k, accel_count(k, 0), accel_count(k, 1), accel_count(k, 2));
-      writer.add_depth(t + 0.001, 1000u * k, raw);
-      writer.add_rgb(t + 0.002, 1000u * k + 1, f_rgb.bgr);
-      rgb_truth.push_back(f_rgb.bgr);
-      depth_truth.push_back(f_rgb.depth_true);
-    }
-  }
-  ASSERT_EQ(run_child(dump, out), 0) << "the fakenect child failed (its output is above)";
+  const test::FakenectWorld world = test::write_fakenect_world(dump, kFrames, calib);
+  const std::vector<cv::Mat>& rgb_truth = world.rgb;
+  const std::vector<cv::Mat>& depth_truth = world.depth_rgb;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  ASSERT_EQ(test::run_under_fakenect(dump, {self, "--gtest_filter=FakenectChild.DISABLED_ReplayIntoFiles",
+                                             "--gtest_also_run_disabled_tests"},
+                                     {{"VINAV_FAKENECT_OUT", out.string()}}),
+            0)
+      << "the fakenect child failed (its output is above)";
 
   // Frames: all of them, images bit-exact, host stamps increasing at the recorded spacing.
   std::ifstream frames(out / "frames.csv");
@@ -197,10 +131,10 @@ TEST(FakenectReplay, FramesAccelerometerAndRegisteredDepth) {
     double ax, ay, az;
     ASSERT_EQ(std::sscanf(line.c_str(), "%lld,%d,%d,%d,%lf,%lf,%lf", &t, &x, &y, &z, &ax, &ay, &az), 7) << line;
     ASSERT_LT(n, kFrames);
-    EXPECT_EQ(x, accel_count(n, 0));
-    EXPECT_EQ(y, accel_count(n, 1));
-    EXPECT_EQ(z, accel_count(n, 2));
-    EXPECT_NEAR(ay, accel_count(n, 1) / 819.0 * 9.80665, 1e-9);
+    EXPECT_EQ(x, test::fakenect_accel_count(n, 0));
+    EXPECT_EQ(y, test::fakenect_accel_count(n, 1));
+    EXPECT_EQ(z, test::fakenect_accel_count(n, 2));
+    EXPECT_NEAR(ay, test::fakenect_accel_count(n, 1) / 819.0 * 9.80665, 1e-9);
   }
   EXPECT_EQ(n, kFrames);
 

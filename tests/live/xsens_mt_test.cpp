@@ -233,8 +233,7 @@ TEST(XsensMt, DecodeErrorsNameTheItem) {
   const std::vector<std::uint8_t> overrun{0x10, 0x20, 0x02, 0x00};
   EXPECT_FALSE(decode_mtdata2(overrun.data(), overrun.size(), &d, &error));
   EXPECT_NE(error.find("claims 2 bytes, 1 left"), std::string::npos) << error;
-  std::vector<std::uint8_t> nan_acc{0x40, 0x20, 0x0C};
-  for (int k = 0; k < 3; ++k) nan_acc.insert(nan_acc.end(), {0x7F, 0xC0, 0x00, 0x00});
+  std::vector<std::uint8_t> nan_acc{0x40, 0x20, 0x0C, 0x7F, 0xC0, 0x00, 0x00, 0x7F, 0xC0, 0x00, 0x00, 0x7F, 0xC0, 0x00, 0x00};
   EXPECT_FALSE(decode_mtdata2(nan_acc.data(), nan_acc.size(), &d, &error));
   EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
   const std::vector<std::uint8_t> fixed_point{0x80, 0x21, 0x0C, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3};

@@ -31,7 +31,7 @@ struct LiveCliOptions {
   int kinect_index = 0;
   std::string imu, config, out, method;
   bool record = false, quiet = false, csv_host_stamps = false;
-  int max_frames = 0, queue = 2;
+  int max_frames = 0, queue = 2, pair_gap_ms = 20;
   double duration_s = 0, max_lag_s = 2.0;
 };
 
@@ -39,6 +39,7 @@ void run_live_command(const LiveCliOptions& a) {
   if (!a.kinect) throw std::invalid_argument("vinav live needs a camera: --kinect (the only live camera so far)");
   live::KinectOptions ko;
   ko.device_index = a.kinect_index;
+  ko.max_pair_gap = std::chrono::milliseconds(a.pair_gap_ms);
   LiveRunOptions ro;
   VoRunConfig config = default_vo_run_config(a.method.empty() ? "default" : a.method);
   if (!a.config.empty()) config = load_vo_run_config(a.config, a.method);
@@ -150,6 +151,10 @@ void add_live_command(CLI::App& app) {
   cmd->add_flag("--kinect", o->kinect, "capture from a Kinect v1 through libfreenect");
   cmd->add_option("--kinect-index", o->kinect_index, "which Kinect (libfreenect's device index)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--pair-gap", o->pair_gap_ms,
+                  "ms: a colour and a depth image closer than this in host time are a frame (TUM associates at 20)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--imu", o->imu,
                   "live IMU: xsens:PORT[@BAUD] (Xsens MT, MTData2), csv:- (IMU CSV lines on stdin), csv:PORT[@BAUD] "
                   "or csv:FILE (a serial port, named pipe or file); default baud 115200");

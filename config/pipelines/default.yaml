@@ -55,6 +55,7 @@ features:                                     # feature extraction (frontend/fea
     harmonics: 0                              # radial: angular harmonics per bin, 0 = plain histogram
     harmonic_weight: 1.0                      # weight of the harmonic block
     clamp: 0.2                                # SIFT normalisation clamp
+    quantise: false                           # 8-bit components (512 x value, as SIFT) instead of floats
   c_lambda_epsilon: 0.039215688               # epsilon of C_lambda = E_lambda/(E + eps)
   opencv:                                     # cv::SIFT / cv::ORB
     max_features: 0                           # sift/orb: keypoints kept, 0 = unlimited (ORB: 2000)

@@ -182,7 +182,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--max-frames", o->max_frames, "process only the first N frames (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--skip-bad", o->skip_bad, "skip and count bad records and unreadable images instead of stopping");
-  cmd->add_flag("--single-thread", o->single_thread, "do not extract the next frame's features on a second thread");
+  cmd->add_flag("--single-thread", o->single_thread, "decode, extract and track every frame in turn on this thread (no workers running ahead)");
   cmd->add_flag("--quiet", o->quiet, "no progress or notes on stderr (results still on stdout)");
   cmd->add_option("--out", o->out, "output run folder (created if needed)")->required();
   add_fusion_options(*cmd, o->fusion);

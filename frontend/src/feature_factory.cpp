@@ -30,7 +30,7 @@ class RingExtractor final : public FeatureExtractor {
   FeatureSet extract(const cv::Mat& image) const override {
     FeatureSet out;
     out.norm_type = cv::NORM_L2;
-    out.descriptors = cv::Mat(0, ring_.dimension(), CV_32F);
+    out.descriptors = cv::Mat(0, ring_.dimension(), ring_.quantise ? CV_8U : CV_32F);
     if (image.empty()) return out;
     auto t0 = std::chrono::steady_clock::now();
     std::unique_ptr<Workspace> ws = take_workspace();

@@ -259,7 +259,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   const int dim = o.dimension();
   cv::Mat out = cv::Mat::zeros(static_cast<int>(kps.size()), dim, CV_32F);
-  if (kps.empty() || ss.empty()) return out;
+  if (kps.empty() || ss.empty()) return o.quantise ? cv::Mat::zeros(out.size(), CV_8U) : out;
   const int s = ss.layers_per_octave;
   const int n_levels = s + 3;
   const double sub_offset = ss.first_octave < 0 ? -0.25 : 0.0;
@@ -478,6 +478,11 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
       }
     }
   });
+  if (o.quantise) {
+    cv::Mat q;
+    out.convertTo(q, CV_8U, 512.0);  // saturating round
+    return q;
+  }
   return out;
 }
 

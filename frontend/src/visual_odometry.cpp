@@ -85,19 +85,6 @@ class KeypointGrid {
   std::vector<std::vector<int>> cells_;
 };
 
-double descriptor_distance(const cv::Mat& a, int ia, const cv::Mat& b, int ib, int norm_type) {
-  if (norm_type == cv::NORM_HAMMING) return cv::norm(a.row(ia), b.row(ib), cv::NORM_HAMMING);
-  const float* pa = a.ptr<float>(ia);
-  const float* pb = b.ptr<float>(ib);
-  double s = 0;
-  for (int k = 0; k < a.cols; ++k) {
-    const double d = static_cast<double>(pa[k]) - pb[k];
-    s += d * d;
-  }
-  return std::sqrt(s);
-}
-
-
 /// Matches the world points of a keyframe to the current keypoints near their projection at T_c_w: the best
 /// descriptor among the keypoints within radius, kept when below gate and better than ratio × the second best;
 /// one keyframe point per current keypoint (the closest descriptor wins). DMatch: queryIdx = current keypoint,
@@ -117,8 +104,7 @@ std::vector<cv::DMatch> guided_match(const Keyframe& kf, const Pose& T_c_w, cons
     int j1 = -1;
     grid.for_each_near(uv, radius, [&](int j) {
       if ((geom[j].uv - uv).squaredNorm() > r2) return;
-      const double d = descriptor_distance(features.descriptors, j, kf.features.descriptors, static_cast<int>(i),
-                                           features.norm_type);
+      const double d = descriptor_distance(features, j, kf.features, static_cast<int>(i));
       if (d < d1) d2 = d1, d1 = d, j1 = j;
       else if (d < d2) d2 = d;
     });

@@ -26,13 +26,20 @@ const std::vector<cv::Mat>& frames() {
   return f;
 }
 
-// "fast": the default with the disc sampled on 25 x 25 instead of 35 x 35 points (about half the describe time).
+// Variants of vinav's descriptor beside the default: "fast" samples the disc on 25 x 25 instead of 35 x 35 points
+// (about half the describe time), "q8" stores 8-bit components, "fast_q8" both.
 std::shared_ptr<FeatureExtractor> extractor(const std::string& method) {
   FeatureOptions o;
-  o.method = method == "fast" ? "radial" : method;
-  if (method == "fast") o.ring.samples = 25;
+  o.method = method;
+  if (method == "fast" || method == "q8" || method == "fast_q8") {
+    o.method = "radial";
+    o.ring = radial_ring_options();
+    if (method != "q8") o.ring.samples = 25;
+    o.ring.quantise = method != "fast";
+  }
   return std::shared_ptr<FeatureExtractor>(make_feature_extractor(o).release());
 }
+const char* const kOurs[] = {"default", "fast", "q8", "fast_q8"};
 
 void run(benchmark::State& state, const std::string& method) {
   const auto ex = extractor(method);
@@ -59,9 +66,13 @@ void run(benchmark::State& state, const std::string& method) {
 
 void BM_vinav_default(benchmark::State& s) { run(s, "default"); }
 void BM_vinav_fast(benchmark::State& s) { run(s, "fast"); }
+void BM_vinav_q8(benchmark::State& s) { run(s, "q8"); }
+void BM_vinav_fast_q8(benchmark::State& s) { run(s, "fast_q8"); }
 void BM_cv_sift(benchmark::State& s) { run(s, "sift"); }
 BENCHMARK(BM_vinav_default)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_vinav_fast)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_vinav_q8)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_vinav_fast_q8)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_cv_sift)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace
@@ -72,11 +83,12 @@ int main(int argc, char** argv) {
   vinav::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   // Wall time for both thread settings; with one thread also CPU time, which a shared machine disturbs least.
-  for (const char* ours : {"BM_vinav_default", "BM_vinav_fast"})
+  for (const char* variant : vinav::kOurs)
     for (const char* arg : {"/0", "/1"}) {
-      const std::string a = std::string(ours) + arg, b = std::string("BM_cv_sift") + arg;
+      const std::string ours = std::string("BM_vinav_") + variant;
+      const std::string a = ours + arg, b = std::string("BM_cv_sift") + arg;
       if (!reporter.has(a) || !reporter.has(b)) continue;
-      std::printf("time ratio %s / cv::SIFT (%s): wall %.3f (%.1f vs %.1f ms per frame)", ours,
+      std::printf("time ratio %s / cv::SIFT (%s): wall %.3f (%.1f vs %.1f ms per frame)", ours.c_str(),
                   arg[1] == '1' ? "one thread" : "all threads", reporter.wall_ms(a) / reporter.wall_ms(b),
                   reporter.wall_ms(a), reporter.wall_ms(b));
       if (arg[1] == '1')
@@ -92,13 +104,17 @@ int main(int argc, char** argv) {
   so.angles.clear();
   so.verbose = false;
   for (int k = 0; k <= 285; k += 57) so.ks.push_back(k);
-  const study::StudyResult r = study::run_study(
-      {{"default", extractor("default")}, {"fast", extractor("fast")}, {"sift", extractor("sift")}}, so);
+  std::vector<study::Method> methods;
+  for (const char* variant : kOurs) methods.push_back({variant, extractor(variant)});
+  methods.push_back({"sift", extractor("sift")});
+  const study::StudyResult r = study::run_study(methods, so);
   const auto& t = r.by_gap.at(5);
-  std::printf("correct matches per pair (k -> k+5, k = 0, 57, ..., 285; %d pairs): vinav default %.1f (precision %.3f), "
-              "vinav fast %.1f (precision %.3f), cv::SIFT %.1f (precision %.3f)\n", t[0].pairs,
-              t[0].per_pair(t[0].correct), t[0].precision(), t[1].per_pair(t[1].correct), t[1].precision(),
-              t[2].per_pair(t[2].correct), t[2].precision());
+  std::printf("correct matches per pair (k -> k+5, k = 0, 57, ..., 285; %d pairs):", t[0].pairs);
+  for (size_t m = 0; m < methods.size(); ++m)
+    std::printf("%s %s %.1f (precision %.3f)", m ? "," : "",
+                m + 1 < methods.size() ? ("vinav " + methods[m].name).c_str() : "cv::SIFT", t[m].per_pair(t[m].correct),
+                t[m].precision());
+  std::printf("\n");
   benchmark::Shutdown();
   return 0;
 }

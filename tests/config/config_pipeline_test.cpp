@@ -56,7 +56,7 @@ TEST(DefaultPipeline, OptionsStructsHaveNotGrownUnnoticed) {
   // and config/pipelines/default.yaml, then update the size here.
   EXPECT_EQ(sizeof(FeatureOptions), 248u) << "FeatureOptions changed";
   EXPECT_EQ(sizeof(DogDetectorOptions), 72u) << "DogDetectorOptions changed";
-  EXPECT_EQ(sizeof(RingDescriptorOptions), 80u) << "RingDescriptorOptions changed";
+  EXPECT_EQ(sizeof(RingDescriptorOptions), 88u) << "RingDescriptorOptions changed";
   EXPECT_EQ(sizeof(OpenCvFeatureOptions), 24u) << "OpenCvFeatureOptions changed";
   EXPECT_EQ(sizeof(VoOptions), 320u) << "VoOptions changed";
   EXPECT_EQ(sizeof(MatchOptions), 16u) << "MatchOptions changed";

@@ -75,6 +75,7 @@ void visit(V& v, RingDescriptorOptions& o) {
   v.value("harmonics", o.harmonics, IntRange{0, 4}, "radial: angular harmonics per bin, 0 = plain histogram");
   v.value("harmonic_weight", o.harmonic_weight, Bounds::positive(), "weight of the harmonic block");
   v.value("clamp", o.clamp, Bounds::open_closed(0.0, 1.0), "SIFT normalisation clamp");
+  v.value("quantise", o.quantise, "8-bit components (512 x value, as SIFT) instead of floats");
 }
 
 template <typename V>

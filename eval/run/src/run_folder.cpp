@@ -67,6 +67,7 @@ nlohmann::json stage_timings_json(const std::vector<VoFrameResult>& frames) {
     return nlohmann::json{{"median", median}, {"p99", v[std::max<size_t>(rank, 1) - 1]}};
   };
   nlohmann::json j;
+  j["ms_decode"] = stats([](const VoFrameStats& s) { return s.ms_decode; });
   j["ms_detect"] = stats([](const VoFrameStats& s) { return s.ms_detect; });
   j["ms_describe"] = stats([](const VoFrameStats& s) { return s.ms_describe; });
   j["ms_geometry"] = stats([](const VoFrameStats& s) { return s.ms_geometry; });

@@ -117,9 +117,11 @@ struct LoadedFrame {
   FeatureSet features;
   bool ok = true;
   std::string error;
+  double ms_decode = 0;
 };
 
-LoadedFrame load_and_extract(const RgbdFrame& frame, const FeatureExtractor& extractor, bool skip_bad) {
+LoadedFrame decode(const RgbdFrame& frame, bool skip_bad) {
+  const auto t0 = std::chrono::steady_clock::now();
   LoadedFrame l;
   try {
     l.rgb = load_rgb(frame);
@@ -128,11 +130,55 @@ LoadedFrame load_and_extract(const RgbdFrame& frame, const FeatureExtractor& ext
     if (!skip_bad) throw;
     l.ok = false;
     l.error = e.what();
-    return l;
   }
-  l.features = extractor.extract(l.rgb);
+  l.ms_decode = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return l;
 }
+
+LoadedFrame extract(LoadedFrame l, const FeatureExtractor& extractor) {
+  if (l.ok) l.features = extractor.extract(l.rgb);
+  return l;
+}
+
+/// Frames in order, decoded and with features. Pipelined, three frames are in flight: while the caller tracks frame
+/// i, frame i + 1's features are extracted on one worker and frame i + 2's images decoded on another (PNG decoding
+/// is a third of a frame's work and needs no other stage). Errors of a worker surface in next().
+class FramePipeline {
+ public:
+  FramePipeline(const std::vector<RgbdFrame>& frames, int total, const FeatureExtractor& extractor, bool skip_bad,
+                bool pipelined)
+      : frames_(frames), total_(total), extractor_(extractor), skip_bad_(skip_bad), pipelined_(pipelined) {
+    if (!pipelined_) return;
+    start_decode(0);
+    start_extract(0);
+    start_decode(1);
+  }
+  LoadedFrame next() {
+    const int i = next_++;
+    if (!pipelined_) return extract(decode(frames_[i], skip_bad_), extractor_);
+    LoadedFrame cur = extracted_.get();
+    start_extract(i + 1);
+    start_decode(i + 2);
+    return cur;
+  }
+
+ private:
+  void start_decode(int i) {
+    if (i < total_) decoded_ = std::async(std::launch::async, decode, std::cref(frames_[i]), skip_bad_);
+  }
+  void start_extract(int i) {
+    if (i >= total_) return;
+    extracted_ = std::async(std::launch::async, [this, d = std::move(decoded_)]() mutable {
+      return extract(d.get(), extractor_);
+    });
+  }
+  const std::vector<RgbdFrame>& frames_;
+  const int total_;
+  const FeatureExtractor& extractor_;
+  const bool skip_bad_, pipelined_;
+  int next_ = 0;
+  std::future<LoadedFrame> decoded_, extracted_;
+};
 
 }  // namespace
 
@@ -147,19 +193,13 @@ VoRunResult run_visual_odometry_on(const std::vector<RgbdFrame>& frames_in, cons
   const int total = o.max_frames > 0 ? std::min<int>(o.max_frames, static_cast<int>(frames_in.size()))
                                      : static_cast<int>(frames_in.size());
   result.frames.reserve(static_cast<size_t>(total));
-  const FeatureExtractor& extractor = vo.extractor();
-  std::future<LoadedFrame> next;
-  if (total > 0 && o.pipelined)
-    next = std::async(std::launch::async, load_and_extract, std::cref(frames_in[0]), std::cref(extractor), o.skip_bad);
+  FramePipeline pipeline(frames_in, total, vo.extractor(), o.skip_bad, o.pipelined);
   for (int i = 0; i < total; ++i) {
-    LoadedFrame cur = o.pipelined ? next.get() : load_and_extract(frames_in[i], extractor, o.skip_bad);
-    // Features of frame i + 1 are computed on a second thread while frame i is tracked.
-    if (o.pipelined && i + 1 < total)
-      next = std::async(std::launch::async, load_and_extract, std::cref(frames_in[i + 1]), std::cref(extractor),
-                        o.skip_bad);
+    LoadedFrame cur = pipeline.next();
     const Timestamp t = frames_in[i].t_rgb;
     VoFrameResult r = cur.ok ? vo.process_features(t, std::move(cur.features), cur.depth)
                              : vo.report_failure(t, PoseMeasurement::Status::ImageError, cur.error);
+    r.stats.ms_decode = cur.ms_decode;
     result.frames.push_back(std::move(r));
     if (on_frame) on_frame(result.frames.back(), i, total);
   }

@@ -39,6 +39,9 @@ struct RingDescriptorOptions {
   int harmonics = 0;
   double harmonic_weight = 1.0;  ///< weight of the harmonic block against the plain block after each is normalised
   double clamp = 0.2;            ///< SIFT normalisation: L2, clamp at this, L2 again (per block)
+  /// Store each component in 8 bits (round(512 · value), saturated at 255: SIFT's own scaling) instead of a float:
+  /// a quarter of the memory and faster matching; distances are then 512 times larger (ratio tests do not care).
+  bool quantise = false;
   int dimension() const { return rings * angle_bins * (1 + harmonics); }
   bool IsValid(std::string* error) const;
 };
@@ -53,7 +56,8 @@ struct RingWorkspace {
   std::vector<cv::Mat> gradients;
 };
 
-/// Describes keypoints found on `scale_space` (CV_32F, one row per keypoint, rows·dimension). Keypoints whose disc
+/// Describes keypoints found on `scale_space` (CV_32F, or CV_8U when options.quantise; one row per keypoint,
+/// rows·dimension). Keypoints whose disc
 /// falls outside the level still get a row (samples outside count as zero gradient); an all-zero row stays zero.
 cv::Mat describe_rings(const ScaleSpace& scale_space, const std::vector<DogKeypoint>& keypoints,
                        const RingDescriptorOptions& options, RingWorkspace* workspace = nullptr);

@@ -75,6 +75,7 @@ struct VoFrameStats {
   int inliers = 0;            ///< final inliers (refinement, or RANSAC when not refined)
   double rmse_px = 0.0;       ///< reprojection RMS of the final inliers (px)
   double ms_detect = 0, ms_describe = 0, ms_geometry = 0, ms_match = 0, ms_ransac = 0, ms_refine = 0, ms_total = 0;
+  double ms_decode = 0;       ///< decoding the frame's images (set by the caller that decoded them; not in ms_total)
   bool keyframe = false;      ///< this frame became a keyframe
   bool refined = false;       ///< the reprojection refinement was applied
   bool guided_initial = false;///< step 2 used the prediction-guided matches (not full descriptor matching)

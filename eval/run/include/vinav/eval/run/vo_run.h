@@ -57,7 +57,7 @@ struct VoRunOptions {
   VoOptions vo;                    ///< the odometry
   int max_frames = 0;              ///< 0 = all associated frames
   bool skip_bad = false;           ///< skip and count bad records/images instead of failing
-  bool pipelined = true;           ///< extract the next frame's features on a second thread
+  bool pipelined = true;           ///< decode frame i + 2 and extract frame i + 1 on two workers while i is tracked
   bool IsValid(std::string* error) const;
 };
 

@@ -111,7 +111,7 @@ vo:                                           # visual odometry (frontend/visual
   keyframe_rotation_rad: 0.15                 # ... or rotated more, rad ...
   keyframe_min_inliers: 100                   # ... or fewer inliers ...
   keyframe_min_inlier_ratio: 0.25             # ... or inliers / its points below this
-  max_keyframes: 0                            # 0 = keep all
+  max_keyframes: 40                           # 0 = keep all
   constant_velocity_prediction: true          # predict with the last motion to pick the keyframe
 
 filter:                                       # error-state AFEKF (estimation/filter.h)

@@ -61,7 +61,9 @@ struct VoOptions {
   double keyframe_rotation_rad = 0.15;     ///< ... or rotated more than this ...
   int keyframe_min_inliers = 100;          ///< ... or fewer RANSAC inliers against it than this ...
   double keyframe_min_inlier_ratio = 0.25; ///< ... or inliers / its points with depth below this
-  int max_keyframes = 0;                   ///< 0 = keep all; else forget the keyframe farthest in pose
+  int max_keyframes = 40;                  ///< bound on the map (memory flat on long runs; fr1_xyz ATE unchanged at
+                                           ///< 40, tests/bench/vo_soak_bench.cpp): past it the keyframe farthest in
+                                           ///< pose is forgotten; 0 = keep all
   bool constant_velocity_prediction = true;///< predict with the last motion to choose the nearest keyframe
   bool IsValid(std::string* error) const;
 };

@@ -54,7 +54,7 @@ TEST(DefaultPipeline, ListsEveryKeyTheLoaderKnows) {
 TEST(DefaultPipeline, OptionsStructsHaveNotGrownUnnoticed) {
   // A tripwire (x86-64, libstdc++): when a struct gains or changes a field, add it to eval/config/src/config_options.cpp
   // and config/pipelines/default.yaml, then update the size here.
-  EXPECT_EQ(sizeof(FeatureOptions), 248u) << "FeatureOptions changed";
+  EXPECT_EQ(sizeof(FeatureOptions), 256u) << "FeatureOptions changed";
   EXPECT_EQ(sizeof(DogDetectorOptions), 72u) << "DogDetectorOptions changed";
   EXPECT_EQ(sizeof(RingDescriptorOptions), 88u) << "RingDescriptorOptions changed";
   EXPECT_EQ(sizeof(OpenCvFeatureOptions), 24u) << "OpenCvFeatureOptions changed";

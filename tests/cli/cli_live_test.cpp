@@ -30,16 +30,16 @@ TEST(CliLive, KinectUnderFakenectRecordsAndReplaysDeterministically) {
   // fakenect ends its recording like an unplugged device: exit 1, with everything written and the reason given.
   const int rc = test::run_under_fakenect(dump, {VINAV_BINARY, "live", "--kinect", "--out", out.string(), "--record",
                                                  "--queue", "100", "--pair-gap", "15", "--quiet"});
-  // No drops: the replay compares every frame. Pairs within 15 ms (frames 33 ms apart) are the pairs TUM's
-  // association (20 ms, nearest first) finds again offline. fakenect reads each image from disk as it replays it,
-  // so on a busy machine some colour images trail their depth by more and those frames are lost on both sides.
+  // No drops: the replay compares every frame. Colour and depth pair by their device times (1 ms apart in the
+  // recording), so how late fakenect hands an image over on a busy machine does not lose it; within 15 ms they are
+  // also the pairs that TUM's association (20 ms, nearest first) finds again offline.
   EXPECT_EQ(rc, 1);
   nlohmann::json summary;
   std::ifstream(out / "summary.json") >> summary;
   EXPECT_TRUE(summary["device_failed"].get<bool>());
   EXPECT_NE(summary["ended"].get<std::string>().find("stopped delivering"), std::string::npos) << summary.dump(2);
   const auto frames = summary["counts"]["frames_processed"].get<int>();
-  EXPECT_GE(frames, kFrames / 2) << summary.dump(2);
+  EXPECT_EQ(frames, kFrames) << summary.dump(2);
   EXPECT_EQ(summary["counts"]["frames_dropped"].get<int>() + frames, summary["counts"]["camera_frames"].get<int>());
   EXPECT_FALSE(summary["latency"]["ms_latency"].is_null());
 
@@ -58,16 +58,15 @@ TEST(CliLive, KinectUnderFakenectRecordsAndReplaysDeterministically) {
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   const TumTrajectory live_vo = read_tum_trajectory(out / "vo.tum");
   const TumTrajectory replay_vo = read_tum_trajectory(replay / "vo.tum");
-  ASSERT_GE(live_vo.poses.size(), static_cast<size_t>(kFrames / 2));
+  ASSERT_EQ(live_vo.poses.size(), static_cast<size_t>(kFrames));
   ASSERT_EQ(live_vo.poses.size(), replay_vo.poses.size());
   for (size_t i = 0; i < live_vo.poses.size(); ++i) {
     EXPECT_EQ(live_vo.poses[i].t, replay_vo.poses[i].t);
     EXPECT_LT((live_vo.poses[i].p - replay_vo.poses[i].p).norm(), 2e-9) << i;  // 9 decimals in both files
     EXPECT_LT(live_vo.poses[i].q.angularDistance(replay_vo.poses[i].q), 1e-9) << i;
   }
-  // The camera moved 2.24 cm per recorded frame (a frame that lost its partner on a loaded machine is skipped).
-  EXPECT_GT(live_vo.poses.back().p.norm(), 0.0224 * (live_vo.poses.size() - 1) - 0.02);
-  EXPECT_LT(live_vo.poses.back().p.norm(), 0.0224 * (kFrames - 1) + 0.02);
+  // The camera moved 2.24 cm per recorded frame.
+  EXPECT_NEAR(live_vo.poses.back().p.norm(), 0.0224 * (kFrames - 1), 0.02);
   fs::remove_all(dump);
 }
 

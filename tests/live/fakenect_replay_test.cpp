@@ -98,7 +98,7 @@ TEST(FakenectReplay, FramesAccelerometerAndRegisteredDepth) {
             0)
       << "the fakenect child failed (its output is above)";
 
-  // Frames: all of them, images bit-exact, host stamps increasing at the recorded spacing.
+  // Frames: all of them, images bit-exact, stamps increasing at the recorded spacing.
   std::ifstream frames(out / "frames.csv");
   std::vector<std::pair<long long, long long>> stamps;
   for (std::string line; std::getline(frames, line);) {
@@ -110,10 +110,13 @@ TEST(FakenectReplay, FramesAccelerometerAndRegisteredDepth) {
   std::string stats_line;
   std::getline(stats_file, stats_line);
   ASSERT_EQ(stamps.size(), static_cast<size_t>(kFrames)) << "frames dropped unpaired: " << stats_line;
-  // fakenect sleeps to keep the recorded spacing (it can only be slower, never faster, on a loaded machine).
-  EXPECT_GT((stamps.back().second - stamps.front().second) * 1e-9, (kFrames - 1) * kFrameDt - 0.005);
+  // Stamps are the device's frame times on the host clock: the recorded spacing, less any fall of the offset when
+  // a later image arrived faster than the first (never more than the spacing: the offset only leaks up 200 ppm).
+  const double span = (stamps.back().second - stamps.front().second) * 1e-9;
+  EXPECT_LE(span, (kFrames - 1) * kFrameDt * (1 + 200e-6) + 1e-6);
+  EXPECT_GT(span, (kFrames - 1) * kFrameDt - 0.05);
   for (int k = 0; k < kFrames; ++k) {
-    EXPECT_GE(stamps[k].first, stamps[k].second);  // colour was recorded 1 ms after depth
+    EXPECT_NEAR(stamps[k].first - stamps[k].second, 1e6, 1e3);  // colour was exposed 1 ms after depth (device clock)
     if (k > 0) {
       EXPECT_GT(stamps[k].second, stamps[k - 1].second);
     }

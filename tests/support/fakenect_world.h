@@ -72,9 +72,11 @@ inline FakenectWorld write_fakenect_world(const std::filesystem::path& dump, int
                                           : calib.raw_invalid;
       }
     const double t = 100.0 + k / 30.0;
-    writer.add_accel(t, 1000u * k, fakenect_accel_count(k, 0), fakenect_accel_count(k, 1), fakenect_accel_count(k, 2));
-    writer.add_depth(t + 0.001, 1000u * k, raw);
-    writer.add_rgb(t + 0.002, 1000u * k + 1, f_rgb.bgr);
+    // Device stamps as a Kinect counts them (60 MHz), starting near the 32-bit wrap so that the unwrapping is used.
+    const auto ticks = [&](double dt) { return static_cast<std::uint32_t>(4294000000.0 + (k / 30.0 + dt) * 60e6); };
+    writer.add_accel(t, ticks(0), fakenect_accel_count(k, 0), fakenect_accel_count(k, 1), fakenect_accel_count(k, 2));
+    writer.add_depth(t + 0.001, ticks(0.001), raw);
+    writer.add_rgb(t + 0.002, ticks(0.002), f_rgb.bgr);
     world.rgb.push_back(f_rgb.bgr);
     world.depth_rgb.push_back(f_rgb.depth_true);
   }

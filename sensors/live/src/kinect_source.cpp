@@ -43,6 +43,10 @@ struct KinectSource::Impl {
 
   // Owned by the capture thread.
   std::optional<KinectFrame> pending_rgb, pending_depth;
+  KinectTickUnwrapper ticks;
+  DeviceClockMapper device_clock;
+  Timestamp device_to_host = 0;     // the mapper's current offset (host − device), ns
+  Timestamp last_pair_stamp = 0;    // t_rgb of the last queued pair: stamps only go forwards
   bool got_depth_this_round = false;
   std::chrono::steady_clock::time_point last_image;
 
@@ -57,7 +61,7 @@ struct KinectSource::Impl {
   static void on_depth(freenect_device* d, void* data, std::uint32_t ts) {
     Impl* s = self(d);
     KinectFrame f;
-    f.t_depth = s->clock.now();
+    f.t_depth = s->device_ns(ts);  // device time until the pair is formed
     f.device_depth = ts;
     f.raw_depth = cv::Mat(480, 640, CV_16UC1);
     std::memcpy(f.raw_depth.data, data, 640 * 480 * sizeof(std::uint16_t));
@@ -73,7 +77,7 @@ struct KinectSource::Impl {
   static void on_video(freenect_device* d, void* data, std::uint32_t ts) {
     Impl* s = self(d);
     KinectFrame f;
-    f.t_rgb = s->clock.now();
+    f.t_rgb = s->device_ns(ts);
     f.device_rgb = ts;
     const cv::Mat rgb(480, 640, CV_8UC3, data);  // libfreenect's RGB order
     cv::cvtColor(rgb, f.bgr, cv::COLOR_RGB2BGR);
@@ -85,8 +89,17 @@ struct KinectSource::Impl {
     s->offer(std::move(f), /*is_depth=*/false);
   }
 
-  /// Pairs the newest colour and depth images when their stamps are within max_pair_gap; otherwise the older of
-  /// the two can no longer find a closer partner and is dropped.
+  /// An image's device time in ns (both streams share the 60 MHz counter); updates the device-to-host offset,
+  /// which follows the least-delayed arrival, so that neither USB buffering nor a busy machine moves the stamps.
+  Timestamp device_ns(std::uint32_t ts) {
+    const Timestamp d = ticks.unwrap_ns(ts);
+    device_to_host = device_clock.map(d, clock.now()) - d;
+    return d;
+  }
+
+  /// Pairs the newest colour and depth images when their device times are within max_pair_gap (exact: no host
+  /// scheduling enters); otherwise the older of the two can no longer find a closer partner and is dropped. Both
+  /// stamps of a pair are mapped with one offset, so their gap on the host clock is the device's.
   void offer(KinectFrame f, bool is_depth) {
     (is_depth ? pending_depth : pending_rgb) = std::move(f);
     if (!pending_rgb || !pending_depth) return;
@@ -94,7 +107,12 @@ struct KinectSource::Impl {
     const Timestamp max_gap = std::chrono::duration_cast<std::chrono::nanoseconds>(options.max_pair_gap).count();
     if (std::abs(gap) <= max_gap) {
       KinectFrame pair = std::move(*pending_rgb);
-      pair.t_depth = pending_depth->t_depth;
+      // The offset only falls when a sample arrives faster than any before; a fall larger than a frame period
+      // (a long stall at start-up) must still not send a stamp backwards.
+      const Timestamp shift = std::max<Timestamp>(device_to_host, last_pair_stamp + 1 - pair.t_rgb);
+      pair.t_rgb += shift;
+      pair.t_depth = pending_depth->t_depth + shift;
+      last_pair_stamp = pair.t_rgb;
       pair.device_depth = pending_depth->device_depth;
       pair.raw_depth = std::move(pending_depth->raw_depth);
       pending_rgb.reset();

@@ -1,8 +1,9 @@
 // A live Kinect v1 through libfreenect: RGB 640x480 and raw 11-bit depth paired into frames, depth converted to
 // metres and registered to the RGB camera by vinav (kinect_calibration.h), and the accelerometer; a capture thread
-// feeding a bounded queue. Stamps are host-clock times taken when libfreenect hands over each image (software
-// time-stamping, as the paper's section 7 does for both sensors); the device's own 32-bit frame counters are kept
-// beside them for diagnosis.
+// feeding a bounded queue. Image stamps are the device's own frame times (a 32-bit counter at 60 MHz shared by colour
+// and depth, unwrapped) mapped onto the host clock by DeviceClockMapper: software time-stamping as in the paper's
+// section 7, but without the arrival jitter of USB transfers and a busy host, so colour and depth pair by when they
+// were exposed, not by when they were handed over. The raw counters are kept beside them for diagnosis.
 //
 // Drop policy: the frame queue holds queue_capacity pairs; when the consumer falls behind, the oldest waiting pair
 // is dropped (counted in KinectStats::dropped): a live pipeline wants the freshest image, never a backlog. Images
@@ -22,6 +23,24 @@
 
 namespace vinav::live {
 
+/// Unwraps the Kinect's 32-bit 60 MHz frame counter (it wraps every 71.6 s) into nanoseconds from the first image.
+/// Colour and depth callbacks may come slightly out of order, so a step is read as signed.
+class KinectTickUnwrapper {
+ public:
+  static constexpr double kTicksPerSecond = 60e6;
+  Timestamp unwrap_ns(std::uint32_t ticks) {
+    if (have_) total_ += static_cast<std::int32_t>(ticks - last_);
+    have_ = true;
+    last_ = ticks;
+    return static_cast<Timestamp>(static_cast<double>(total_) * (1e9 / kTicksPerSecond));
+  }
+
+ private:
+  bool have_ = false;
+  std::uint32_t last_ = 0;
+  std::int64_t total_ = 0;
+};
+
 struct KinectOptions {
   int device_index = 0;
   std::size_t queue_capacity = 2;                     ///< frame pairs waiting for the consumer
@@ -33,8 +52,8 @@ struct KinectOptions {
 };
 
 struct KinectFrame {
-  Timestamp t_rgb = 0, t_depth = 0;                   ///< host clock
-  std::uint32_t device_rgb = 0, device_depth = 0;     ///< libfreenect's frame timestamps (device clock)
+  Timestamp t_rgb = 0, t_depth = 0;                   ///< device frame times on the host clock
+  std::uint32_t device_rgb = 0, device_depth = 0;     ///< libfreenect's frame timestamps (60 MHz ticks)
   cv::Mat bgr;                                        ///< CV_8UC3
   cv::Mat raw_depth;                                  ///< CV_16UC1, 11-bit disparity in the IR camera, 2047 = none
   cv::Mat depth;                                      ///< CV_32FC1 metres registered to the RGB camera, 0 = none

@@ -52,6 +52,15 @@ void check(const EpochReport& r) {
 FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& meas,
                               const FusionOptions& options, const NavState& x0, const Mat15& P0,
                               const std::function<void(Timestamp)>& progress) {
+  FusionObserver observer;
+  observer.progress = progress;
+  return run_loose_fusion(imu, meas, options, x0, P0, observer);
+}
+
+FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& meas,
+                              const FusionOptions& options, const NavState& x0, const Mat15& P0,
+                              const FusionObserver& observer) {
+  const auto& progress = observer.progress;
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("FusionOptions: " + error);
   FusionOutput out;
@@ -81,6 +90,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     out.body.reserve(imu.size() - k + 1);
     out.body.push_back(StampedPose{x0.t, x0.q, x0.p});
   }
+  if (observer.body_pose) observer.body_pose(StampedPose{x0.t, x0.q, x0.p});
   size_t mi = 0;
   while (mi < meas.size() && coupling.imu_stamp(meas[mi]) < x0.t) ++mi, ++out.counts.skipped_measurements;
   const Timestamp zupt_period = static_cast<Timestamp>(options.zupt_period_s * 1e9);
@@ -93,6 +103,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
     out.epochs.push_back(r);
     out.epoch_states.push_back(filter.state());
     out.epoch_camera_t.push_back(t_cam);
+    if (observer.epoch) observer.epoch(r, filter.state(), t_cam);
     if (options.smooth) epoch_record.push_back(transitions.size() - 1);  // the record this epoch just wrote
     if (options.record_covariance) out.epoch_covariances.push_back(filter.covariance());
   };
@@ -122,6 +133,7 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
       last_zupt = s.t;
     }
     if (options.record_imu_rate) out.body.push_back(StampedPose{s.t, filter.state().q, filter.state().p});
+    if (observer.body_pose) observer.body_pose(StampedPose{s.t, filter.state().q, filter.state().p});
     if (progress && s.t - last_progress >= 1'000'000'000) {
       progress(s.t);
       last_progress = s.t;

@@ -126,14 +126,20 @@ void run(const SimWorldCli& c) {
   for (const auto& w : waypoints) j["waypoints"].push_back({w.x(), w.y()});
   write_file_atomically(std::filesystem::path(c.out) / "parameters.json", j.dump(2) + "\n");
 
-  // A calibration file in config/ format, so `vinav run` can be pointed at it.
-  char cal[512];
-  std::snprintf(cal, sizeof cal,
-                "# Camera-IMU calibration of this simulated data set (vinav simulate world).\n"
-                "T_b_c:\n  q_xyzw: [%.17g, %.17g, %.17g, %.17g]\n  p: [%.17g, %.17g, %.17g]\ntd_s: %.17g\n",
-                o.T_b_c.q.x(), o.T_b_c.q.y(), o.T_b_c.q.z(), o.T_b_c.q.w(), o.T_b_c.p.x(), o.T_b_c.p.y(), o.T_b_c.p.z(),
-                o.imu_synth.td_s);
-  write_file_atomically(std::filesystem::path(c.out) / "calibration.yaml", cal);
+  // The data set describes itself in config/ format: `vinav run --dataset` reads these three files.
+  const std::filesystem::path out_dir = c.out;
+  CameraImuCalibration calibration;
+  calibration.T_b_c = o.T_b_c;
+  calibration.td_s = o.imu_synth.td_s;
+  write_file_atomically(out_dir / "calibration.yaml",
+                        "# Camera-IMU calibration of this simulated data set (vinav simulate world).\n" +
+                            to_yaml(calibration));
+  write_file_atomically(out_dir / "camera.yaml",
+                        "# The camera this simulated data set was rendered with (vinav simulate world).\n" +
+                            to_yaml(o.camera));
+  write_file_atomically(out_dir / "imu.yaml",
+                        "# The IMU noise this simulated data set was made with (vinav simulate world).\n" +
+                            to_yaml(o.imu));
 
   std::string readme =
       "# Simulated RGB-D + IMU data set\n\n"
@@ -145,7 +151,8 @@ void run(const SimWorldCli& c) {
       "| `groundtruth_body.tum` | T_w_b of the IMU body, same stamps |\n"
       "| `imu.csv` | EuRoC IMU CSV, IMU clock: t_imu = t_cam + td |\n"
       "| `imu_biases.csv` | the true gyro and accelerometer biases of every IMU sample |\n"
-      "| `calibration.yaml` | T_b_c and td in config/ format |\n\n"
+      "| `calibration.yaml`, `camera.yaml`, `imu.yaml` | T_b_c and td, the camera, the IMU noise, in config/ format "
+      "(`vinav run --dataset` reads them) |\n\n"
       "World: z up, gravity (0, 0, -" + std::to_string(o.imu_synth.gravity_mps2) +
       ") m/s^2, floor at z = 0. Camera: optical frame (x right, y down, z forward), intrinsics and distortion in "
       "parameters.json (`camera`).\n";

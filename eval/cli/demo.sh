@@ -26,7 +26,7 @@ step "3/6 vinav run: visual odometry on the 300 real fr1_xyz frames (ATE/RPE aga
 
 step "4/6 vinav run: real EuRoC V1_01 IMU (200 Hz) fused with 1 Hz pose fixes by the EKF"
 "$VINAV" run --imu "$DATA/euroc_v1_01_easy/imu0.csv" --poses "$DATA/euroc_v1_01_easy/fixes/fixes_1hz_seed1.tum" \
-  --init-state "$DATA/euroc_v1_01_easy/state_20hz.csv" --out "$OUT/euroc_fusion"
+  --init-state "$DATA/euroc_v1_01_easy/state_20hz.csv" --config config/pipelines/euroc_v1_01.yaml --out "$OUT/euroc_fusion"
 echo "fused 200 Hz trajectory vs EuRoC's groundtruth pose (a cross-check; the reference is state_20hz, see the data README):"
 "$VINAV" eval --gt "$DATA/euroc_v1_01_easy/groundtruth.tum" --est "$OUT/euroc_fusion/fused.tum" --align se3
 

@@ -1,34 +1,32 @@
-// The fusion flags of `vinav run` (--imu, --poses, --fading, ...) mapped onto FusionCliOptions.
+// The fusion flags of `vinav run` (--imu, --poses, --fading, ...) mapped onto the RunConfig, where given.
 #include "fusion_options.h"
 
 namespace vinav::cli {
 
-void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
-  run.add_option("--imu", o.imu_path, "IMU CSV (EuRoC `timestamp[ns],wx,wy,wz,ax,ay,az` or plain seconds): fuse")
+void add_fusion_options(CLI::App& run, FusionFlags& o) {
+  run.add_option("--imu", o.imu, "IMU CSV (EuRoC `timestamp[ns],wx,wy,wz,ax,ay,az` or plain seconds): fuse")
       ->check(CLI::ExistingFile);
-  run.add_option("--poses", o.poses_path, "TUM file of body pose fixes T_w_b to fuse instead of images")
+  run.add_option("--poses", o.poses, "TUM file of body pose fixes T_w_b to fuse instead of images")
       ->check(CLI::ExistingFile);
   run.add_option("--pose-sigma-m", o.pose_sigma_m, "sigma per axis of a fix position (m)")->capture_default_str();
   run.add_option("--pose-sigma-deg", o.pose_sigma_deg, "sigma per axis of a fix rotation (deg)")
       ->capture_default_str();
   run.add_option("--imu-config", o.imu_config,
-                 "IMU noise YAML (config/imus/*.yaml); default: --config's imu, else EuRoC ADIS16448")
+                 "IMU noise YAML (config/imus/*.yaml); beats --config's imu and the data set's imu.yaml; default: "
+                 "EuRoC ADIS16448 densities")
       ->check(CLI::ExistingFile);
   run.add_option("--gyro-noise-scale", o.gyro_noise_scale,
-                 "multiplies the gyro noise density in Q (with --config: the file's filter.gyro_noise_scale "
-                 "unless given)")
-      ->capture_default_str();
+                 "multiplies the gyro noise density in Q (default: --config's filter.gyro_noise_scale, else 1; "
+                 "EuRoC V1_01 with its ADIS16448 file: 3, config/pipelines/euroc_v1_01.yaml)");
   run.add_option("--accel-noise-scale", o.accel_noise_scale,
-                 "multiplies the accel noise density in Q (with --config: the file's filter.accel_noise_scale "
-                 "unless given)")
-      ->capture_default_str();
-  run.add_option("--fading", o.fading, "adaptive fading: off (plain EKF) | single | group")
-      ->check(CLI::IsMember({"off", "single", "group"}))
-      ->capture_default_str();
-  run.add_option("--coupling", o.coupling, "loose coupling: absolute | relative (stochastic clone)")
-      ->check(CLI::IsMember({"absolute", "relative"}))
-      ->capture_default_str();
-  run.add_option("--td", o.td_s, "camera-IMU time offset td (s): t_imu = t_cam + td")->capture_default_str();
+                 "multiplies the accel noise density in Q (default: --config's filter.accel_noise_scale, else 1; "
+                 "EuRoC V1_01: 10)");
+  run.add_option("--fading", o.fading, "adaptive fading: off (plain EKF) | single | group (default: --config's, else off)")
+      ->check(CLI::IsMember({"off", "single", "group"}));
+  run.add_option("--coupling", o.coupling,
+                 "loose coupling: absolute | relative (stochastic clone) (default: --config's, else absolute)")
+      ->check(CLI::IsMember({"absolute", "relative"}));
+  run.add_option("--td", o.td_s, "camera-IMU time offset td (s): t_imu = t_cam + td; beats the calibration's td_s");
   run.add_flag("!--no-robust", o.robust, "apply every epoch as is (no Huber weighting, no outlier rejection)");
   run.add_flag("--zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");
   run.add_flag("--smooth", o.smooth,
@@ -46,13 +44,26 @@ void add_fusion_options(CLI::App& run, FusionCliOptions& o) {
   run.add_option("--init-state", o.init_state,
                  "state CSV (t,p,q_wxyz,v,bg,ba; e.g. EuRoC state_20hz.csv) to take the initial v and biases from")
       ->check(CLI::ExistingFile);
-  // Which of them were given, so that a pipeline file's values survive the flags' defaults (FusionCliOptions::base).
-  for (const char* flag : {"--gyro-noise-scale", "--accel-noise-scale", "--fading", "--coupling", "--td",
-                           "--no-robust", "--zupt"}) {
-    CLI::Option* opt = run.get_option(flag);
-    opt->trigger_on_parse();
-    opt->each([&o, flag](const std::string&) { o.given.insert(flag); });
-  }
+}
+
+void apply_fusion_flags(const CLI::App& run, const FusionFlags& o, RunConfig& c) {
+  auto given = [&](const char* flag) { return run.get_option(flag)->count() > 0; };
+  c.imu = o.imu;
+  c.poses = o.poses;
+  c.init_state = o.init_state;
+  c.pose_sigma_m = o.pose_sigma_m;
+  c.pose_sigma_deg = o.pose_sigma_deg;
+  parse_fusion_init(o.init, &c.init);
+  FusionOptions& f = c.pipeline.fusion;
+  if (given("--gyro-noise-scale")) f.filter.gyro_noise_scale = o.gyro_noise_scale;
+  if (given("--accel-noise-scale")) f.filter.accel_noise_scale = o.accel_noise_scale;
+  if (given("--fading")) parse_fading_mode(o.fading, &f.filter.fading.mode);
+  if (given("--coupling")) parse_coupling_mode(o.coupling, &f.coupling.mode);
+  if (given("--no-robust")) f.filter.robust.mode = RobustOptions::Mode::Off;
+  if (given("--zupt")) f.zupt = true;
+  if (given("--smooth")) f.smooth = true;
+  if (given("--td")) c.pipeline.calibration.td_s = o.td_s;
+  c.graph = o.graph;
 }
 
 }  // namespace vinav::cli

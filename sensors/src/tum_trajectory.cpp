@@ -91,11 +91,10 @@ TumTrajectory read_tum_trajectory(const std::filesystem::path& path, const TumRe
   return out;
 }
 
-void write_tum_trajectory(const std::filesystem::path& path, const std::vector<StampedPose>& poses,
-                          const std::string& frame, const std::string& comment) {
-  std::string s;
-  s.reserve(96 * poses.size() + 128);
-  s += "# frame: " + frame + "\n";
+namespace {
+
+std::string tum_header(const std::string& frame, const std::string& comment) {
+  std::string s = "# frame: " + frame + "\n";
   size_t start = 0;
   while (start < comment.size()) {
     size_t end = comment.find('\n', start);
@@ -103,20 +102,45 @@ void write_tum_trajectory(const std::filesystem::path& path, const std::vector<S
     s += "# " + comment.substr(start, end - start) + "\n";
     start = end + 1;
   }
-  s += "# timestamp tx ty tz qx qy qz qw\n";
+  return s + "# timestamp tx ty tz qx qy qz qw\n";
+}
+
+/// Appends one `t tx ty tz qx qy qz qw` line; InputError naming the file and the pose when it is not finite.
+void append_tum_line(std::string& s, const std::filesystem::path& path, size_t index, const StampedPose& p) {
+  const Eigen::Quaterniond q = p.q.normalized();
+  if (!p.p.allFinite() || !q.coeffs().allFinite())
+    throw InputError(path, 0, "pose " + std::to_string(index) + " (t = " + format_ns_as_seconds(p.t) +
+                                  ") has non-finite values; refusing to write it");
   char buf[256];
-  for (size_t i = 0; i < poses.size(); ++i) {
-    const StampedPose& p = poses[i];
-    const Eigen::Quaterniond q = p.q.normalized();
-    if (!p.p.allFinite() || !q.coeffs().allFinite())
-      throw InputError(path, 0, "pose " + std::to_string(i) + " (t = " + format_ns_as_seconds(p.t) +
-                                    ") has non-finite values; refusing to write it");
-    std::snprintf(buf, sizeof buf, " %.9f %.9f %.9f %.12f %.12f %.12f %.12f\n", p.p.x(), p.p.y(), p.p.z(), q.x(),
-                  q.y(), q.z(), q.w());
-    s += format_ns_as_seconds(p.t);
-    s += buf;
-  }
+  std::snprintf(buf, sizeof buf, " %.9f %.9f %.9f %.12f %.12f %.12f %.12f\n", p.p.x(), p.p.y(), p.p.z(), q.x(),
+                q.y(), q.z(), q.w());
+  s += format_ns_as_seconds(p.t);
+  s += buf;
+}
+
+}  // namespace
+
+void write_tum_trajectory(const std::filesystem::path& path, const std::vector<StampedPose>& poses,
+                          const std::string& frame, const std::string& comment) {
+  std::string s = tum_header(frame, comment);
+  s.reserve(s.size() + 96 * poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) append_tum_line(s, path, i, poses[i]);
   write_file_atomically(path, s);
+}
+
+TumTrajectoryWriter::TumTrajectoryWriter(const std::filesystem::path& path, const std::string& frame,
+                                         const std::string& comment)
+    : path_(path), out_(path, std::ios::trunc) {
+  if (!out_) throw InputError(path, 0, "cannot create the trajectory file");
+  out_ << tum_header(frame, comment) << std::flush;
+}
+
+void TumTrajectoryWriter::append(const StampedPose& pose) {
+  std::string line;
+  append_tum_line(line, path_, static_cast<size_t>(written_), pose);
+  out_ << line << std::flush;
+  if (!out_) throw InputError(path_, 0, "write failed");
+  ++written_;
 }
 
 double tum_stamp_seconds(Timestamp t) {

@@ -51,11 +51,8 @@ void score(Row& row, const TumTrajectory& gt, const std::vector<StampedPose>& es
 }
 
 Row run_vinav(const std::string& method, const TumDataset& ds, const CameraModel& camera) {
-  VoRunOptions o;
-  o.camera = camera;
-  const VoRunConfig c = default_vo_run_config(method);
-  o.features = c.features;
-  o.vo = c.vo;
+  RunConfig o = default_run_config(method);
+  o.pipeline.camera = camera;
   const VoRunResult r = run_visual_odometry_on(ds.frames, o);
   Row row;
   row.name = "vinav " + method + " (" + r.extractor_name + ")";

@@ -65,7 +65,8 @@ BENCHMARK(BM_RgbdOdometry)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 void vo_step(benchmark::State& state, const std::string& method, bool features_included, bool full_matching = false) {
   const Pair& p = pair();
   if (!p.ok) return state.SkipWithError("no ../shared/data/tum_fr1_xyz");
-  VoRunConfig c = default_vo_run_config(method);
+  RunConfig run = default_run_config(method);
+  PipelineConfig& c = run.pipeline;
   if (full_matching) c.vo.guided_initial_radius_px = 0;  // the fallback path: descriptor matching against the keyframe
   const auto extractor = make_feature_extractor(c.features);
   const FeatureSet f1 = extractor->extract(p.rgb[1]);

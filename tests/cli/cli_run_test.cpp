@@ -9,6 +9,7 @@
 #include "cli_runner.h"
 #include "test_utils.h"
 #include "vinav/eval/config/config.h"
+#include "vinav/eval/config/run_config.h"
 #include "vinav/eval/run/run_folder.h"
 #include "vinav/eval/run/vo_run.h"
 #include "vinav/sensors/tum_trajectory.h"
@@ -84,23 +85,29 @@ TEST(CliRun, QuietIsSilentOnStderr) {
 TEST(CliRun, ConfigSectionsAreReadAndValidated) {
   const auto cfg = temp_path("pipeline.yaml");
   std::ofstream(cfg) << "method: sift\ncamera: " << kCamera << "\nvo:\n  local_keyframes: 3\n  ransac:\n    refit:\n      method: paper\n";
-  const VoRunConfig c = load_vo_run_config(cfg);
+  auto load = [&](const std::string& method) {
+    RunConfigFiles files;
+    files.pipeline = cfg;
+    files.method = method;
+    return load_run_config(files);
+  };
+  const RunConfig c = load("");
   EXPECT_TRUE(c.has_camera);
-  EXPECT_EQ(c.camera.name, "tum_fr1");
-  EXPECT_EQ(c.features.method, "sift");
-  EXPECT_EQ(c.vo.local_keyframes, 3);
-  EXPECT_EQ(c.vo.ransac.refit.method, AbsoluteOrientationMethod::PaperAdjustment);
-  EXPECT_EQ(load_vo_run_config(cfg, "orb").features.method, "orb");
+  EXPECT_EQ(c.pipeline.camera.name, "tum_fr1");
+  EXPECT_EQ(c.pipeline.features.method, "sift");
+  EXPECT_EQ(c.pipeline.vo.local_keyframes, 3);
+  EXPECT_EQ(c.pipeline.vo.ransac.refit.method, AbsoluteOrientationMethod::PaperAdjustment);
+  EXPECT_EQ(load("orb").pipeline.features.method, "orb");
   std::ofstream(cfg) << "vo:\n  local_keyframe: 3\n";  // misspelt key
   try {
-    load_vo_run_config(cfg);
+    load("");
     ADD_FAILURE() << "an unknown key must be an error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2);
     EXPECT_NE(std::string(e.what()).find("local_keyframe"), std::string::npos) << e.what();
   }
   std::ofstream(cfg) << "vo:\n  matching:\n    ratio: 1.5\n";
-  EXPECT_THROW(load_vo_run_config(cfg), InputError);
+  EXPECT_THROW(load(""), InputError);
   std::filesystem::remove(cfg);
 }
 
@@ -118,7 +125,7 @@ TEST(CliRun, FusionTakesThePipelineFileAndTheGivenFlagsOverrideIt) {
   const auto ja = summary(a)["fusion"];
   EXPECT_EQ(ja["fading"], "single");
   EXPECT_EQ(ja["accel_noise_scale"], 7.0);
-  EXPECT_EQ(ja["gyro_noise_scale"], 1.0);  // the file's default, not the command line's 3
+  EXPECT_EQ(ja["gyro_noise_scale"], 1.0);  // the file's default (the one set of defaults)
   EXPECT_GT(ja["lambda_mean"].get<double>(), 1.0);
   const CliRun rb = vinav(fixes + " --fading off --gyro-noise-scale 3 --out " + b.string());
   ASSERT_EQ(rb.status, 0) << rb.err;

@@ -15,10 +15,9 @@ TEST(FusionPlot, DrawsTheEpochsOfARun) {
   const auto dir = std::filesystem::temp_directory_path() / "vinav_fusion_plot_test";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  FusionCliOptions o;
-  o.imu_path = test::data_path("euroc_30s/imu0.csv").string();
-  o.poses_path = test::data_path("euroc_30s/fixes_1hz_seed1.tum").string();
-  o.quiet = true;
+  RunConfig o = default_run_config();
+  o.imu = test::data_path("euroc_30s/imu0.csv");
+  o.poses = test::data_path("euroc_30s/fixes_1hz_seed1.tum");
   const FusionRunSummary s = run_fusion(o, dir);
   ASSERT_EQ(s.epoch_reports.size(), 30u);
   plot_filter_epochs(dir / "filter.png", s.epoch_reports, s.plot_title);

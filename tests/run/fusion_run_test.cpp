@@ -27,18 +27,27 @@ std::vector<std::string> lines(const std::filesystem::path& p) {
   return out;
 }
 
-FusionCliOptions excerpt_options() {
-  FusionCliOptions o;
-  o.imu_path = test::data_path("euroc_30s/imu0.csv").string();
-  o.poses_path = test::data_path("euroc_30s/fixes_1hz_seed1.tum").string();
-  o.quiet = true;
+RunConfig excerpt_options() {
+  RunConfig o = default_run_config();
+  o.imu = test::data_path("euroc_30s/imu0.csv");
+  o.poses = test::data_path("euroc_30s/fixes_1hz_seed1.tum");
   return o;
+}
+
+/// A copy of a text file with one line replaced by `bad` (1-based line number).
+std::filesystem::path copy_with_bad_line(const std::filesystem::path& src, const std::string& name, size_t line_no,
+                                         const std::string& bad) {
+  const auto dst = std::filesystem::temp_directory_path() / ("vinav_fusion_test_" + name);
+  std::ifstream in(src);
+  std::ofstream out(dst);
+  size_t n = 0;
+  for (std::string l; std::getline(in, l);) out << (++n == line_no ? bad : l) << "\n";
+  return dst;
 }
 
 TEST(FusionRun, WritesTheRunFolder) {
   const auto dir = fresh_dir("files");
   std::filesystem::create_directories(dir);
-  write_file_atomically(dir / "summary.json", "{\"frames\": 3}\n");  // as the VO part would have left it
   const FusionRunSummary s = run_fusion(excerpt_options(), dir);
   EXPECT_EQ(s.epochs, 30);
   EXPECT_EQ(s.rejected, 0);
@@ -54,33 +63,33 @@ TEST(FusionRun, WritesTheRunFolder) {
   int commas = 0;
   for (char c : csv[1]) commas += c == ',';
   EXPECT_EQ(commas, 4 + 15 + 5);
-  std::ifstream in(dir / "summary.json");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const auto j = nlohmann::json::parse(ss.str());
-  EXPECT_EQ(j["frames"], 3);  // kept
-  EXPECT_EQ(j["fusion"]["counts"]["epochs"], 30);
-  EXPECT_EQ(j["fusion"]["init"], "first-fix");
+  // summary.json is the whole run's (run_pipeline writes it once); the fusion returns its part.
+  EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
+  EXPECT_EQ(s.json["counts"]["epochs"], 30);
+  EXPECT_EQ(s.json["init"], "first-fix");
+  EXPECT_EQ(s.json["gyro_noise_scale"], 1.0);  // one set of defaults: the IMU file's densities as they are
+  EXPECT_EQ(s.fused_frames.size(), 30u);
 }
 
 TEST(FusionRun, OptionsAndBadInputs) {
-  FusionCliOptions o = excerpt_options();
+  RunConfig o = excerpt_options();
   std::string err;
   EXPECT_TRUE(o.IsValid(&err)) << err;
-  o.fading = "sometimes";
+  o.pose_sigma_m = 0;
   EXPECT_FALSE(o.IsValid(&err));
-  EXPECT_NE(err.find("--fading"), std::string::npos);
+  EXPECT_NE(err.find("pose_sigma_m"), std::string::npos);
+  EXPECT_THROW(run_fusion(o, fresh_dir("sigma")), std::invalid_argument);
   o = excerpt_options();
-  o.poses_path = test::data_path("euroc_30s/state_20hz.csv").string();  // not a TUM file
+  o.poses = test::data_path("euroc_30s/state_20hz.csv");  // not a TUM file
   EXPECT_THROW(run_fusion(o, fresh_dir("bad")), InputError);
   o = excerpt_options();
-  o.poses_path.clear();
+  o.poses.clear();
   EXPECT_THROW(run_fusion(o, fresh_dir("none")), std::invalid_argument);
 }
 
 TEST(FusionRun, SmoothWritesTheSmoothedTrajectory) {
-  FusionCliOptions o = excerpt_options();
-  o.smooth = true;
+  RunConfig o = excerpt_options();
+  o.pipeline.fusion.smooth = true;
   const auto dir = fresh_dir("smooth");
   const FusionRunSummary s = run_fusion(o, dir);
   EXPECT_EQ(s.json["smoothed"], true);
@@ -88,7 +97,7 @@ TEST(FusionRun, SmoothWritesTheSmoothedTrajectory) {
   ASSERT_EQ(sm.poses.size(), fwd.poses.size());
   EXPECT_EQ(sm.poses.front().t, fwd.poses.front().t);
   EXPECT_GT((sm.poses[100].p - fwd.poses[100].p).norm(), 1e-6);  // corrected where later fixes tell more
-  o.coupling = "relative";
+  o.pipeline.fusion.coupling.mode = CouplingOptions::Mode::Relative;
   EXPECT_THROW(run_fusion(o, fresh_dir("smooth_rel")), std::invalid_argument);
 }
 
@@ -100,8 +109,8 @@ TEST(FusionRun, FixesOutsideTheImuLogAreDroppedOrAnError) {
     out << rows[0] << "\n1403715264.012143104 0.88 2.19 0.95 0.8235 0.1112 0.5512 -0.0739\n";
     for (size_t i = 1; i < rows.size(); ++i) out << rows[i] << "\n";
   }
-  FusionCliOptions o = excerpt_options();
-  o.poses_path = fixes.string();
+  RunConfig o = excerpt_options();
+  o.poses = fixes;
   const auto dir = fresh_dir("outside");
   const FusionRunSummary s = run_fusion(o, dir);
   EXPECT_EQ(s.epochs, 30);
@@ -118,14 +127,33 @@ TEST(FusionRun, FixesOutsideTheImuLogAreDroppedOrAnError) {
 }
 
 TEST(FusionRun, FadingGroupAndRelativeRun) {
-  FusionCliOptions o = excerpt_options();
-  o.fading = "group";
-  o.coupling = "relative";
-  o.init_state = test::data_path("euroc_30s/state_20hz.csv").string();
+  RunConfig o = excerpt_options();
+  o.pipeline.fusion.filter.fading.mode = FadingOptions::Mode::PerGroup;
+  o.pipeline.fusion.coupling.mode = CouplingOptions::Mode::Relative;
+  o.init_state = test::data_path("euroc_30s/state_20hz.csv");
   const FusionRunSummary s = run_fusion(o, fresh_dir("group"));
   EXPECT_EQ(s.coasting, 1);
   EXPECT_EQ(s.json["fading"], "group");
   EXPECT_EQ(s.json["init"], "first-fix+init-state");
+}
+
+TEST(FusionRun, SkipBadReachesTheImuAndFixReaders) {
+  RunConfig o = excerpt_options();
+  o.imu = copy_with_bad_line(test::data_path("euroc_30s/imu0.csv"), "bad_imu.csv", 50, "1403715274,0.1,abc,0,0,0,9.8");
+  try {
+    run_fusion(o, fresh_dir("bad_imu"));
+    ADD_FAILURE() << "a malformed IMU line must be an error without skip_bad";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_imu.csv:50"), std::string::npos) << e.what();
+  }
+  o.poses = copy_with_bad_line(test::data_path("euroc_30s/fixes_1hz_seed1.tum"), "bad_fixes.tum", 5, "1 2 3");
+  o.skip_bad = true;
+  const FusionRunSummary s = run_fusion(o, fresh_dir("skip_bad"));
+  EXPECT_EQ(s.json["counts"]["imu_bad_records_skipped"], 1);
+  EXPECT_EQ(s.json["counts"]["fix_bad_records_skipped"], 1);
+  EXPECT_NE(s.json["imu_first_bad_record"].get<std::string>().find("bad_imu.csv:50"), std::string::npos);
+  std::filesystem::remove(o.imu);
+  std::filesystem::remove(o.poses);
 }
 
 }  // namespace

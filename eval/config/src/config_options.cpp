@@ -411,53 +411,93 @@ void read_fusion_options(ConfigReader& r, FusionOptions& o) {
   visit_fusion_rest(reader, o);
 }
 
-std::string to_yaml(const PipelineConfig& c, bool comments) {
-  std::string out;
-  auto line = [&](const std::string& text, const char* comment) {
-    std::string s = text;
+namespace {
+
+/// Writes `key: value  # comment` lines at one indentation (comments aligned at column 44).
+struct SensorWriter {
+  std::string& out;
+  std::string indent;
+  bool comments;
+  void operator()(const std::string& text, const char* comment) const {
+    std::string s = indent + text;
     if (comments && comment && *comment) {
       if (s.size() < 44) s.resize(44, ' ');
       s += "  # ";
       s += comment;
     }
     out += s + "\n";
-  };
-  const CameraModel& cam = c.camera;
-  line("camera:", "intrinsics, distortion, depth (config/cameras/*.yaml keys)");
-  line("  name: " + format_string(cam.name), "");
-  line("  width: " + std::to_string(cam.width), "px");
-  line("  height: " + std::to_string(cam.height), "px");
-  line("  fx: " + format_number(cam.fx), "px");
-  line("  fy: " + format_number(cam.fy), "px");
-  line("  cx: " + format_number(cam.cx), "px");
-  line("  cy: " + format_number(cam.cy), "px");
-  std::string d = "  distortion: [";
+  }
+};
+
+void write_camera(const SensorWriter& line, const CameraModel& cam) {
+  line("name: " + format_string(cam.name), "");
+  line("width: " + std::to_string(cam.width), "px");
+  line("height: " + std::to_string(cam.height), "px");
+  line("fx: " + format_number(cam.fx), "px");
+  line("fy: " + format_number(cam.fy), "px");
+  line("cx: " + format_number(cam.cx), "px");
+  line("cy: " + format_number(cam.cy), "px");
+  std::string d = "distortion: [";
   for (std::size_t i = 0; i < cam.distortion.size(); ++i) d += (i ? ", " : "") + format_number(cam.distortion[i]);
   line(d + "]", "k1 k2 p1 p2 k3");
-  line("  depth_scale: " + format_number(cam.depth_scale), "raw depth units per metre");
-  line("  depth_min: " + format_number(cam.depth_min), "m");
-  line("  depth_max: " + format_number(cam.depth_max), "m");
-  line("  depth_sigma_coeff: " + format_number(cam.depth_sigma_coeff), "sigma_z = coeff * z^2, 1/m");
-  const ImuNoiseParams& imu = c.imu;
-  line("imu:", "noise densities, bias model (config/imus/*.yaml keys)");
-  line("  name: " + format_string(imu.name), "");
-  line("  rate_hz: " + format_number(imu.rate_hz), "Hz");
-  line("  gyro_noise_density: " + format_number(imu.gyro_noise_density), "rad/s/sqrt(Hz)");
-  line("  gyro_random_walk: " + format_number(imu.gyro_random_walk), "rad/s^2/sqrt(Hz)");
-  line("  accel_noise_density: " + format_number(imu.accel_noise_density), "m/s^2/sqrt(Hz)");
-  line("  accel_random_walk: " + format_number(imu.accel_random_walk), "m/s^3/sqrt(Hz)");
-  line("  gyro_bias_tau: " + format_number(imu.gyro_bias_tau), "s, 0 = random walk");
-  line("  accel_bias_tau: " + format_number(imu.accel_bias_tau), "s, 0 = random walk");
-  line("  gyro_bias_init_sigma: " + format_number(imu.gyro_bias_init_sigma), "rad/s");
-  line("  accel_bias_init_sigma: " + format_number(imu.accel_bias_init_sigma), "m/s^2");
-  const Pose& T = c.calibration.T_b_c;
-  line("calibration:", "camera in body, time offset");
-  line("  T_b_c:", "camera optical frame C in body B");
-  line("    q_xyzw: [" + format_number(T.q.x()) + ", " + format_number(T.q.y()) + ", " + format_number(T.q.z()) +
+  line("depth_scale: " + format_number(cam.depth_scale), "raw depth units per metre");
+  line("depth_min: " + format_number(cam.depth_min), "m");
+  line("depth_max: " + format_number(cam.depth_max), "m");
+  line("depth_sigma_coeff: " + format_number(cam.depth_sigma_coeff), "sigma_z = coeff * z^2, 1/m");
+}
+
+void write_imu(const SensorWriter& line, const ImuNoiseParams& imu) {
+  line("name: " + format_string(imu.name), "");
+  line("rate_hz: " + format_number(imu.rate_hz), "Hz");
+  line("gyro_noise_density: " + format_number(imu.gyro_noise_density), "rad/s/sqrt(Hz)");
+  line("gyro_random_walk: " + format_number(imu.gyro_random_walk), "rad/s^2/sqrt(Hz)");
+  line("accel_noise_density: " + format_number(imu.accel_noise_density), "m/s^2/sqrt(Hz)");
+  line("accel_random_walk: " + format_number(imu.accel_random_walk), "m/s^3/sqrt(Hz)");
+  line("gyro_bias_tau: " + format_number(imu.gyro_bias_tau), "s, 0 = random walk");
+  line("accel_bias_tau: " + format_number(imu.accel_bias_tau), "s, 0 = random walk");
+  line("gyro_bias_init_sigma: " + format_number(imu.gyro_bias_init_sigma), "rad/s");
+  line("accel_bias_init_sigma: " + format_number(imu.accel_bias_init_sigma), "m/s^2");
+}
+
+void write_calibration(const SensorWriter& line, const CameraImuCalibration& calib) {
+  const Pose& T = calib.T_b_c;
+  line("T_b_c:", "camera optical frame C in body B");
+  line("  q_xyzw: [" + format_number(T.q.x()) + ", " + format_number(T.q.y()) + ", " + format_number(T.q.z()) +
            ", " + format_number(T.q.w()) + "]",
        "Hamilton quaternion x y z w");
-  line("    p: [" + format_number(T.p.x()) + ", " + format_number(T.p.y()) + ", " + format_number(T.p.z()) + "]", "m");
-  line("  td_s: " + format_number(c.calibration.td_s), "s, t_imu = t_cam + td");
+  line("  p: [" + format_number(T.p.x()) + ", " + format_number(T.p.y()) + ", " + format_number(T.p.z()) + "]", "m");
+  line("td_s: " + format_number(calib.td_s), "s, t_imu = t_cam + td");
+}
+
+}  // namespace
+
+std::string to_yaml(const CameraModel& camera, bool comments) {
+  std::string out;
+  write_camera(SensorWriter{out, "", comments}, camera);
+  return out;
+}
+
+std::string to_yaml(const ImuNoiseParams& imu, bool comments) {
+  std::string out;
+  write_imu(SensorWriter{out, "", comments}, imu);
+  return out;
+}
+
+std::string to_yaml(const CameraImuCalibration& calibration, bool comments) {
+  std::string out;
+  write_calibration(SensorWriter{out, "", comments}, calibration);
+  return out;
+}
+
+std::string to_yaml(const PipelineConfig& c, bool comments) {
+  std::string out;
+  const SensorWriter top{out, "", comments}, inner{out, "  ", comments};
+  top("camera:", "intrinsics, distortion, depth (config/cameras/*.yaml keys)");
+  write_camera(inner, c.camera);
+  top("imu:", "noise densities, bias model (config/imus/*.yaml keys)");
+  write_imu(inner, c.imu);
+  top("calibration:", "camera in body, time offset");
+  write_calibration(inner, c.calibration);
   write_section(out, "features", "feature extraction (frontend/feature_factory.h)", c.features, comments);
   write_section(out, "vo", "visual odometry (frontend/visual_odometry.h)", c.vo, comments);
   write_section(out, "filter", "error-state AFEKF (estimation/filter.h)", c.fusion.filter, comments);

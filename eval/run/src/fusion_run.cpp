@@ -1,5 +1,5 @@
 // `vinav run` fusion part: reads the IMU log and fixes (or takes VO measurements), runs the AFEKF, writes the run
-// folder's fused.tum, fused_frames.tum, filter.csv and summary.json["fusion"].
+// folder's fused.tum, fused_frames.tum, filter.csv (appended as they come) and the summary.json["fusion"] object.
 #include "vinav/eval/run/fusion_run.h"
 
 #include <fmt/format.h>
@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "vinav/eval/config/config.h"
+#include "vinav/eval/run/graph_run.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/imu_csv.h"
@@ -19,84 +20,62 @@
 
 namespace vinav {
 
-bool FusionCliOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (imu_path.empty()) return fail("--imu is required for fusion");
-  if (!(pose_sigma_m > 0 && std::isfinite(pose_sigma_m))) return fail("--pose-sigma-m must be > 0");
-  if (!(pose_sigma_deg > 0 && std::isfinite(pose_sigma_deg))) return fail("--pose-sigma-deg must be > 0");
-  if (!(gyro_noise_scale > 0 && accel_noise_scale > 0)) return fail("noise scales must be > 0");
-  FadingOptions::Mode fm;
-  if (!parse_fading_mode(fading, &fm)) return fail("--fading must be off, single or group, got '" + fading + "'");
-  CouplingOptions::Mode cm;
-  if (!parse_coupling_mode(coupling, &cm))
-    return fail("--coupling must be absolute or relative, got '" + coupling + "'");
-  if (init != "auto" && init != "static" && init != "first-fix")
-    return fail("--init must be auto, static or first-fix, got '" + init + "'");
-  if (!std::isfinite(td_s) || std::abs(td_s) > 1.0) return fail("--td must be within ±1 s");
-  return graph.IsValid(error);
-}
-
-bool FusionCliOptions::uses(const char* flag) const { return !base || given.count(flag) > 0; }
-
-CouplingOptions::Mode FusionCliOptions::coupling_mode() const {
-  CouplingOptions::Mode m = base ? base->coupling.mode : CouplingOptions{}.mode;
-  if (uses("--coupling")) parse_coupling_mode(coupling, &m);
-  return m;
-}
-
-FusionOptions FusionCliOptions::effective() const {
-  FusionOptions fo = base ? *base : FusionOptions{};
-  if (!imu_config.empty()) fo.filter.imu = load_imu(imu_config);
-  if (uses("--gyro-noise-scale")) fo.filter.gyro_noise_scale = gyro_noise_scale;
-  if (uses("--accel-noise-scale")) fo.filter.accel_noise_scale = accel_noise_scale;
-  if (uses("--fading")) parse_fading_mode(fading, &fo.filter.fading.mode);
-  if (uses("--no-robust")) fo.filter.robust.mode = robust ? RobustOptions::Mode::Huber : RobustOptions::Mode::Off;
-  fo.coupling.mode = coupling_mode();
-  if (uses("--td")) fo.coupling.td_s = td_s;
-  if (uses("--zupt")) fo.zupt = zupt;
-  fo.smooth = smooth;
-  return fo;
-}
-
 namespace {
 
-std::vector<PoseMeasurement> fixes_from_file(const std::filesystem::path& path, double sigma_m, double sigma_deg) {
-  const TumTrajectory tum = read_tum_trajectory(path);
+std::vector<PoseMeasurement> fixes_from_file(const std::filesystem::path& path, double sigma_m, double sigma_deg,
+                                             bool skip_bad, SkipReport* skipped) {
+  TumReadOptions ro;
+  ro.policy.skip_bad = skip_bad;
+  const TumTrajectory tum = read_tum_trajectory(path, ro);
+  *skipped = tum.skipped;
   if (tum.poses.empty()) throw InputError(path, 0, "no poses");
   return pose_fixes(tum.poses, sigma_m, sigma_deg * M_PI / 180.0);
 }
 
-std::string json_text(const nlohmann::json& j) { return j.dump(2) + "\n"; }
+std::string filter_csv_header() {
+  std::string h = "t,nis,dof,gated,lambda";
+  for (const char* b : {"p", "v", "att", "bg", "ba"})
+    for (const char* a : {"x", "y", "z"}) h += std::string(",sigma_") + b + "_" + a;
+  return h + ",outcome,weight,nis0,lambda_vel,lambda_bias\n";
+}
+
+std::string filter_csv_row(const EpochReport& r) {
+  std::string row = format_ns_as_seconds(r.t) +
+                    fmt::format(",{:.6g},{},{},{:.6g}", r.nis, r.dof, r.gated() ? 1 : 0, r.lambdas[0]);
+  for (int i = 0; i < 15; ++i) row += fmt::format(",{:.6g}", r.sigmas[i]);
+  return row + "," + to_string(r.outcome) +
+         fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", r.weight, r.nis0, r.lambdas[1], r.lambdas[2]);
+}
 
 }  // namespace
 
-FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::path& out_dir,
-                            const std::vector<PoseMeasurement>* vo, const CameraImuCalibration& calib) {
+FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& out_dir,
+                            const std::vector<PoseMeasurement>* vo, const RunNote& note) {
   std::string error;
-  if (!cli.IsValid(&error)) throw std::invalid_argument(error);
-  if (!vo && cli.poses_path.empty()) throw std::invalid_argument("fusion needs --poses FIXES.tum or visual odometry");
+  if (cfg.imu.empty()) throw std::invalid_argument("fusion needs an IMU log (--imu)");
+  if (!cfg.IsValid(&error)) throw std::invalid_argument(error);
+  if (!vo && cfg.poses.empty()) throw std::invalid_argument("fusion needs --poses FIXES.tum or visual odometry");
   std::filesystem::create_directories(out_dir);
   auto say = [&](const std::string& s) {
-    if (!cli.quiet) fmt::print(stderr, "{}\n", s);
+    if (note) note(s);
   };
+  const std::string imu_path = cfg.imu.string(), poses_path = cfg.poses.string();
 
   // Inputs.
-  const ImuLog log = read_imu_csv(cli.imu_path);
-  if (log.samples.size() < 2) throw InputError(cli.imu_path, 0, "fewer than two IMU samples");
-  FusionOptions fo = cli.effective();
-  if (!fo.IsValid(&error)) throw std::invalid_argument("fusion options: " + error);
+  BadRecordPolicy policy;
+  policy.skip_bad = cfg.skip_bad;
+  const ImuLog log = read_imu_csv(cfg.imu, policy);
+  if (log.samples.size() < 2) throw InputError(cfg.imu, 0, "fewer than two IMU samples");
+  FusionOptions fo = cfg.pipeline.fusion;
   std::vector<PoseMeasurement> measurements;
+  SkipReport fixes_skipped;
   const bool fixes = vo == nullptr;
   if (fixes) {
-    measurements = fixes_from_file(cli.poses_path, cli.pose_sigma_m, cli.pose_sigma_deg);
+    measurements = fixes_from_file(cfg.poses, cfg.pose_sigma_m, cfg.pose_sigma_deg, cfg.skip_bad, &fixes_skipped);
     fo.coupling.world_is_filter_world = true;
     fo.coupling.T_b_c = Pose();
   } else {
     measurements = *vo;
-    fo.coupling.T_b_c = calib.T_b_c;
     fo.coupling.world_is_filter_world = false;
   }
   std::stable_sort(measurements.begin(), measurements.end(),
@@ -112,9 +91,9 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
                                     }),
                      measurements.end());
   const size_t outside = given - measurements.size();
-  const std::string source = fixes ? cli.poses_path : std::string("the visual odometry");
+  const std::string source = fixes ? poses_path : std::string("the visual odometry");
   if (measurements.empty() && given > 0)
-    throw InputError(fixes ? cli.poses_path : cli.imu_path, 0,
+    throw InputError(fixes ? cfg.poses : cfg.imu, 0,
                      fmt::format("none of the {} measurements of {} lies inside the IMU log's span {} – {} s (td {} s)",
                                  given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1),
                                  fo.coupling.td_s));
@@ -123,14 +102,13 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
                     given, source, format_ns_as_seconds(imu_t0), format_ns_as_seconds(imu_t1)));
 
   // Initial state.
-  const AlignmentOptions ao = cli.base_alignment ? *cli.base_alignment : AlignmentOptions{};
-  const AlignmentResult align = static_coarse_alignment(log.samples, ao, fo.filter.imu.rate_hz);
+  const AlignmentResult align = static_coarse_alignment(log.samples, cfg.pipeline.alignment, fo.filter.imu.rate_hz);
   NavState x0;
   std::string init_used;
   double sigma_p = 0.01, sigma_v = 0.3, sigma_att = 2.0 * M_PI / 180.0;
   size_t first_meas = 0;
-  if (cli.init == "static" && !align.ok) throw std::runtime_error("--init static: " + align.reason);
-  if (fixes && cli.init != "static") {
+  if (cfg.init == FusionInit::Static && !align.ok) throw std::runtime_error("--init static: " + align.reason);
+  if (fixes && cfg.init != FusionInit::Static) {
     // The first fix gives the pose; velocity from the first two fixes; gyro bias from a static window if any.
     const PoseMeasurement& f0 = measurements.front();
     x0.t = f0.t_cur + td_ns;
@@ -138,8 +116,8 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
     x0.p = f0.p;
     if (measurements.size() > 1)
       x0.v = (measurements[1].p - f0.p) / ((measurements[1].t_cur - f0.t_cur) * 1e-9);
-    sigma_p = cli.pose_sigma_m;
-    sigma_att = cli.pose_sigma_deg * M_PI / 180.0;
+    sigma_p = cfg.pose_sigma_m;
+    sigma_att = cfg.pose_sigma_deg * M_PI / 180.0;
     if (align.ok) x0.bg = align.gyro_bias;
     first_meas = 1;
     init_used = "first-fix";
@@ -164,10 +142,10 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
     sigma_att = 5.0 * M_PI / 180.0;
     init_used = "level-from-mean-accel";
   }
-  if (!cli.init_state.empty()) {
-    const auto states = read_state_csv(cli.init_state);
+  if (!cfg.init_state.empty()) {
+    const auto states = read_state_csv(cfg.init_state);
     const auto s = nearest_state(states, x0.t, 30'000'000);
-    if (!s) throw InputError(cli.init_state, 0, "no state row within 30 ms of the start " + format_ns_as_seconds(x0.t));
+    if (!s) throw InputError(cfg.init_state, 0, "no state row within 30 ms of the start " + format_ns_as_seconds(x0.t));
     x0.v = s->v;
     x0.bg = s->bg;
     x0.ba = s->ba;
@@ -181,52 +159,46 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
                   to_apply.size(), fixes ? "fixes" : "visual measurements", init_used,
                   to_string(fo.filter.fading.mode), to_string(fo.coupling.mode)));
 
+  // Outputs, appended and flushed as they come: a run that stops keeps what it had.
+  TumTrajectoryWriter fused(out_dir / "fused.tum", "body (IMU) B in world W",
+                            "vinav fused trajectory, IMU rate, forward filter");
+  TumTrajectoryWriter fused_frames(out_dir / "fused_frames.tum",
+                                   fixes ? "body (IMU) B in world W (fix stamps)" : "camera C in world W",
+                                   "vinav fused pose at each measurement stamp (camera clock), after its update");
+  std::ofstream filter_csv(out_dir / "filter.csv", std::ios::trunc);
+  if (!filter_csv) throw InputError(out_dir / "filter.csv", 0, "cannot create the file");
+  filter_csv << filter_csv_header() << std::flush;
+  FusionRunSummary sum;
+  double nis_sum = 0, lambda_sum = 0;
+  int nis_n = 0;
   const Timestamp t_begin = x0.t, t_end = log.samples.back().t;
-  const FusionOutput out = run_loose_fusion(log.samples, to_apply, fo, x0, P0, [&](Timestamp t) {
-    if (!cli.quiet && (t - t_begin) % 10'000'000'000LL < 1'000'000'000)
-      fmt::print(stderr, "fusion: {:.0f} / {:.0f} s\n", (t - t_begin) * 1e-9, (t_end - t_begin) * 1e-9);
-  });
-
-  // Outputs.
-  write_tum_trajectory(out_dir / "fused.tum", out.body, "body (IMU) B in world W",
-                       "vinav fused trajectory, IMU rate, forward filter");
+  FusionObserver observer;
+  observer.progress = [&](Timestamp t) {
+    if ((t - t_begin) % 10'000'000'000LL < 1'000'000'000)
+      say(fmt::format("fusion: {:.0f} / {:.0f} s", (t - t_begin) * 1e-9, (t_end - t_begin) * 1e-9));
+  };
+  if (fo.record_imu_rate) observer.body_pose = [&](const StampedPose& p) { fused.append(p); };
+  observer.epoch = [&](const EpochReport& r, const NavState& x, Timestamp t_cam) {
+    const Pose T_w_c = x.pose() * fo.coupling.T_b_c;
+    sum.fused_frames.push_back(StampedPose{t_cam, T_w_c.q, T_w_c.p});
+    fused_frames.append(sum.fused_frames.back());
+    filter_csv << filter_csv_row(r) << std::flush;
+    if (!filter_csv) throw InputError(out_dir / "filter.csv", 0, "write failed");
+    if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
+    lambda_sum += r.lambdas.maxCoeff();  // the largest factor applied at the epoch
+  };
+  const FusionOutput out = run_loose_fusion(log.samples, to_apply, fo, x0, P0, observer);
   if (fo.smooth)
     write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
                          "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");
   // The graph smoothers see exactly what the filter saw: samples, applied measurements, x0, P0 and noise model.
-  const nlohmann::json graph =
-      cli.graph.smoother.empty() ? nlohmann::json() : run_graph_smoothers(cli.graph, fo, log.samples, to_apply, x0, P0, out_dir, say);
-  std::vector<StampedPose> frames;
-  frames.reserve(out.epochs.size());
-  for (size_t i = 0; i < out.epochs.size(); ++i) {
-    const Pose T_w_c = out.epoch_states[i].pose() * fo.coupling.T_b_c;
-    frames.push_back(StampedPose{out.epoch_camera_t[i], T_w_c.q, T_w_c.p});
-  }
-  write_tum_trajectory(out_dir / "fused_frames.tum", frames, fixes ? "body (IMU) B in world W (fix stamps)"
-                                                                   : "camera C in world W",
-                       "vinav fused pose at each measurement stamp (camera clock), after its update");
-  std::ostringstream csv;
-  csv << "t,nis,dof,gated,lambda";
-  for (const char* b : {"p", "v", "att", "bg", "ba"})
-    for (const char* a : {"x", "y", "z"}) csv << ",sigma_" << b << "_" << a;
-  csv << ",outcome,weight,nis0,lambda_vel,lambda_bias\n";
-  double nis_sum = 0, lambda_sum = 0;
-  int nis_n = 0;
-  for (const EpochReport& r : out.epochs) {
-    csv << format_ns_as_seconds(r.t) << fmt::format(",{:.6g},{},{},{:.6g}", r.nis, r.dof, r.gated() ? 1 : 0,
-                                                    r.lambdas[0]);
-    for (int i = 0; i < 15; ++i) csv << fmt::format(",{:.6g}", r.sigmas[i]);
-    csv << "," << to_string(r.outcome) << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", r.weight, r.nis0,
-                                                       r.lambdas[1], r.lambdas[2]);
-    if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
-    lambda_sum += r.lambdas.maxCoeff();  // the largest factor applied at the epoch
-  }
-  write_file_atomically(out_dir / "filter.csv", csv.str());
+  const nlohmann::json graph = cfg.graph.smoother.empty()
+                                   ? nlohmann::json()
+                                   : run_graph_smoothers(cfg.graph, fo, log.samples, to_apply, x0, P0, out_dir, say);
 
-  FusionRunSummary sum;
   sum.plot_title =
       fmt::format("vinav fusion: {}, fading {}, coupling {}",
-                  fixes ? std::filesystem::path(cli.poses_path).filename().string() : "visual odometry",
+                  fixes ? cfg.poses.filename().string() : "visual odometry",
                   to_string(fo.filter.fading.mode), to_string(fo.coupling.mode));
   sum.epoch_reports = out.epochs;
   sum.imu_samples = out.counts.imu_samples;
@@ -242,9 +214,9 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   sum.seconds_cpu = out.cpu_seconds;
   const double span_s = (out.body.empty() ? 0.0 : (out.body.back().t - out.body.front().t) * 1e-9);
   nlohmann::json j = {
-      {"imu", cli.imu_path},
-      {"imu_bytes", std::filesystem::file_size(cli.imu_path)},
-      {"measurements", fixes ? cli.poses_path : std::string("visual odometry")},
+      {"imu", imu_path},
+      {"imu_bytes", std::filesystem::file_size(cfg.imu)},
+      {"measurements", fixes ? poses_path : std::string("visual odometry")},
       {"init", init_used},
       {"fading", to_string(fo.filter.fading.mode)},
       {"coupling", to_string(fo.coupling.mode)},
@@ -254,13 +226,13 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
       {"td_s", fo.coupling.td_s},
       {"gyro_noise_scale", fo.filter.gyro_noise_scale},
       {"accel_noise_scale", fo.filter.accel_noise_scale},
-      {"options_from", cli.base ? "pipeline file + given flags" : "command line"},
       {"counts",
        {{"imu_samples", sum.imu_samples}, {"epochs", sum.epochs}, {"applied", sum.applied},
         {"huber_weighted", sum.huber_weighted}, {"rejected", sum.rejected}, {"coasting", sum.coasting},
         {"zupts", sum.zupts}, {"reanchors", sum.reanchors}, {"skipped_measurements", out.counts.skipped_measurements},
         {"measurements_outside_imu", outside},
-        {"imu_bad_records_skipped", log.skipped.skipped}}},
+        {"imu_bad_records_skipped", log.skipped.skipped},
+        {"fix_bad_records_skipped", fixes_skipped.skipped}}},
       {"nis_mean", sum.nis_mean},
       {"lambda_mean", sum.lambda_mean},
       {"filter_cpu_s", sum.seconds_cpu},
@@ -268,6 +240,8 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
       {"initial_bias", {{"gyro_radps", {x0.bg.x(), x0.bg.y(), x0.bg.z()}},
                         {"accel_mps2", {x0.ba.x(), x0.ba.y(), x0.ba.z()}}}},
   };
+  if (!log.skipped.first_reason.empty()) j["imu_first_bad_record"] = log.skipped.first_reason;
+  if (!fixes_skipped.first_reason.empty()) j["fix_first_bad_record"] = fixes_skipped.first_reason;
   if (!out.epoch_states.empty()) {
     const NavState& xf = out.epoch_states.back();
     j["final_bias"] = {{"gyro_radps", {xf.bg.x(), xf.bg.y(), xf.bg.z()}},
@@ -275,19 +249,6 @@ FusionRunSummary run_fusion(const FusionCliOptions& cli, const std::filesystem::
   }
   if (!graph.is_null()) j["graph"] = graph;
   sum.json = j;
-  nlohmann::json summary = nlohmann::json::object();
-  const auto summary_path = out_dir / "summary.json";
-  if (std::filesystem::exists(summary_path)) {
-    std::ifstream in(summary_path);
-    try {
-      summary = nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError(summary_path, 0, std::string("existing summary.json is not JSON: ") + e.what());
-    }
-  }
-  summary["fusion"] = j;
-  if (!summary.contains("vinav_version")) summary["vinav_version"] = VINAV_VERSION;
-  write_file_atomically(summary_path, json_text(summary));
   say(fmt::format("fusion: {} epochs ({} applied, {} Huber-weighted, {} rejected, {} coasting), NIS mean {:.2f}, "
                   "filter {:.2f} s CPU",
                   sum.epochs, sum.applied, sum.huber_weighted, sum.rejected, sum.coasting, sum.nis_mean,

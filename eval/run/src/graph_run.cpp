@@ -11,16 +11,6 @@
 
 namespace vinav {
 
-bool GraphRunOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!smoother.empty() && !window() && !batch())
-    return fail("--smoother must be window, batch or both, got '" + smoother + "'");
-  if (window_size < 2) return fail("--window-size must be >= 2");
-  return true;
-}
 
 namespace {
 

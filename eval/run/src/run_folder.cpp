@@ -1,4 +1,4 @@
-// frames.csv, vo.tum, summary.json and the progress bar of `vinav run`.
+// frames.csv, the parts of summary.json and the progress bar of `vinav run`.
 #include "vinav/eval/run/run_folder.h"
 
 #include <algorithm>
@@ -78,18 +78,14 @@ nlohmann::json stage_timings_json(const std::vector<VoFrameResult>& frames) {
   return j;
 }
 
-nlohmann::json vo_metrics_json(const VoRunResult& run, std::string* note) {
-  if (!run.groundtruth) {
-    if (note) *note = "no groundtruth.txt";
-    return nullptr;
-  }
-  const std::vector<StampedPose> est = run.trajectory();
+nlohmann::json trajectory_metrics_json(const TumTrajectory& groundtruth, const std::vector<StampedPose>& est,
+                                       std::string* note) {
   try {
-    const AteResult ate = compute_ate(run.groundtruth->poses, est, AlignMode::SE3, 0.02);
+    const AteResult ate = compute_ate(groundtruth.poses, est, AlignMode::SE3, 0.02);
     nlohmann::json j;
     j["ate"] = to_json(ate);
     try {
-      j["rpe_1s"] = to_json(compute_rpe(run.groundtruth->poses, est, 1.0, DeltaUnit::Seconds));
+      j["rpe_1s"] = to_json(compute_rpe(groundtruth.poses, est, 1.0, DeltaUnit::Seconds));
     } catch (const std::invalid_argument& e) {
       j["rpe_1s"] = nullptr;
       if (note) *note = std::string("RPE 1 s: ") + e.what();
@@ -101,30 +97,59 @@ nlohmann::json vo_metrics_json(const VoRunResult& run, std::string* note) {
   }
 }
 
-nlohmann::json vo_summary_json(const VoRunResult& run, const std::vector<RunInput>& inputs, const std::string& method,
-                               const VoRunOptions& o, const nlohmann::json& metrics) {
-  nlohmann::json j;
-  j["vinav_version"] = VINAV_VERSION;
+nlohmann::json run_inputs_json(const RunConfig& c) {
+  namespace fs = std::filesystem;
   nlohmann::json in = nlohmann::json::array();
-  for (const RunInput& i : inputs) {
-    nlohmann::json e{{"role", i.role}, {"path", i.path.string()}};
+  auto add = [&](const std::string& role, const fs::path& path, bool hash, const std::string& origin) {
+    nlohmann::json e{{"role", role}, {"path", path.string()}};
+    if (!origin.empty()) e["origin"] = origin;
     std::error_code ec;
-    if (std::filesystem::is_regular_file(i.path, ec)) e["bytes"] = std::filesystem::file_size(i.path, ec);
-    if (i.hash) e["config_hash"] = config_hash(i.path);
+    if (!path.empty() && fs::is_regular_file(path, ec)) {
+      e["bytes"] = fs::file_size(path, ec);
+      if (hash) e["config_hash"] = config_hash(path);
+    }
     in.push_back(e);
+  };
+  if (!c.dataset.empty()) {
+    add("dataset", c.dataset, false, "");
+    for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt"})
+      if (fs::exists(c.dataset / f)) add(f, c.dataset / f, false, "");
   }
-  j["inputs"] = in;
-  const VoOptions& v = o.vo;
-  j["method"] = {{"name", method},
+  if (!c.imu.empty()) add("imu", c.imu, false, "");
+  if (!c.poses.empty()) add("poses", c.poses, false, "");
+  if (!c.init_state.empty()) add("init_state", c.init_state, false, "");
+  for (const ConfigSource& s : c.sources) add(s.role, s.path, true, s.origin);
+  return in;
+}
+
+nlohmann::json run_config_json(const RunConfig& c) {
+  nlohmann::json windows = nlohmann::json::array();
+  for (const TimeWindow& w : c.drop_frames) windows.push_back({w.t0_s, w.t1_s});
+  return {{"pipeline", to_yaml(c.pipeline, false)},
+          {"run",
+           {{"method", c.method},
+            {"max_frames", c.max_frames},
+            {"skip_bad", c.skip_bad},
+            {"pipelined", c.pipelined},
+            {"drop_frames_s", windows},
+            {"pose_sigma_m", c.pose_sigma_m},
+            {"pose_sigma_deg", c.pose_sigma_deg},
+            {"init", to_string(c.init)}}}};
+}
+
+nlohmann::json vo_summary_json(const VoRunResult& run, const RunConfig& c) {
+  nlohmann::json j;
+  const VoOptions& v = c.pipeline.vo;
+  j["method"] = {{"name", c.method},
                  {"extractor", run.extractor_name},
-                 {"features", o.features.method},
+                 {"features", c.pipeline.features.method},
                  {"mode", to_string(v.mode)},
                  {"refine", v.refine},
                  {"local_keyframes", v.local_keyframes},
                  {"ratio", v.matching.ratio},
                  {"refit", to_string(v.ransac.refit.method)},
-                 {"camera", o.camera.name},
-                 {"pipelined", o.pipelined}};
+                 {"camera", c.pipeline.camera.name},
+                 {"pipelined", c.pipelined}};
   int keyframes = 0, refined = 0;
   for (const auto& f : run.frames) keyframes += f.stats.keyframe ? 1 : 0, refined += f.stats.refined ? 1 : 0;
   nlohmann::json reasons = nlohmann::json::object();
@@ -136,18 +161,13 @@ nlohmann::json vo_summary_json(const VoRunResult& run, const std::vector<RunInpu
                  {"failure_reasons", reasons},
                  {"keyframes", keyframes},
                  {"refined_frames", refined},
+                 {"dropped_frames", run.dropped_frames},
                  {"unpaired_rgb", run.unpaired_rgb},
                  {"unpaired_depth", run.unpaired_depth},
                  {"bad_records_skipped", run.skipped_records}};
   j["timings"] = stage_timings_json(run.frames);
   j["timings"]["frames_per_s"] = run.wall_s > 0 ? run.frames.size() / run.wall_s : 0.0;
-  j["metrics"] = metrics;
-  j["wall_time_s"] = run.wall_s;
   return j;
-}
-
-void write_vo_trajectory(const std::filesystem::path& path, const VoRunResult& run, const std::string& comment) {
-  write_tum_trajectory(path, run.trajectory(), "camera", comment);
 }
 
 ProgressBar::ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled), start_s_(now_s()) {}

@@ -1,81 +1,14 @@
-// VO presets, the `features`/`vo` sections of pipeline files, and the frame loop over a TUM folder.
+// The frame loop of the visual odometry over a TUM folder, as a RunConfig says.
 #include "vinav/eval/run/vo_run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <future>
 #include <stdexcept>
 
-#include "vinav/eval/config/config.h"
-#include "vinav/eval/config/config_reader.h"
 #include "vinav/frontend/rgbd_images.h"
 
 namespace vinav {
-
-std::vector<std::string> vo_method_names() { return {"default", "paper", "sift", "orb", "sift-f2f", "radial"}; }
-
-bool apply_vo_method(const std::string& name, FeatureOptions* f, VoOptions* vo) {
-  if (name == "default" || name == "sift" || name == "orb" || name == "radial") {
-    f->method = name;
-    vo->mode = VoMode::FrameToKeyframe;
-    vo->refine = true;
-    vo->ransac.refit.method = AbsoluteOrientationMethod::ClosedForm;
-  } else if (name == "paper") {
-    f->method = "paper";
-    vo->mode = VoMode::FrameToFrame;
-    vo->refine = false;
-    vo->ransac.refit.method = AbsoluteOrientationMethod::PaperAdjustment;
-  } else if (name == "sift-f2f") {
-    f->method = "sift";
-    vo->mode = VoMode::FrameToFrame;
-    vo->refine = false;
-    vo->ransac.refit.method = AbsoluteOrientationMethod::ClosedForm;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-VoRunConfig default_vo_run_config(const std::string& method) {
-  VoRunConfig c;
-  c.method = method;
-  if (!apply_vo_method(method, &c.features, &c.vo)) throw std::invalid_argument("unknown --method '" + method + "'");
-  return c;
-}
-
-VoRunConfig load_vo_run_config(const std::filesystem::path& file, const std::string& method_override) {
-  // One file format for every command: the preset (`method:`) is applied first, then the pipeline reader of
-  // config.h reads every section (camera, imu, calibration, features, vo, filter, ...) over it.
-  ConfigReader r = ConfigReader::open(file);
-  VoRunConfig c;
-  r.get("method", c.method, vo_method_names());
-  if (!method_override.empty()) c.method = method_override;
-  PipelineConfig pipeline;
-  pipeline.sources.push_back(file);
-  if (!apply_vo_method(c.method, &pipeline.features, &pipeline.vo))
-    throw InputError(file, r.line("method"), "unknown method '" + c.method + "'");
-  c.has_camera = r.has("camera");
-  read_pipeline(r, pipeline);
-  r.finish();
-  // --method on the command line beats the file's keys for what the preset sets.
-  if (!method_override.empty()) apply_vo_method(method_override, &pipeline.features, &pipeline.vo);
-  c.camera = pipeline.camera;
-  c.calibration = pipeline.calibration;
-  c.features = pipeline.features;
-  c.vo = pipeline.vo;
-  c.fusion = pipeline.fusion;
-  c.alignment = pipeline.alignment;
-  c.sources = pipeline.sources;
-  return c;
-}
-
-bool VoRunOptions::IsValid(std::string* error) const {
-  if (!camera.IsValid(error) || !vo.IsValid(error) || !features.IsValid(error)) return false;
-  if (max_frames < 0) {
-    if (error) *error = "max_frames must be >= 0";
-    return false;
-  }
-  return true;
-}
 
 int VoRunResult::failed() const {
   int n = 0;
@@ -145,9 +78,10 @@ LoadedFrame extract(LoadedFrame l, const FeatureExtractor& extractor) {
 /// is a third of a frame's work and needs no other stage). Errors of a worker surface in next().
 class FramePipeline {
  public:
-  FramePipeline(const std::vector<RgbdFrame>& frames, int total, const FeatureExtractor& extractor, bool skip_bad,
+  FramePipeline(const std::vector<const RgbdFrame*>& frames, const FeatureExtractor& extractor, bool skip_bad,
                 bool pipelined)
-      : frames_(frames), total_(total), extractor_(extractor), skip_bad_(skip_bad), pipelined_(pipelined) {
+      : frames_(frames), total_(static_cast<int>(frames.size())), extractor_(extractor), skip_bad_(skip_bad),
+        pipelined_(pipelined) {
     if (!pipelined_) return;
     start_decode(0);
     start_extract(0);
@@ -155,7 +89,7 @@ class FramePipeline {
   }
   LoadedFrame next() {
     const int i = next_++;
-    if (!pipelined_) return extract(decode(frames_[i], skip_bad_), extractor_);
+    if (!pipelined_) return extract(decode(*frames_[i], skip_bad_), extractor_);
     LoadedFrame cur = extracted_.get();
     start_extract(i + 1);
     start_decode(i + 2);
@@ -164,7 +98,7 @@ class FramePipeline {
 
  private:
   void start_decode(int i) {
-    if (i < total_) decoded_ = std::async(std::launch::async, decode, std::cref(frames_[i]), skip_bad_);
+    if (i < total_) decoded_ = std::async(std::launch::async, decode, std::cref(*frames_[i]), skip_bad_);
   }
   void start_extract(int i) {
     if (i >= total_) return;
@@ -172,7 +106,7 @@ class FramePipeline {
       return extract(d.get(), extractor_);
     });
   }
-  const std::vector<RgbdFrame>& frames_;
+  const std::vector<const RgbdFrame*>& frames_;
   const int total_;
   const FeatureExtractor& extractor_;
   const bool skip_bad_, pipelined_;
@@ -182,41 +116,56 @@ class FramePipeline {
 
 }  // namespace
 
-VoRunResult run_visual_odometry_on(const std::vector<RgbdFrame>& frames_in, const VoRunOptions& o,
+VoRunResult run_visual_odometry_on(const std::vector<RgbdFrame>& frames_all, const RunConfig& c,
                                    const VoFrameCallback& on_frame) {
   std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  if (!c.IsValid(&why)) throw std::invalid_argument(why);
+  const PipelineConfig& p = c.pipeline;
   const auto t0 = std::chrono::steady_clock::now();
   VoRunResult result;
-  VisualOdometry vo(o.camera, o.vo, make_feature_extractor(o.features));
+  result.dataset_frames = static_cast<int>(frames_all.size());
+  // The first max_frames frames, less those inside a visual outage (drop_frames, seconds from the first frame).
+  const size_t n_all = c.max_frames > 0 ? std::min<size_t>(c.max_frames, frames_all.size()) : frames_all.size();
+  std::vector<const RgbdFrame*> frames_in;
+  frames_in.reserve(n_all);
+  if (!frames_all.empty()) result.first_frame_t = frames_all.front().t_rgb;
+  for (size_t i = 0; i < n_all; ++i) {
+    const double t_s = (frames_all[i].t_rgb - result.first_frame_t) * 1e-9;
+    bool dropped = false;
+    for (const TimeWindow& w : c.drop_frames) dropped |= w.contains(t_s);
+    if (dropped)
+      ++result.dropped_frames;
+    else
+      frames_in.push_back(&frames_all[i]);
+  }
+  VisualOdometry vo(p.camera, p.vo, make_feature_extractor(p.features));
   result.extractor_name = vo.extractor().name();
-  const int total = o.max_frames > 0 ? std::min<int>(o.max_frames, static_cast<int>(frames_in.size()))
-                                     : static_cast<int>(frames_in.size());
+  const int total = static_cast<int>(frames_in.size());
   result.frames.reserve(static_cast<size_t>(total));
-  FramePipeline pipeline(frames_in, total, vo.extractor(), o.skip_bad, o.pipelined);
+  FramePipeline pipeline(frames_in, vo.extractor(), c.skip_bad, c.pipelined);
   for (int i = 0; i < total; ++i) {
     LoadedFrame cur = pipeline.next();
-    const Timestamp t = frames_in[i].t_rgb;
+    const Timestamp t = frames_in[i]->t_rgb;
     VoFrameResult r = cur.ok ? vo.process_features(t, std::move(cur.features), cur.depth)
                              : vo.report_failure(t, PoseMeasurement::Status::ImageError, cur.error);
     r.stats.ms_decode = cur.ms_decode;
     result.frames.push_back(std::move(r));
     if (on_frame) on_frame(result.frames.back(), i, total);
   }
-  result.dataset_frames = static_cast<int>(frames_in.size());
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 
-VoRunResult run_visual_odometry(const VoRunOptions& o, const VoFrameCallback& on_frame) {
+VoRunResult run_visual_odometry(const RunConfig& c, const VoFrameCallback& on_frame) {
+  const CameraModel& camera = c.pipeline.camera;
   TumDatasetOptions dopt;
-  dopt.policy.skip_bad = o.skip_bad;
-  dopt.depth_scale = o.camera.depth_scale;
-  dopt.width = o.camera.width;
-  dopt.height = o.camera.height;
+  dopt.policy.skip_bad = c.skip_bad;
+  dopt.depth_scale = camera.depth_scale;
+  dopt.width = camera.width;
+  dopt.height = camera.height;
   const auto t0 = std::chrono::steady_clock::now();
-  TumDataset ds = load_tum_dataset(o.dataset, dopt);
-  VoRunResult result = run_visual_odometry_on(ds.frames, o, on_frame);
+  TumDataset ds = load_tum_dataset(c.dataset, dopt);
+  VoRunResult result = run_visual_odometry_on(ds.frames, c, on_frame);
   result.groundtruth = std::move(ds.groundtruth);
   result.unpaired_rgb = ds.unpaired_rgb;
   result.unpaired_depth = ds.unpaired_depth;

@@ -44,12 +44,25 @@ struct FusionOutput {
   double cpu_seconds = 0.0;                ///< time spent in the filter (no I/O)
 };
 
+/// Told as the run goes, so that a caller can write its results while they come (a run that stops keeps them).
+/// Each may be empty.
+struct FusionObserver {
+  std::function<void(Timestamp)> progress;            ///< about once per second of data
+  std::function<void(const StampedPose&)> body_pose;  ///< T_w_b at the start and after every IMU sample
+  /// After each measurement epoch: its report, the state right after it and the measurement's camera stamp.
+  std::function<void(const EpochReport&, const NavState&, Timestamp t_cam)> epoch;
+};
+
 /// Runs from x0 (x0.t inside the IMU span; samples before it are skipped) over the IMU log. Measurements must be
 /// sorted by t_cur; each is applied at t_cur + td. progress(t) is called about once per second of data (may be null).
 /// Throws std::runtime_error when the covariance loses positive definiteness (with the epoch's stamp).
 FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
                               const FusionOptions& options, const NavState& x0, const Mat15& P0,
                               const std::function<void(Timestamp)>& progress = {});
+/// The same, telling the observer as it goes.
+FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
+                              const FusionOptions& options, const NavState& x0, const Mat15& P0,
+                              const FusionObserver& observer);
 
 /// The default initial covariance: σ_p, σ_v, σ_att (rad) per axis, bias sigmas from the IMU parameters.
 Mat15 initial_covariance(double sigma_p, double sigma_v, double sigma_att, const ImuNoiseParams& imu);

@@ -1,7 +1,8 @@
-// TUM trajectory files (`t tx ty tz qx qy qz qw`, '#' header naming the frame): read and atomic write.
+// TUM trajectory files (`t tx ty tz qx qy qz qw`, '#' header naming the frame): read, atomic write, appending writer.
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,22 @@ TumTrajectory read_tum_trajectory(const std::filesystem::path& path, const TumRe
 /// Writes atomically (temp file + rename); header "# frame: <frame>" and stamps with 9 decimals.
 void write_tum_trajectory(const std::filesystem::path& path, const std::vector<StampedPose>& poses,
                           const std::string& frame, const std::string& comment = "");
+
+/// A TUM trajectory written as it comes: the header at construction, then one pose per append(), flushed each
+/// time, so that a run that stops (a bad frame, a crash) keeps every pose it had. Same text as write_tum_trajectory.
+/// Throws InputError when the file cannot be created or written, or a pose is not finite.
+class TumTrajectoryWriter {
+ public:
+  TumTrajectoryWriter(const std::filesystem::path& path, const std::string& frame, const std::string& comment = "");
+  void append(const StampedPose& pose);
+  int written() const { return written_; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+  int written_ = 0;
+};
 
 /// The double that the 9-decimal text of t parses to: what stamps_s would hold after a write/read round trip.
 double tum_stamp_seconds(Timestamp t);

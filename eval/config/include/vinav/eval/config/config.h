@@ -95,6 +95,12 @@ void read_pipeline(ConfigReader& reader, PipelineConfig& config);
 /// the shortest text that reads back to the same value), so a run folder can keep the exact config it ran with.
 std::string to_yaml(const PipelineConfig& config, bool comments = true);
 
+/// One sensor's file (config/cameras/, config/imus/, a calibration file) as text that its loader reads back to the
+/// same values (what a data set writes to describe itself: camera.yaml, imu.yaml, calibration.yaml).
+std::string to_yaml(const CameraModel& camera, bool comments = true);
+std::string to_yaml(const ImuNoiseParams& imu, bool comments = true);
+std::string to_yaml(const CameraImuCalibration& calibration, bool comments = true);
+
 /// FNV-1a 64-bit hash of the file's bytes as 16 lower-case hex digits (for summary.json). Throws InputError when
 /// the file cannot be read.
 std::string config_hash(const std::filesystem::path& file);

@@ -12,18 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "vinav/eval/config/run_config.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/estimation/graph/graph_options.h"
 
 namespace vinav {
 
-struct GraphRunOptions {
-  std::string smoother;  ///< "window", "batch" or "both"; empty = none
-  int window_size = 10;  ///< N keyframes of the window
-  bool IsValid(std::string* error) const;
-  bool window() const { return smoother == "window" || smoother == "both"; }
-  bool batch() const { return smoother == "batch" || smoother == "both"; }
-};
 
 /// Runs the asked smoothers from x0 / P0 over the measurements (those the filter applied) and writes their files
 /// into out_dir; returns summary.json["graph"]. Throws std::runtime_error when a solve is unusable or the problem is

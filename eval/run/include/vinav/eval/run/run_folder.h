@@ -1,4 +1,4 @@
-// The run folder of `vinav run`: frames.csv (appended, flushed per record), vo.tum and summary.json (atomic).
+// The run folder of `vinav run`: frames.csv (appended, flushed per record), the summary.json parts, progress bar.
 #pragma once
 
 #include <filesystem>
@@ -29,28 +29,25 @@ class FramesCsvWriter {
   std::ofstream out_;
 };
 
-/// An input file of a run, for summary.json.
-struct RunInput {
-  std::string role;                ///< "dataset", "rgb.txt", "config", "camera", ...
-  std::filesystem::path path;
-  bool hash = false;               ///< add the FNV-1a config hash (config files)
-};
-
 /// Median and 99th percentile (nearest rank) of each stage's ms over the frames, plus the frame rate.
 nlohmann::json stage_timings_json(const std::vector<VoFrameResult>& frames);
 
-/// summary.json of a VO run: inputs (with sizes and hashes), method and options, counts (frames, failed frames by
-/// reason, keyframes, skipped records), timings, metrics (given, may be null), vinav version, wall time.
-nlohmann::json vo_summary_json(const VoRunResult& run, const std::vector<RunInput>& inputs, const std::string& method,
-                               const VoRunOptions& options, const nlohmann::json& metrics);
+/// The inputs of a run for summary.json: data set files, IMU log, fixes, state file and every configuration
+/// source, each with its size, configuration files with their FNV-1a hash.
+nlohmann::json run_inputs_json(const RunConfig& config);
 
-/// ATE (SE(3) alignment, 0.02 s association) and RPE with a 1 s fixed delta of the run's trajectory against its
-/// groundtruth, as JSON {"ate": ..., "rpe_1s": ...}; null when there is no groundtruth or too few poses (the reason
-/// goes to *note).
-nlohmann::json vo_metrics_json(const VoRunResult& run, std::string* note = nullptr);
+/// The effective configuration for summary.json: {"pipeline": to_yaml of it (loads back to the same config),
+/// "run": the run's own settings (method, max_frames, skip_bad, drop_frames, ...)}.
+nlohmann::json run_config_json(const RunConfig& config);
 
-/// Writes vo.tum (T_w_c of the good frames, "# frame: camera") atomically.
-void write_vo_trajectory(const std::filesystem::path& path, const VoRunResult& run, const std::string& comment);
+/// The VO part of summary.json: method, counts (frames, failed frames by reason, keyframes, dropped frames,
+/// skipped records), timings.
+nlohmann::json vo_summary_json(const VoRunResult& run, const RunConfig& config);
+
+/// ATE (SE(3) alignment, 0.02 s association) and RPE with a 1 s fixed delta of a trajectory against the
+/// groundtruth, as JSON {"ate": ..., "rpe_1s": ...}; null when there are too few poses (the reason goes to *note).
+nlohmann::json trajectory_metrics_json(const TumTrajectory& groundtruth, const std::vector<StampedPose>& estimate,
+                                       std::string* note = nullptr);
 
 /// A one-line progress bar on stderr: "[=====>    ] 120/300 frames  4.2 fps  ETA 43 s", redrawn at most 10×/s.
 class ProgressBar {

@@ -13,6 +13,7 @@
 #include "fusion_options.h"
 #include "vinav/eval/config/run_config.h"
 #include "vinav/eval/report/fusion_plot.h"
+#include "vinav/eval/report/trajectory_plot.h"
 #include "vinav/eval/run/run_folder.h"
 #include "vinav/eval/run/run_pipeline.h"
 
@@ -91,6 +92,19 @@ void print_metrics(const char* what, const nlohmann::json& metrics) {
   }
 }
 
+/// trajectory.png: truth, VO, fused (when fused), the --drop-frames outages.
+void plot_trajectory(const RunConfig& c, const RunOutput& out, const std::filesystem::path& png) {
+  TrajectoryPlotData d;
+  d.truth = out.vo->groundtruth->poses;
+  d.vo = out.vo->trajectory();
+  if (out.fusion) d.fused = out.fusion->fused_frames;
+  for (const TimeWindow& w : c.drop_frames)
+    d.outages.emplace_back(out.vo->first_frame_t + static_cast<Timestamp>(w.t0_s * 1e9),
+                           out.vo->first_frame_t + static_cast<Timestamp>(w.t1_s * 1e9));
+  d.title = "vinav run: " + c.dataset.filename().string() + ", method " + c.method + (out.fusion ? ", fused" : "");
+  plot_trajectory_topdown(png, d);
+}
+
 void run_command(RunCliOptions& o) {
   const Messages say{o.quiet};
   const RunConfig config = build_config(o);
@@ -127,6 +141,7 @@ void run_command(RunCliOptions& o) {
     plot_filter_epochs(dir / "filter.png", out.fusion->epoch_reports, out.fusion->plot_title);
     print_metrics("fused_frames.tum: ", out.fused_metrics);
   }
+  if (out.vo && out.vo->groundtruth) plot_trajectory(config, out, dir / "trajectory.png");
   say("wrote " + o.out);
 }
 

@@ -127,6 +127,7 @@ TEST_F(RunOnSimWorld, DroppedFramesAreAVisualOutage) {
   EXPECT_EQ(s["counts"]["frames"], 6);
   EXPECT_EQ(read_tum_trajectory(out / "vo.tum").poses.size(), 6u);
   EXPECT_EQ(s["config"]["run"]["drop_frames_s"].size(), 2u);
+  EXPECT_TRUE(fs::file_size(out / "trajectory.png") > 10000);  // truth, VO, fused, outages (looked at by eye)
   const auto& counts = s["fusion"]["counts"];
   EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 6) << counts.dump();
   EXPECT_NE(vinav("run --dataset " + world().string() + " --drop-frames 3:1 --out " + out.string()).err.find("3:1"),

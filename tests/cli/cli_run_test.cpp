@@ -67,6 +67,7 @@ TEST(CliRun, WritesTheRunFolderAndPrintsMetrics) {
   EXPECT_GE(s["timings"]["ms_total"]["p99"].get<double>(), s["timings"]["ms_total"]["median"].get<double>());
   EXPECT_LT(s["metrics"]["ate"]["trans_m"]["rmse"].get<double>(), 0.01);
   EXPECT_GT(s["wall_time_s"].get<double>(), 0.0);
+  EXPECT_TRUE(std::filesystem::exists(dir / "trajectory.png"));  // groundtruth present: the top-down plot
   std::filesystem::remove_all(dir);
 }
 

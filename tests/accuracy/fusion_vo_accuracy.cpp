@@ -168,12 +168,9 @@ std::vector<VoFrameResult> run_vo(const Inputs& in, const fs::path& dir) {
   const fs::path cache = dir / "vo_frames.txt";
   const char* use_cache = std::getenv("VINAV_FUSION_CACHE");
   if (use_cache && std::string(use_cache) == "1" && fs::exists(cache)) return load_frames(cache);
-  VoRunOptions o;
+  RunConfig o = default_run_config("default");
   o.dataset = in.dataset;
-  o.camera = load_camera(config_file("cameras/tum_fr1.yaml"));
-  const VoRunConfig c = default_vo_run_config("default");
-  o.features = c.features;
-  o.vo = c.vo;
+  o.pipeline.camera = load_camera(config_file("cameras/tum_fr1.yaml"));
   const VoRunResult r = run_visual_odometry(o);
   fs::create_directories(dir);
   save_frames(cache, r.frames);
@@ -217,10 +214,12 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   fo.filter.q_scale = v.q_scale;
   fo.coupling.mode = v.coupling;
   fo.coupling.td_s = in.calibration.td_s;
-  FusionCliOptions cli;
-  cli.imu_path = in.imu.string();
-  cli.base = fo;
-  cli.quiet = true;
+  RunConfig cli = default_run_config();
+  cli.imu = in.imu;
+  cli.pipeline.fusion = fo;
+  cli.pipeline.imu = fo.filter.imu;
+  cli.pipeline.calibration = in.calibration;
+  sync_run_config(cli);
   std::vector<PoseMeasurement> m;
   for (const VoFrameResult& f : frames) {
     if (v.coupling == CouplingOptions::Mode::Relative) {
@@ -231,7 +230,7 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
     // Every VO covariance is linear in the frame-to-keyframe ones, so a variance factor scales them all alike.
     if (!m.empty()) m.back().cov *= v.r_scale * extra_scale();
   }
-  const FusionRunSummary s = run_fusion(cli, out, &m, in.calibration);
+  const FusionRunSummary s = run_fusion(cli, out, &m);
   Fused r;
   r.ate_cm = ate_cm(in.groundtruth, read_tum_trajectory(out / "fused_frames.tum").poses);
   r.nis = s.nis_mean;

@@ -12,6 +12,7 @@
 #include "cli_command.h"
 #include "commands.h"
 #include "vinav/eval/config/config.h"
+#include "vinav/eval/config/run_config.h"
 #include "vinav/eval/run/fusion_run.h"
 #include "vinav/eval/run/live_run.h"
 #include "vinav/eval/run/vo_run.h"
@@ -29,7 +30,7 @@ extern "C" void on_stop_signal(int) { g_stop_requested.store(true); }
 struct LiveCliOptions {
   bool kinect = false;
   int kinect_index = 0;
-  std::string imu, config, out, method;
+  std::string imu, config, out, method, calibration;
   bool record = false, quiet = false, csv_host_stamps = false;
   int max_frames = 0, queue = 2, pair_gap_ms = 20;
   double duration_s = 0, max_lag_s = 2.0;
@@ -41,29 +42,31 @@ void run_live_command(const LiveCliOptions& a) {
   ko.device_index = a.kinect_index;
   ko.max_pair_gap = std::chrono::milliseconds(a.pair_gap_ms);
   LiveRunOptions ro;
-  VoRunConfig config = default_vo_run_config(a.method.empty() ? "default" : a.method);
-  if (!a.config.empty()) config = load_vo_run_config(a.config, a.method);
+  // The same loader as `vinav run` (defaults, --config, --calibration, --method), so that `vinav run --dataset` on
+  // the recording, which carries the camera and calibration files, reproduces the live trajectory.
+  RunConfigFiles files;
+  files.pipeline = a.config;
+  files.calibration = a.calibration;
+  files.method = a.method;
+  const RunConfig config = load_run_config(files);
+  if (!a.imu.empty() && !config.has_calibration)
+    throw std::invalid_argument(
+        "key 'calibration': fusing the Kinect with an IMU needs the camera-IMU calibration" +
+        (a.config.empty() ? std::string() : " (" + a.config + " has none)") +
+        ": give --calibration FILE, or --calibration identity");
+  const PipelineConfig& p = config.pipeline;
   // The colour camera: the Kinect v1 calibration's, or the pipeline file's camera (registration targets it).
-  if (config.has_camera) ko.calibration.rgb = config.camera;
+  if (config.has_camera) ko.calibration.rgb = p.camera;
   ro.pipeline.camera = ko.calibration.rgb;
-  ro.pipeline.features = config.features;
-  ro.pipeline.vo = config.vo;
-  // The filter exactly as `vinav run` would set it up from the same pipeline file (or from its defaults), so that
-  // `vinav run --dataset` on the recording reproduces the live trajectory.
-  FusionCliOptions fusion_flags;
-  if (!a.config.empty()) {
-    fusion_flags.base = config.fusion;
-    fusion_flags.base_alignment = config.alignment;
-  }
-  ro.pipeline.fusion = fusion_flags.effective();
-  ro.pipeline.fusion.coupling.T_b_c = config.calibration.T_b_c;
-  ro.pipeline.fusion.coupling.td_s = config.calibration.td_s;
+  ro.pipeline.features = p.features;
+  ro.pipeline.vo = p.vo;
+  ro.pipeline.fusion = p.fusion;  // its coupling carries the calibration (load_run_config keeps them equal)
   ro.pipeline.fusion.zupt = false;
   ro.pipeline.fusion.smooth = false;
-  ro.pipeline.alignment = fusion_flags.base_alignment ? *fusion_flags.base_alignment : AlignmentOptions{};
+  ro.pipeline.alignment = p.alignment;
+  ro.calibration = p.calibration;
   ro.pipeline.frame_queue = static_cast<std::size_t>(a.queue);
   ro.pipeline.max_lag_s = a.max_lag_s;
-  ro.calibration = config.calibration;
   ro.out = a.out;
   ro.record = a.record;
   ro.max_frames = a.max_frames;
@@ -164,6 +167,8 @@ void add_live_command(CLI::App& app) {
                   "pipeline YAML (camera, calibration, imu, features, vo, filter, coupling, alignment)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--method", o->method, "VO preset (as vinav run --method)");
+  cmd->add_option("--calibration", o->calibration,
+                  "camera-IMU calibration: a calibration YAML, or 'identity' (needed with --imu unless --config has one)");
   cmd->add_option("--out", o->out, "run folder (created)")->required();
   cmd->add_flag("--record", o->record, "also record everything that comes in to OUT/recording (TUM layout + imu.csv)");
   cmd->add_option("--frames", o->max_frames, "stop after N camera frames (0: until stopped)")

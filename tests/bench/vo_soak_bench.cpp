@@ -58,14 +58,12 @@ int main(int argc, char** argv) {
     f.t_rgb = f.t_depth = static_cast<Timestamp>(k) * 1000000000LL / 30;  // 30 Hz stamps
     frames.push_back(f);
   }
-  VoRunOptions o;
-  o.camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
-  const VoRunConfig c = default_vo_run_config("default");
-  o.features = c.features;
-  o.vo = c.vo;
-  if (max_keyframes >= 0) o.vo.max_keyframes = max_keyframes;
+  RunConfig o = default_run_config("default");
+  o.pipeline.camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
+  o.has_camera = true;
+  if (max_keyframes >= 0) o.pipeline.vo.max_keyframes = max_keyframes;
   std::printf("vo_soak_bench: %d frames (fr1_xyz forwards and backwards), method default, max_keyframes %d, "
-              "%zu bytes of run result per frame\n", n_frames, o.vo.max_keyframes, sizeof(VoFrameResult));
+              "%zu bytes of run result per frame\n", n_frames, o.pipeline.vo.max_keyframes, sizeof(VoFrameResult));
   std::printf("%8s %10s %10s %10s %8s %14s %16s\n", "frames", "VmRSS MiB", "VmHWM MiB", "keyframes", "failed",
               "wall ms/frame", "median ms_total");
   using Clock = std::chrono::steady_clock;

@@ -82,24 +82,25 @@ TEST(LivePipeline, DISABLED_OnlineEqualsOfflineForVoAndFusion) {
   ASSERT_GE(l.frames.size(), 20u);
 
   // Offline: `vinav run --dataset ... --imu ...` as library calls.
-  VoRunOptions ro;
-  ro.dataset = sim_world();
-  ro.camera = sim::simulated_kinect_v1();
-  const VoRunResult offline_vo = run_visual_odometry(ro);
+  RunConfig rc = default_run_config();
+  rc.dataset = sim_world();
+  rc.imu = sim_world() / "imu.csv";
+  rc.pipeline.camera = sim::simulated_kinect_v1();
+  rc.has_camera = true;
+  rc.pipeline.imu = sim::xsens_mti_noise();
+  rc.pipeline.fusion = fusion_options();
+  rc.pipeline.calibration.T_b_c = sim::default_T_b_c();
+  rc.has_calibration = true;
+  sync_run_config(rc);
+  const VoRunResult offline_vo = run_visual_odometry(rc);
   const fs::path out = sim_world() / "offline_run";
-  FusionCliOptions cli;
-  cli.imu_path = (sim_world() / "imu.csv").string();
-  cli.base = fusion_options();
-  cli.quiet = true;
-  CameraImuCalibration calib;
-  calib.T_b_c = sim::default_T_b_c();
   const std::vector<PoseMeasurement> meas = offline_vo.absolute_measurements();
-  run_fusion(cli, out, &meas, calib);
+  run_fusion(rc, out, &meas);
   const TumTrajectory offline_fused = read_tum_trajectory(out / "fused.tum");
 
   // Online.
   LivePipelineOptions o;
-  o.camera = ro.camera;
+  o.camera = rc.pipeline.camera;
   o.frame_queue = 1000;  // nothing dropped: the comparison needs every frame
   o.fuse = true;
   o.fusion = fusion_options();

@@ -74,10 +74,7 @@ void push_live(LivePipeline& p, const Loaded& l) {
   p.finish();
 }
 
-// Disabled: since the offline fusion applies a measurement at the filter's first stamp (fusion.cpp, the VO anchor
-// fix), the live pipeline's fused trajectory differs from the offline one by up to 4.8 cm on this world; the VO part
-// still agrees. The live pipeline must take the same start rule before this test is enabled again.
-TEST(LivePipeline, DISABLED_OnlineEqualsOfflineForVoAndFusion) {
+TEST(LivePipeline, OnlineEqualsOfflineForVoAndFusion) {
   const Loaded l = load_world();
   ASSERT_GE(l.frames.size(), 20u);
 

@@ -262,7 +262,9 @@ struct LivePipeline::Impl {
     started = true;
     init_buffer.clear();
     init_buffer.shrink_to_fit();
-    while (!ready.empty() && coupling.imu_stamp(ready.front()) <= x0.t) {
+    // As run_loose_fusion: measurements before the start are not used; one at the start itself is applied there
+    // (run_lagged_filter does it: the filter stands at x0.t), with VO the anchor before the SINS has drifted.
+    while (!ready.empty() && coupling.imu_stamp(ready.front()) < x0.t) {
       ready.pop_front();
       ++counts.measurements_before_start;
     }
@@ -290,10 +292,10 @@ struct LivePipeline::Impl {
       while (!ready.empty() && coupling.imu_stamp(ready.front()) <= s.t) {
         const PoseMeasurement& m = ready.front();
         const Timestamp stamp = coupling.imu_stamp(m);
-        if (stamp <= lagged->time()) {
+        if (stamp < lagged->time()) {
           ++counts.measurements_too_late;
         } else {
-          lagged->propagate_to(stamp, s);
+          if (stamp > lagged->time()) lagged->propagate_to(stamp, s);
           const EpochReport r = coupling.apply(*lagged, m);
           if (r.covariance != EpochReport::CovarianceStatus::Ok)
             throw std::runtime_error("filter covariance lost positive definiteness at t = " +

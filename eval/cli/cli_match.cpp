@@ -1,6 +1,5 @@
 // `vinav match`: features and matches on two frames in the form of the paper's Tables 1/2, RANSAC inliers when
 // depth is given, and a side-by-side match image.
-#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <opencv2/features2d.hpp>
@@ -13,10 +12,7 @@
 #include "cli_command.h"
 #include "commands.h"
 #include "vinav/eval/config/config.h"
-#include "vinav/frontend/camera_geometry.h"
-#include "vinav/frontend/feature_factory.h"
-#include "vinav/frontend/matching.h"
-#include "vinav/frontend/ransac.h"
+#include "vinav/eval/report/match_pair.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/camera.h"
 
@@ -33,10 +29,6 @@ struct MatchCliOptions {
   bool mutual = false;
   bool quiet = false;
 };
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 cv::Mat read_colour(const std::string& path) {
   cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
@@ -58,64 +50,17 @@ cv::Mat read_depth(const std::string& path, const CameraModel& cam, const cv::Si
   return m;
 }
 
-struct Column {
-  std::string name;
-  FeatureSet a, b;
-  std::vector<cv::DMatch> matches;
-  double ms_match = 0, ms_ransac = 0;
-  bool has_ransac = false;
-  RansacResult ransac;
-  int with_depth = 0;
-};
+using Column = MatchPairResult;
 
 Column run_method(const MatchCliOptions& o, const std::string& method, const cv::Mat& im1, const cv::Mat& im2,
                   const cv::Mat& d1, const cv::Mat& d2, const CameraModel& cam) {
-  FeatureOptions fo;
-  fo.method = method;
-  fo.preprocessing = o.preprocessing;
-  if (o.max_features > 0) {
-    fo.detector.max_keypoints = o.max_features;
-    fo.opencv.max_features = o.max_features;
-  }
-  std::string why;
-  if (!fo.IsValid(&why)) throw std::invalid_argument(why);
-  const auto ex = make_feature_extractor(fo);
-  Column c;
-  c.name = ex->name();
-  c.a = ex->extract(im1);
-  c.b = ex->extract(im2);
-  MatchOptions mo;
+  MatchPairOptions mo;
+  mo.method = method;
+  mo.preprocessing = o.preprocessing;
+  mo.max_features = o.max_features;
   mo.ratio = o.ratio;
-  mo.mutual_check = o.mutual;
-  auto t0 = std::chrono::steady_clock::now();
-  c.matches = match_features(c.a, c.b, mo);
-  c.ms_match = ms_since(t0);
-  if (!d1.empty()) {
-    t0 = std::chrono::steady_clock::now();
-    const auto g1 = compute_keypoint_geometry(c.a.keypoints, d1, cam);
-    const auto g2 = compute_keypoint_geometry(c.b.keypoints, d2, cam);
-    std::vector<Vec3> x1, x2;
-    std::vector<double> sigma;
-    std::vector<int> idx;
-    for (size_t i = 0; i < c.matches.size(); ++i) {
-      const auto& p = g1[c.matches[i].queryIdx];
-      const auto& q = g2[c.matches[i].trainIdx];
-      if (!p.has_depth || !q.has_depth) continue;
-      x1.push_back(p.x_c);
-      x2.push_back(q.x_c);
-      sigma.push_back(std::sqrt(p.sigma_z * p.sigma_z + q.sigma_z * q.sigma_z));
-      idx.push_back(static_cast<int>(i));
-    }
-    c.with_depth = static_cast<int>(x1.size());
-    c.ransac = ransac_rigid_motion(x1, x2, sigma);  // T_1_2: x1 = T·x2
-    // Expand the per-pair inlier flags to per-match flags (matches without depth are not inliers).
-    std::vector<char> per_match(c.matches.size(), 0);
-    for (size_t j = 0; j < idx.size() && j < c.ransac.inlier.size(); ++j) per_match[idx[j]] = c.ransac.inlier[j];
-    c.ransac.inlier = per_match;
-    c.ms_ransac = ms_since(t0);
-    c.has_ransac = true;
-  }
-  return c;
+  mo.mutual = o.mutual;
+  return match_image_pair(mo, im1, im2, d1, d2, cam);
 }
 
 std::string fmt_change(double ours, double theirs) {
@@ -155,9 +100,7 @@ void print_table(const std::vector<Column>& cols) {
   row("time describe (ms, 2 images)", [](const Column& c) { return c.a.ms_describe + c.b.ms_describe; }, "%.1f");
   row("time match (ms)", [](const Column& c) { return c.ms_match; }, "%.1f");
   if (cols[0].has_ransac) row("time RANSAC (ms)", [](const Column& c) { return c.ms_ransac; }, "%.1f");
-  row("time total (ms)", [](const Column& c) {
-    return c.a.ms_detect + c.b.ms_detect + c.a.ms_describe + c.b.ms_describe + c.ms_match + c.ms_ransac;
-  }, "%.1f");
+  row("time total (ms)", [](const Column& c) { return c.ms_total(); }, "%.1f");
   for (const auto& c : cols)
     if (c.has_ransac && c.ransac.measurement.status != PoseMeasurement::Status::Ok)
       std::printf("%s: RANSAC failed: %s\n", c.name.c_str(), c.ransac.measurement.reason.c_str());

@@ -13,6 +13,7 @@
 
 #include "cli_command.h"
 #include "commands.h"
+#include "shared_data.h"
 #include "vinav/eval/report/slam_report.h"
 #include "vinav/sensors/errors.h"
 
@@ -37,24 +38,6 @@ struct SlamArgs {
   int trace_run = 0;
   double window_s = 10.0;
 };
-
-/// The bailey_slam folder: --data, else $VINAV_SHARED_DATA/bailey_slam, else ../shared/data next to the checkout
-/// that built this executable (<checkout>/<build>/vinav), else ../shared/data from the working directory.
-std::filesystem::path find_data_dir(const std::string& given, const std::string& sub) {
-  namespace fs = std::filesystem;
-  if (!given.empty()) return given;
-  std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("VINAV_SHARED_DATA")) candidates.push_back(fs::path(env) / sub);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(exe.parent_path().parent_path().parent_path() / "shared" / "data" / sub);
-  candidates.push_back(fs::path("..") / "shared" / "data" / sub);
-  for (const auto& c : candidates)
-    if (fs::is_directory(c, ec)) return c;
-  std::string tried;
-  for (const auto& c : candidates) tried += " " + c.string();
-  throw InputError(sub, 0, "data folder not found (tried:" + tried + "); pass it with --data / --tables");
-}
 
 void run_slam(const SlamArgs& a) {
   const std::filesystem::path bailey = find_data_dir(a.data, "bailey_slam");

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace vinav::cli {
 
@@ -13,5 +14,7 @@ void add_live_command(CLI::App& app);            ///< vinav live: Kinect + IMU l
 void add_simulate_world_command(CLI::App& simulate);  ///< vinav simulate world
 void add_simulate_imu_command(CLI::App& simulate);    ///< vinav simulate imu
 void add_simulate_slam_command(CLI::App& simulate);   ///< vinav simulate slam
+/// vinav experiment paper | merge; command_line is quoted in the report.
+void add_experiment_command(CLI::App& app, const std::string& command_line);
 
 }  // namespace vinav::cli

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
   vinav::cli::add_simulate_world_command(*simulate);
   vinav::cli::add_simulate_imu_command(*simulate);
   vinav::cli::add_simulate_slam_command(*simulate);
+  std::string command_line = "vinav";
+  for (int i = 1; i < argc; ++i) command_line += std::string(" ") + argv[i];
+  vinav::cli::add_experiment_command(app, command_line);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

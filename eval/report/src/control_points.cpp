@@ -91,7 +91,7 @@ bool planar_position_at(const std::vector<StampedPose>& poses, Timestamp t, Eige
 }
 
 ControlPointTable evaluate_control_points(const std::vector<ControlPointPass>& passes,
-                                          const std::vector<StampedPose>& estimate) {
+                                          const std::vector<StampedPose>& estimate, Timestamp hold_ns) {
   ControlPointTable table;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   double dist = 0;
@@ -100,6 +100,10 @@ ControlPointTable evaluate_control_points(const std::vector<ControlPointPass>& p
     ControlPointRow row;
     row.pass = p;
     row.has_estimate = planar_position_at(estimate, p.t, &row.estimate);
+    if (!row.has_estimate && !estimate.empty() && p.t > estimate.back().t && p.t - estimate.back().t <= hold_ns) {
+      row.estimate = estimate.back().p.head<2>();
+      row.has_estimate = true;
+    }
     if (row.has_estimate) {
       row.abs_error = (row.estimate - p.truth).cwiseAbs();
       sum += row.abs_error;

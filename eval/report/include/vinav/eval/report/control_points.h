@@ -52,9 +52,10 @@ struct ControlPointTable {
   int missing = 0;               ///< rows without an estimate
 };
 
-/// The estimate (sorted by t) at each pass.
+/// The estimate (sorted by t) at each pass. A pass up to hold_ns after the estimate's last stamp takes its last
+/// position (a 1 Hz camera's last frame may precede the end of the true run by up to one period).
 ControlPointTable evaluate_control_points(const std::vector<ControlPointPass>& passes,
-                                          const std::vector<StampedPose>& estimate);
+                                          const std::vector<StampedPose>& estimate, Timestamp hold_ns = 0);
 
 /// Linear interpolation of the planar position of a sorted trajectory at t; false outside its span.
 bool planar_position_at(const std::vector<StampedPose>& poses, Timestamp t, Eigen::Vector2d* xy);

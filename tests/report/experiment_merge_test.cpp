@@ -67,6 +67,7 @@ nlohmann::json synthetic_job(const ExperimentJob& job, const JobContext&) {
                       {"mean_abs", {t.mean_abs_error.x(), t.mean_abs_error.y()}}, {"mean_dist_m", t.mean_distance_m},
                       {"ate_m", off.norm()}, {"rpe_m", 0.001 * (e + 1)}, {"nis_mean", 6.0}, {"lambda_mean", 1.0},
                       {"series", planar_series(estimate, 10, 0)}};
+    est[spec.name]["series"]["err"] = std::vector<double>(est[spec.name]["series"]["t"].size(), off.norm());
     ++e;
   }
   r["frontends"]["default"] = {{"vo", {{"frames", 10}, {"failed", job.seed - 1}}}, {"estimators", est}};

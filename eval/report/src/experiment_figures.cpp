@@ -42,21 +42,26 @@ std::vector<Eigen::Vector2d> series_xy(const nlohmann::json& s, const char* a, c
   return out;
 }
 
-void bounds(const std::vector<Curve>& curves, double* x0, double* x1, double* y0, double* y1) {
+// The box around every point; false when there is none (nothing to plot).
+bool bounds(const std::vector<Curve>& curves, double* x0, double* x1, double* y0, double* y1) {
   *x0 = *y0 = std::numeric_limits<double>::max();
   *x1 = *y1 = std::numeric_limits<double>::lowest();
+  bool any = false;
   for (const Curve& c : curves)
     for (const auto& p : c.pts) {
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
       *x0 = std::min(*x0, p.x()), *x1 = std::max(*x1, p.x());
       *y0 = std::min(*y0, p.y()), *y1 = std::max(*y1, p.y());
+      any = true;
     }
+  return any;
 }
 
 // A planar map with equal scales, the curves, and numbered control points.
-void plot_map(const std::filesystem::path& png, const std::vector<Curve>& curves,
+bool plot_map(const std::filesystem::path& png, const std::vector<Curve>& curves,
               const std::vector<Eigen::Vector2d>& control, const std::string& title) {
   double x0, x1, y0, y1;
-  bounds(curves, &x0, &x1, &y0, &y1);
+  if (!bounds(curves, &x0, &x1, &y0, &y1)) return false;
   const double pad = 0.08 * std::max({x1 - x0, y1 - y0, 0.5});
   x0 -= pad, x1 += pad, y0 -= pad, y1 += pad;
   const int plot_w = 640;
@@ -82,13 +87,14 @@ void plot_map(const std::filesystem::path& png, const std::vector<Curve>& curves
   for (const Curve& c : curves) items.emplace_back(c.label, c.colour);
   legend(img, {80, plot_h + 75}, items);
   save_png(png, img);
+  return true;
 }
 
 // Curves of y over t.
-void plot_time(const std::filesystem::path& png, const std::vector<Curve>& curves, const std::string& ylabel,
+bool plot_time(const std::filesystem::path& png, const std::vector<Curve>& curves, const std::string& ylabel,
                const std::string& title, double y_floor = 0.0) {
   double x0, x1, y0, y1;
-  bounds(curves, &x0, &x1, &y0, &y1);
+  if (!bounds(curves, &x0, &x1, &y0, &y1)) return false;
   if (!(x1 > x0)) x1 = x0 + 1;
   y0 = std::min(y0, y_floor);
   if (!(y1 > y0)) y1 = y0 + 1;
@@ -102,6 +108,7 @@ void plot_time(const std::filesystem::path& png, const std::vector<Curve>& curve
   for (const Curve& c : curves) items.emplace_back(c.label, c.colour);
   legend(img, {80, h + 75}, items);
   save_png(png, img);
+  return true;
 }
 
 }  // namespace
@@ -125,16 +132,12 @@ std::vector<std::string> write_experiment_figures(const MergedOutcomes& m, const
         lambda.push_back({e.label, estimator_colour(e.name), series_xy((*x)["lambda"], "t", "v")});
     }
     const std::string what = fmt::format("{} path, seed {}, default front end", sc, seed);
-    plot_map(dir / (sc + "_trajectory.png"), map, paper_control_waypoints(sc), what + ", control points numbered");
-    written.push_back(sc + "_trajectory.png");
-    if (!err.empty()) {
-      plot_time(dir / (sc + "_error.png"), err, "planar error [m]", "position error over time, " + what);
+    if (plot_map(dir / (sc + "_trajectory.png"), map, paper_control_waypoints(sc), what + ", control points numbered"))
+      written.push_back(sc + "_trajectory.png");
+    if (plot_time(dir / (sc + "_error.png"), err, "planar error [m]", "position error over time, " + what))
       written.push_back(sc + "_error.png");
-    }
-    if (!lambda.empty()) {
-      plot_time(dir / (sc + "_lambda.png"), lambda, "fading factor", "AFEKF fading factor over time, " + what, 1.0);
+    if (plot_time(dir / (sc + "_lambda.png"), lambda, "fading factor", "AFEKF fading factor over time, " + what, 1.0))
       written.push_back(sc + "_lambda.png");
-    }
   }
   if (const nlohmann::json* r = job_result(m, "fr1-fusion"); r && !(*r)["runs"].empty()) {
     std::vector<Curve> map = {{"truth (mocap)", kBlack, series_xy((*r)["truth"], "x", "y")}};
@@ -143,8 +146,8 @@ std::vector<std::string> write_experiment_figures(const MergedOutcomes& m, const
       if (x.value("ok", false))
         map.push_back({x["label"].get<std::string>(), estimator_colour(name), series_xy(x["series"], "x", "y")});
     }
-    plot_map(dir / "fr1_xyz_trajectory.png", map, {}, "real fr1_xyz, semi-real IMU (seed 1), x-y");
-    written.push_back("fr1_xyz_trajectory.png");
+    if (plot_map(dir / "fr1_xyz_trajectory.png", map, {}, "real fr1_xyz, semi-real IMU (seed 1), x-y"))
+      written.push_back("fr1_xyz_trajectory.png");
   }
   return written;
 }

@@ -2,6 +2,7 @@
 #include "vinav/eval/report/experiment_jobs.h"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -163,15 +164,21 @@ class JobProgress {
     notes_.erase(std::remove_if(notes_.begin(), notes_.end(), [&](const auto& n) { return n.first == id; }),
                  notes_.end());
     last_draw_ = -1;
+    if (enabled_ && !tty_) {  // a log file: one line per job, not a redrawn bar
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      std::cerr << fmt::format("vinav experiment: {}/{} jobs, {} {} ({:.0f} s)\n", done_, jobs_, id,
+                               ok ? "done" : "FAILED", t)
+                << std::flush;
+    }
     draw();
   }
   void finish() {
-    if (enabled_) std::cerr << "\n";
+    if (enabled_ && tty_) std::cerr << "\n";
   }
 
  private:
   void draw() {
-    if (!enabled_) return;
+    if (!enabled_ || !tty_) return;
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     if (last_draw_ >= 0 && t - last_draw_ < 0.2) return;
     last_draw_ = t;
@@ -186,6 +193,7 @@ class JobProgress {
   }
   int total_, jobs_;
   bool enabled_;
+  bool tty_ = ::isatty(STDERR_FILENO) == 1;  // redraw a bar only on a terminal
   std::chrono::steady_clock::time_point start_;
   std::mutex mutex_;
   std::vector<std::pair<std::string, std::string>> notes_;

@@ -10,6 +10,7 @@
 #include "vinav/eval/report/match_pair.h"
 #include "vinav/eval/report/slam_report.h"
 #include "vinav/eval/run/run_folder.h"
+#include "vinav/sensors/tum_trajectory.h"
 #include "vinav/frontend/rgbd_images.h"
 #include "vinav/sensors/camera.h"
 #include "vinav/sensors/errors.h"
@@ -80,18 +81,16 @@ nlohmann::json run_fr1_job(const ExperimentJob&, const JobContext& ctx) {
   const TumDataset ds = load_fr1(ctx);
   if (!ds.groundtruth) throw InputError(ds.root / "groundtruth.txt", 0, "fr1_xyz needs its groundtruth");
   // VO on the first frames.
-  const VoRunConfig cfg = default_vo_run_config("default");
-  VoRunOptions ro;
+  RunConfig ro = default_run_config("default");
   ro.dataset = ds.root;
-  ro.camera = tum_fr1_camera("tum_fr1 (built in)");
-  ro.features = cfg.features;
-  ro.vo = cfg.vo;
+  ro.pipeline.camera = tum_fr1_camera("tum_fr1 (built in)");
+  ro.has_camera = true;
   ro.max_frames = ctx.settings.fr1_frames;
   ro.pipelined = ctx.threads > 1;
   const VoRunResult vo = run_visual_odometry(ro, [&](const VoFrameResult&, int i, int n) {
     if (ctx.status) ctx.status(fmt::format("VO {}/{}", i + 1, n));
   });
-  write_vo_trajectory(ctx.dir / "vo.tum", vo, "vinav visual odometry on fr1_xyz, method default, T_w_c");
+  write_tum_trajectory(ctx.dir / "vo.tum", vo.trajectory(), "camera", "vinav visual odometry on fr1_xyz, method default");
   if (vo.frames.size() < 2) throw std::runtime_error("fr1_xyz: fewer than two frames processed");
   const Timestamp t_first = vo.frames.front().t, t_last = vo.frames.back().t;
 

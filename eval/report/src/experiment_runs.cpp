@@ -136,21 +136,21 @@ nlohmann::json run_estimator(const EstimatorSpec& spec, const EstimatorInputs& i
       for (const StampedPose& c : camera) body.push_back(to_stamped(c.t, to_pose(c) * T_c_b));
       body = anchor_at_start(body, in.truth_body, StartAnchor::Se3);
     } else {
-      FusionOptions fo;
-      fo.filter.imu = in.imu;
+      RunConfig rc = default_run_config();
+      rc.imu = in.imu_csv;
+      rc.pipeline.imu = in.imu;
+      rc.pipeline.calibration = in.calibration;
+      rc.has_calibration = true;
+      FusionOptions& fo = rc.pipeline.fusion;
       if (!parse_fading_mode(spec.fading, &fo.filter.fading.mode))
         throw std::invalid_argument("unknown fading '" + spec.fading + "'");
       if (!parse_coupling_mode(spec.coupling, &fo.coupling.mode))
         throw std::invalid_argument("unknown coupling '" + spec.coupling + "'");
-      fo.coupling.td_s = in.calibration.td_s;
-      FusionCliOptions cli;
-      cli.imu_path = in.imu_csv.string();
-      cli.quiet = true;
-      cli.base = fo;
+      sync_run_config(rc);
       const std::vector<PoseMeasurement> meas = fo.coupling.mode == CouplingOptions::Mode::Relative
                                                     ? in.vo->relative_measurements()
                                                     : in.vo->absolute_measurements();
-      const FusionRunSummary s = run_fusion(cli, dir, &meas, in.calibration);
+      const FusionRunSummary s = run_fusion(rc, dir, &meas);
       body = anchor_at_start(read_tum_trajectory(dir / "fused.tum").poses, in.truth_body, StartAnchor::PositionYaw);
       camera = read_tum_trajectory(dir / "fused_frames.tum").poses;
       j["nis_mean"] = s.nis_mean;

@@ -68,19 +68,17 @@ nlohmann::json run_sim_job(const ExperimentJob& job, const JobContext& ctx) {
   for (const std::string& frontend : ctx.settings.frontends) {
     const fs::path dir = ctx.dir / frontend;
     fs::create_directories(dir);
-    const VoRunConfig cfg = default_vo_run_config(frontend);
-    VoRunOptions ro;
+    RunConfig ro = default_run_config(frontend);
     ro.dataset = world;
-    ro.camera = wo.camera;
-    ro.features = cfg.features;
-    ro.vo = cfg.vo;
+    ro.pipeline.camera = wo.camera;
+    ro.has_camera = true;
     ro.pipelined = ctx.threads > 1;
     FramesCsvWriter csv(dir / "frames.csv");
     const VoRunResult vo = run_visual_odometry(ro, [&](const VoFrameResult& f, int i, int n) {
       csv.append(f);
       status(fmt::format("{} VO {}/{}", frontend, i + 1, n));
     });
-    write_vo_trajectory(dir / "vo.tum", vo, "vinav visual odometry, method " + frontend + ", T_w_c");
+    write_tum_trajectory(dir / "vo.tum", vo.trajectory(), "camera", "vinav visual odometry, method " + frontend);
     in.vo = &vo;
     nlohmann::json fe = {{"vo", vo_run_json(vo)}};
     fe["estimators"] = run_estimators(in, dir, [&](const std::string& e) { status(frontend + " " + e); });

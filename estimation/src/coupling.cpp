@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/geometry.h"
 
 namespace vinav {
 
@@ -46,24 +47,14 @@ LinearMeasurement zero_velocity_measurement(const NavState& x, int n, double sig
 void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b) {
   const Pose T_c_b = T_b_c.inverse();
   *T_w_b = T_w_c * T_c_b;
-  // T_w_c ⊞ d · T_c_b: δp = dp − R_w_c [p_c_b]× dθ, δθ = R_c_bᵀ dθ.
-  Mat6 J = Mat6::Zero();
-  J.block<3, 3>(0, 0).setIdentity();
-  J.block<3, 3>(0, 3) = -T_w_c.q.toRotationMatrix() * skew(T_c_b.p);
-  J.block<3, 3>(3, 3) = T_c_b.q.toRotationMatrix().transpose();
-  *cov_b = J * cov_c * J.transpose();
+  *cov_b = compose_covariance(T_w_c, cov_c, T_c_b, Mat6::Zero());  // the calibration taken as exact
 }
 
 void camera_to_body_relative(const Pose& T_cc, const Mat6& cov_c, const Pose& T_b_c, Pose* T_bb, Mat6* cov_b) {
   const Pose T_c_b = T_b_c.inverse();
   *T_bb = T_b_c * T_cc * T_c_b;
-  // T_b_c (T_cc ⊞ d) T_c_b: δp = R_b_c dp − R_b_c R_cc [p_c_b]× dθ, δθ = R_c_bᵀ dθ = R_b_c dθ.
-  const Mat3 Rbc = T_b_c.q.toRotationMatrix();
-  Mat6 J = Mat6::Zero();
-  J.block<3, 3>(0, 0) = Rbc;
-  J.block<3, 3>(0, 3) = -Rbc * T_cc.q.toRotationMatrix() * skew(T_c_b.p);
-  J.block<3, 3>(3, 3) = Rbc;
-  *cov_b = J * cov_c * J.transpose();
+  const Mat6 cov_b_c = compose_covariance(T_b_c, Mat6::Zero(), T_cc, cov_c);  // T_b_c · T_cc, T_b_c exact
+  *cov_b = compose_covariance(T_b_c * T_cc, cov_b_c, T_c_b, Mat6::Zero());
 }
 
 bool CouplingOptions::IsValid(std::string* error) const {
@@ -145,13 +136,8 @@ EpochReport LooseCoupling::apply_absolute(ErrorStateFilter& f, const Pose& T_vo_
     return f.coast();
   }
   Pose T_w_c = options_.world_is_filter_world ? T_vo_c : T_w_vo_ * T_vo_c;
-  Mat6 cov_w = cov_c;
-  if (!options_.world_is_filter_world) {
-    // Rotate the position block of the covariance from the VO world into W (rotation error is local).
-    Mat6 J = Mat6::Identity();
-    J.block<3, 3>(0, 0) = T_w_vo_.q.toRotationMatrix();
-    cov_w = J * cov_c * J.transpose();
-  }
+  // Into W through the anchor T_w_vo, taken as exact (the position block rotates; the rotation error is local).
+  const Mat6 cov_w = options_.world_is_filter_world ? cov_c : compose_covariance(T_w_vo_, Mat6::Zero(), T_vo_c, cov_c);
   Pose T_w_b;
   Mat6 cov_b;
   camera_to_body_absolute(T_w_c, cov_w, options_.T_b_c, &T_w_b, &cov_b);

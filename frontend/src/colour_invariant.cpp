@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "vinav/sensors/enum_names.h"
+
 namespace vinav {
 namespace {
 
@@ -20,24 +22,19 @@ constexpr float kGreyR = 0.299f, kGreyG = 0.587f, kGreyB = 0.114f;
 
 }  // namespace
 
+namespace {
+// The first name of each value is its text form; the others are accepted spellings.
+constexpr EnumName<ColourChannel> kColourChannelNames[] = {
+    {ColourChannel::kGrey, "grey"},         {ColourChannel::kGrey, "gray"},         {ColourChannel::kE, "E"},
+    {ColourChannel::kE, "e"},               {ColourChannel::kH, "H"},               {ColourChannel::kH, "h"},
+    {ColourChannel::kCLambda, "C_lambda"},  {ColourChannel::kCLambda, "c_lambda"},  {ColourChannel::kCLambda, "clambda"}};
+}  // namespace
+
 bool parse_colour_channel(const std::string& name, ColourChannel* out) {
-  if (name == "grey" || name == "gray") *out = ColourChannel::kGrey;
-  else if (name == "E" || name == "e") *out = ColourChannel::kE;
-  else if (name == "H" || name == "h") *out = ColourChannel::kH;
-  else if (name == "C_lambda" || name == "c_lambda" || name == "clambda") *out = ColourChannel::kCLambda;
-  else return false;
-  return true;
+  return parse_enum_name(kColourChannelNames, name, out);
 }
 
-std::string to_string(ColourChannel channel) {
-  switch (channel) {
-    case ColourChannel::kGrey: return "grey";
-    case ColourChannel::kE: return "E";
-    case ColourChannel::kH: return "H";
-    case ColourChannel::kCLambda: return "C_lambda";
-  }
-  return "?";
-}
+std::string to_string(ColourChannel channel) { return enum_to_name(kColourChannelNames, channel); }
 
 bool ColourInvariantOptions::IsValid(std::string* error) const {
   if (!(c_lambda_epsilon > 0.0f) || !std::isfinite(c_lambda_epsilon)) {

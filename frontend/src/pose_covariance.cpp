@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vinav/sensors/geometry.h"
+
 namespace vinav {
 
 double point_sigma(const Eigen::Vector3d& x_c, const CameraModel& camera, double pixel_sigma) {
@@ -54,9 +56,8 @@ std::optional<Mat6> rigid_fit_covariance(const Pose& T, const std::vector<Vec3>&
 }
 
 Mat6 covariance_in_frame(const Mat6& cov, const Pose& T_w_a) {
-  Mat6 A = Mat6::Identity();
-  A.topLeftCorner<3, 3>() = T_w_a.q.toRotationMatrix().transpose();
-  return A * cov * A.transpose();
+  // T_a_c = T_a_w · T_w_c with T_a_w exact; the pose of T_w_c does not enter a first-order result with Σ_a_w = 0.
+  return compose_covariance(T_w_a.inverse(), Mat6::Zero(), Pose(), cov);
 }
 
 }  // namespace vinav

@@ -13,16 +13,19 @@
 #include <emmintrin.h>
 #endif
 
+#include "vinav/sensors/enum_names.h"
+
 namespace vinav {
 
+namespace {
+constexpr EnumName<RingVariant> kRingVariantNames[] = {{RingVariant::kPaper, "paper"}, {RingVariant::kRadial, "radial"}};
+}  // namespace
+
 bool parse_ring_variant(const std::string& name, RingVariant* out) {
-  if (name == "paper") *out = RingVariant::kPaper;
-  else if (name == "radial") *out = RingVariant::kRadial;
-  else return false;
-  return true;
+  return parse_enum_name(kRingVariantNames, name, out);
 }
 
-std::string to_string(RingVariant v) { return v == RingVariant::kPaper ? "paper" : "radial"; }
+std::string to_string(RingVariant v) { return enum_to_name(kRingVariantNames, v); }
 
 bool RingDescriptorOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* what) {

@@ -7,19 +7,18 @@
 #include <stdexcept>
 
 #include "vinav/frontend/pose_covariance.h"
+#include "vinav/sensors/enum_names.h"
 
 namespace vinav {
 
-bool parse_vo_mode(const std::string& name, VoMode* mode) {
-  if (name == "frame_to_keyframe") *mode = VoMode::FrameToKeyframe;
-  else if (name == "frame_to_frame") *mode = VoMode::FrameToFrame;
-  else return false;
-  return true;
-}
+namespace {
+constexpr EnumName<VoMode> kVoModeNames[] = {{VoMode::FrameToKeyframe, "frame_to_keyframe"},
+                                             {VoMode::FrameToFrame, "frame_to_frame"}};
+}  // namespace
 
-const char* to_string(VoMode mode) {
-  return mode == VoMode::FrameToFrame ? "frame_to_frame" : "frame_to_keyframe";
-}
+bool parse_vo_mode(const std::string& name, VoMode* mode) { return parse_enum_name(kVoModeNames, name, mode); }
+
+const char* to_string(VoMode mode) { return enum_to_name(kVoModeNames, mode); }
 
 bool VoOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {

@@ -41,6 +41,8 @@ void run_live_command(const LiveCliOptions& a) {
   live::KinectOptions ko;
   ko.device_index = a.kinect_index;
   ko.max_pair_gap = std::chrono::milliseconds(a.pair_gap_ms);
+  // The driver's queue is the first place a slow consumer loses frames: it holds as many as the pipeline's.
+  ko.queue_capacity = static_cast<std::size_t>(a.queue);
   LiveRunOptions ro;
   // The same loader as `vinav run` (defaults, --config, --calibration, --method), so that `vinav run --dataset` on
   // the recording, which carries the camera and calibration files, reproduces the live trajectory.
@@ -85,6 +87,12 @@ void run_live_command(const LiveCliOptions& a) {
 
   LiveSources sources;
   sources.camera_name = "Kinect " + std::to_string(a.kinect_index);
+  sources.camera_counts = [&kinect] {
+    const live::KinectStats st = kinect.stats();
+    return nlohmann::json{{"rgb_images", st.rgb_images},   {"depth_images", st.depth_images},
+                          {"pairs", st.frames},            {"dropped_in_driver_queue", st.dropped},
+                          {"unpaired_images", st.unpaired}, {"accelerometer_samples", st.accel_samples}};
+  };
   sources.camera = [&](LiveFrame* f, std::vector<std::pair<Timestamp, Vec3>>* accel, std::chrono::milliseconds timeout) {
     auto take_accel = [&] {
       std::vector<live::KinectAccelSample> samples;
@@ -129,8 +137,10 @@ void run_live_command(const LiveCliOptions& a) {
   kinect.stop();
 
   const LiveCounts& c = r.status.counts;
+  const live::KinectStats ks = kinect.stats();
   std::printf("vinav live: %llu frames processed (%llu dropped, %llu failed), %llu IMU samples; ended: %s\n",
-              static_cast<unsigned long long>(c.frames_processed), static_cast<unsigned long long>(c.frames_dropped),
+              static_cast<unsigned long long>(c.frames_processed),
+              static_cast<unsigned long long>(c.frames_dropped + ks.dropped + ks.unpaired),
               static_cast<unsigned long long>(c.frames_failed), static_cast<unsigned long long>(c.imu_in),
               r.ended.c_str());
   const auto& lat = r.summary["latency"]["ms_latency"];

@@ -42,6 +42,11 @@ TEST(CliLive, KinectUnderFakenectRecordsAndReplaysDeterministically) {
   EXPECT_EQ(frames, kFrames) << summary.dump(2);
   EXPECT_EQ(summary["counts"]["frames_dropped"].get<int>() + frames, summary["counts"]["camera_frames"].get<int>());
   EXPECT_FALSE(summary["latency"]["ms_latency"].is_null());
+  // Nothing lost in the driver either: every image paired, the driver's queue as deep as --queue.
+  const auto& driver = summary["source_counts"]["camera"];
+  EXPECT_EQ(driver["pairs"].get<int>(), kFrames) << driver.dump();
+  EXPECT_EQ(driver["dropped_in_driver_queue"].get<int>(), 0) << driver.dump();
+  EXPECT_EQ(driver["unpaired_images"].get<int>(), 0) << driver.dump();
 
   nlohmann::json note;
   std::ifstream(out / "recording" / "recording.json") >> note;

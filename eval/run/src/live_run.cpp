@@ -262,6 +262,7 @@ LiveRunResult run_live(const LiveRunOptions& o, const LiveSources& sources, cons
   s["ended"] = ended;
   s["device_failed"] = device_failed;
   s["sources"] = {{"camera", sources.camera_name}, {"imu", sources.imu ? nlohmann::json(sources.imu_name) : nullptr}};
+  if (sources.camera_counts) s["source_counts"]["camera"] = sources.camera_counts();
   s["wall_s"] = wall_s;
   s["counts"] = {{"camera_frames", camera_frames.load()},
                  {"frames_processed", c.frames_processed},

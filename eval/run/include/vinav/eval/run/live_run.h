@@ -29,6 +29,9 @@ struct LiveSources {
   /// Next IMU sample; empty when there is no IMU.
   std::function<SourceRead(ImuSample*, std::chrono::milliseconds)> imu;
   std::string camera_name = "camera", imu_name;
+  /// The camera driver's own counts (images received, pairs, dropped before the pipeline saw them), for
+  /// summary.json["source_counts"]; empty when the source keeps none.
+  std::function<nlohmann::json()> camera_counts;
 };
 
 struct LiveRunOptions {

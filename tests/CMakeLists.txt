@@ -46,6 +46,24 @@ if(TARGET vinav_cli_tests)
   add_dependencies(vinav_cli_tests vinav)
 endif()
 
+# libFuzzer entry points (tests/fuzz/*_fuzz.cpp), built on request (--target xsens_mt_fuzz) and only where the
+# compiler supports -fsanitize=fuzzer (clang). The parser sources are compiled into the target so that libFuzzer sees
+# their coverage. Never part of make test; the deterministic mutation tests (tests/live/imu_parser_fuzz_test.cpp) are.
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS "-fsanitize=fuzzer")
+check_cxx_source_compiles("#include <cstddef>
+#include <cstdint>
+extern \"C\" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }" VINAV_HAVE_LIBFUZZER)
+unset(CMAKE_REQUIRED_FLAGS)
+if(VINAV_HAVE_LIBFUZZER)
+  add_executable(xsens_mt_fuzz EXCLUDE_FROM_ALL fuzz/xsens_mt_fuzz.cpp ${PROJECT_SOURCE_DIR}/sensors/live/src/xsens_mt.cpp
+                               ${PROJECT_SOURCE_DIR}/sensors/src/imu_csv.cpp)
+  target_include_directories(xsens_mt_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/sensors/live/include)
+  target_compile_options(xsens_mt_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(xsens_mt_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(xsens_mt_fuzz PRIVATE vinav_sensors)
+endif()
+
 option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)
 if(VINAV_BUILD_SLOW_CHECKS)
   # vinav_check_program(kind name library...): tests/<kind>/<name>.cpp, labelled <kind>, linking the given libraries.

@@ -142,7 +142,7 @@ filter:                                       # error-state AFEKF (estimation/fi
   max_clones: 4                               # stochastic clones kept (relative coupling)
 
 coupling:                                     # loose coupling (estimation/coupling.h)
-  mode: absolute                              # absolute (the paper's) | relative (VO motion vs SINS motion, by clone)
+  mode: auto                                  # auto (VO: relative, fixes: absolute) | absolute (the paper's) | relative (by clone)
   world_is_filter_world: false                # true: fixes already in W; false: VO, anchored
   reanchor_after_failure: true                # absolute: re-anchor after a VO failure
 

@@ -67,7 +67,8 @@ bool CouplingOptions::IsValid(std::string* error) const {
 
 namespace {
 constexpr EnumName<CouplingOptions::Mode> kCouplingNames[] = {{CouplingOptions::Mode::Absolute, "absolute"},
-                                                             {CouplingOptions::Mode::Relative, "relative"}};
+                                                             {CouplingOptions::Mode::Relative, "relative"},
+                                                             {CouplingOptions::Mode::Auto, "auto"}};
 }  // namespace
 
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
@@ -75,6 +76,28 @@ bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
 }
 
 const char* to_string(CouplingOptions::Mode mode) { return enum_to_name(kCouplingNames, mode); }
+
+CouplingOptions::Mode resolve_coupling_mode(CouplingOptions::Mode mode, bool visual_odometry, bool smooth,
+                                            std::string* why) {
+  using M = CouplingOptions::Mode;
+  auto say = [&](const char* text) {
+    if (why) *why = text;
+  };
+  if (mode != M::Auto) {
+    say("as configured");
+    return mode;
+  }
+  if (!visual_odometry) {
+    say("auto: absolute for pose fixes");
+    return M::Absolute;
+  }
+  if (smooth) {
+    say("auto: absolute for visual odometry, as the RTS smoother needs");
+    return M::Absolute;
+  }
+  say("auto: relative for visual odometry");
+  return M::Relative;
+}
 
 std::vector<PoseMeasurement> pose_fixes(const std::vector<StampedPose>& poses, double sigma_m, double sigma_rad) {
   std::vector<PoseMeasurement> out;
@@ -103,7 +126,9 @@ EpochReport LooseCoupling::apply(ErrorStateFilter& f, const PoseMeasurement& m, 
     have_last_ = false;
     return f.coast();
   }
-  if (options_.mode == CouplingOptions::Mode::Relative) return apply_relative(f, m);
+  if (options_.mode == CouplingOptions::Mode::Relative ||
+      (options_.mode == CouplingOptions::Mode::Auto && !m.is_absolute()))
+    return apply_relative(f, m);
   Pose T_vo_c(m.q, m.p);
   Mat6 cov = m.cov;
   if (!m.is_absolute()) {

@@ -70,7 +70,10 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
                                 " s outside the IMU span");
   const auto t_start = std::chrono::steady_clock::now();
   ErrorStateFilter filter(options.filter);
-  LooseCoupling coupling(options.coupling);
+  CouplingOptions co = options.coupling;
+  // The RTS smoother carries no clones: auto falls back to the absolute model for it.
+  if (options.smooth && co.mode == CouplingOptions::Mode::Auto) co.mode = CouplingOptions::Mode::Absolute;
+  LooseCoupling coupling(co);
   StandstillDetector detector(options.standstill, options.filter.imu.rate_hz);
 
   // The first sample at or after x0.t; if x0.t falls between samples, start from the interpolated one.

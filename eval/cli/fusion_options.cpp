@@ -24,8 +24,9 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
   run.add_option("--fading", o.fading, "adaptive fading: off (plain EKF) | single | group (default: --config's, else off)")
       ->check(CLI::IsMember({"off", "single", "group"}));
   run.add_option("--coupling", o.coupling,
-                 "loose coupling: absolute | relative (stochastic clone) (default: --config's, else absolute)")
-      ->check(CLI::IsMember({"absolute", "relative"}));
+                 "loose coupling: auto (relative for visual odometry, absolute for --poses fixes and --smooth) | "
+                 "absolute | relative (stochastic clone) (default: --config's, else auto)")
+      ->check(CLI::IsMember({"auto", "absolute", "relative"}));
   run.add_option("--td", o.td_s, "camera-IMU time offset td (s): t_imu = t_cam + td; beats the calibration's td_s");
   run.add_flag("!--no-robust", o.robust, "apply every epoch as is (no Huber weighting, no outlier rejection)");
   run.add_flag("--zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");

@@ -13,7 +13,7 @@ struct FusionFlags {
   std::string imu, poses, imu_config, init_state;
   double pose_sigma_m = RunConfig{}.pose_sigma_m, pose_sigma_deg = RunConfig{}.pose_sigma_deg;
   double gyro_noise_scale = 1.0, accel_noise_scale = 1.0, td_s = 0.0;
-  std::string fading = "off", coupling = "absolute", init = "auto";
+  std::string fading = "off", coupling = "auto", init = "auto";
   bool robust = true, zupt = false, smooth = false;
   GraphRunOptions graph;  ///< --smoother, --window-size
 };

@@ -70,9 +70,11 @@ TEST_F(RunOnSimWorld, ReadsTheDataSetsFilesAndSaysWhichOnStderr) {
   const fs::path effective = out / "effective.yaml";
   std::ofstream(effective) << s["config"]["pipeline"].get<std::string>();
   EXPECT_EQ(load_pipeline(effective).calibration.T_b_c.p, load_calibration(world() / "calibration.yaml").T_b_c.p);
-  // Every frame reaches the filter: the first one (at the start) is skipped, the others are epochs.
+  // Every frame reaches the filter: the default coupling is relative for VO, so each frame after the first is one
+  // epoch (a motion from its predecessor); the first frame is only the reference of the second.
   const auto& counts = s["fusion"]["counts"];
-  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 9) << counts.dump();
+  EXPECT_EQ(s["fusion"]["coupling"], "relative");
+  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 9 - 1) << counts.dump();
   EXPECT_TRUE(s["fusion"]["metrics"].contains("ate")) << s["fusion"].dump();
   EXPECT_TRUE(fs::exists(out / "fused.tum"));
   fs::remove_all(out);
@@ -129,7 +131,7 @@ TEST_F(RunOnSimWorld, DroppedFramesAreAVisualOutage) {
   EXPECT_EQ(s["config"]["run"]["drop_frames_s"].size(), 2u);
   EXPECT_TRUE(fs::file_size(out / "trajectory.png") > 10000);  // truth, VO, fused, outages (looked at by eye)
   const auto& counts = s["fusion"]["counts"];
-  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 6) << counts.dump();
+  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 6 - 1) << counts.dump();
   EXPECT_NE(vinav("run --dataset " + world().string() + " --drop-frames 3:1 --out " + out.string()).err.find("3:1"),
             std::string::npos);
   fs::remove_all(out);

@@ -1,7 +1,7 @@
 // End to end `vinav run --dataset --imu` on a short simulated world made here (4 s of the polygon, 10 Hz camera at
 // half resolution, Xsens-grade IMU): the fused trajectory at the camera stamps is no worse than the visual odometry
-// alone and the filter's NIS is consistent, with the relative coupling (the default for VO; README "Fusion" says why
-// the absolute one is not: its NIS is far below the band because consecutive VO errors share their keyframe's).
+// alone and the filter's NIS is consistent, with the default coupling (auto: relative for VO; README "Visual odometry
+// fused with the IMU" says why), and the run records and prints which coupling auto chose.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -50,12 +50,12 @@ double ate_m(const fs::path& gt, const fs::path& est) {
   return compute_ate(read_tum_trajectory(gt).poses, read_tum_trajectory(est).poses, AlignMode::SE3, 0.02).trans.rmse;
 }
 
-void expect_fused_no_worse_and_consistent(const std::string& coupling) {
-  const fs::path out = FusionCli::world().parent_path() / ("run_" + coupling);
+TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
+  const std::string coupling = "default";
+  const fs::path out = FusionCli::world().parent_path() / "run_default";
   const auto r = test::run_vinav("run --dataset " + FusionCli::world().string() + " --config " +
                                      (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
-                                     (FusionCli::world() / "imu.csv").string() + " --coupling " + coupling +
-                                     " --quiet --out " + out.string(),
+                                     (FusionCli::world() / "imu.csv").string() + " --out " + out.string(),
                                  "fusion_cli");
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path gt = FusionCli::world() / "groundtruth.txt";
@@ -68,9 +68,11 @@ void expect_fused_no_worse_and_consistent(const std::string& coupling) {
   EXPECT_GT(nis, 2.5) << coupling;
   EXPECT_LT(nis, 12.0) << coupling;
   EXPECT_EQ(s["fusion"]["counts"]["rejected"].get<int>(), 0) << coupling;
+  EXPECT_EQ(s["fusion"]["coupling"], "relative");
+  EXPECT_EQ(s["fusion"]["coupling_configured"], "auto");
+  EXPECT_EQ(s["fusion"]["coupling_reason"], "auto: relative for visual odometry");
+  EXPECT_NE(r.err.find("coupling relative (auto: relative for visual odometry)"), std::string::npos) << r.err;
 }
-
-TEST_F(FusionCli, RelativeCouplingIsNoWorseThanVoAndConsistent) { expect_fused_no_worse_and_consistent("relative"); }
 
 }  // namespace
 }  // namespace vinav

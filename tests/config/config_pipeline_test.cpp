@@ -154,7 +154,7 @@ TEST(PipelineConfig, OptionErrorsNameFileLineAndDottedKey) {
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "features:\n  detector:\n    octaves: 2.5\n")); });
   EXPECT_EQ(e.detail(), "key 'features.detector.octaves': expected an integer in [0, 12], got '2.5'");
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "coupling:\n  mode: tight\n")); });
-  EXPECT_EQ(e.detail(), "key 'coupling.mode': expected one of 'absolute', 'relative', got 'tight'");
+  EXPECT_EQ(e.detail(), "key 'coupling.mode': expected one of 'auto', 'absolute', 'relative', got 'tight'");
   // The imu model and the extrinsic are written once: not keys of filter / coupling.
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "coupling:\n  td_s: 0.01\n")); });
   EXPECT_EQ(e.detail(), "unknown key 'coupling.td_s'");

@@ -167,6 +167,35 @@ TEST(Coupling, RelativeUsesClonesAndIgnoresTheVoWorld) {
   EXPECT_LT((rig.f.state().v - rig.v).norm(), 0.01);
 }
 
+TEST(Coupling, AutoIsRelativeForVisualOdometryAndAbsoluteForFixesAndTheSmoother) {
+  using M = CouplingOptions::Mode;
+  EXPECT_EQ(CouplingOptions{}.mode, M::Auto);
+  std::string why;
+  EXPECT_EQ(resolve_coupling_mode(M::Auto, true, false, &why), M::Relative);
+  EXPECT_EQ(why, "auto: relative for visual odometry");
+  EXPECT_EQ(resolve_coupling_mode(M::Auto, false, false, &why), M::Absolute);
+  EXPECT_EQ(why, "auto: absolute for pose fixes");
+  EXPECT_EQ(resolve_coupling_mode(M::Auto, true, true), M::Absolute);
+  // A configured mode stays what it is, for either source.
+  EXPECT_EQ(resolve_coupling_mode(M::Absolute, true, false, &why), M::Absolute);
+  EXPECT_EQ(why, "as configured");
+  EXPECT_EQ(resolve_coupling_mode(M::Relative, false, false), M::Relative);
+  M parsed = M::Absolute;
+  EXPECT_TRUE(parse_coupling_mode("auto", &parsed));
+  EXPECT_EQ(parsed, M::Auto);
+  EXPECT_STREQ(to_string(M::Auto), "auto");
+}
+
+TEST(Coupling, AutoAppliesAbsolutePosesAsAbsolute) {
+  // LooseCoupling given auto uses each measurement's own model: absolute poses anchor, then update absolutely.
+  MovingRig rig(CouplingOptions::Mode::Auto, Pose(so3_exp(Vec3(0.3, -0.1, 2.0)), Vec3(4, -1, 2)));
+  rig.frame();
+  EXPECT_TRUE(rig.anchored);
+  EXPECT_TRUE(rig.f.clones().empty());
+  EXPECT_EQ(rig.frame().dof, 6);
+  EXPECT_TRUE(rig.f.clones().empty());
+}
+
 TEST(Coupling, PoseFixesAreAbsoluteWithDiagonalCovariance) {
   const std::vector<StampedPose> poses = {{100, Quat::Identity(), Vec3(1, 2, 3)}, {200, Quat(0, 1, 0, 0), Vec3::Zero()}};
   const auto m = pose_fixes(poses, 0.02, 0.01);

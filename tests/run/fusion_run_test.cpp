@@ -67,6 +67,10 @@ TEST(FusionRun, WritesTheRunFolder) {
   EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
   EXPECT_EQ(s.json["counts"]["epochs"], 30);
   EXPECT_EQ(s.json["init"], "first-fix");
+  // The default coupling (auto) takes the absolute model for pose fixes, and says so.
+  EXPECT_EQ(s.json["coupling"], "absolute");
+  EXPECT_EQ(s.json["coupling_configured"], "auto");
+  EXPECT_EQ(s.json["coupling_reason"], "auto: absolute for pose fixes");
   EXPECT_EQ(s.json["gyro_noise_scale"], 1.0);  // one set of defaults: the IMU file's densities as they are
   EXPECT_EQ(s.fused_frames.size(), 30u);
 }

@@ -55,6 +55,8 @@ FusionOptions fusion_options() {
   FusionOptions fo;
   fo.filter.imu = sim::xsens_mti_noise();
   fo.coupling.T_b_c = sim::default_T_b_c();
+  // Both sides are handed absolute VO poses: the comparison needs the same model on both, named.
+  fo.coupling.mode = CouplingOptions::Mode::Absolute;
   return fo;
 }
 

@@ -238,8 +238,8 @@ void visit(V& v, FilterOptions& o) {
 template <typename V>
 void visit(V& v, CouplingOptions& o) {
   using M = CouplingOptions::Mode;
-  v.value("mode", o.mode, named({M::Absolute, M::Relative}),
-          "absolute (the paper's) | relative (VO motion vs SINS motion, by clone)");
+  v.value("mode", o.mode, named({M::Auto, M::Absolute, M::Relative}),
+          "auto (VO: relative, fixes: absolute) | absolute (the paper's) | relative (by clone)");
   // T_b_c, td_s: not keys here; they come from the calibration section.
   v.value("world_is_filter_world", o.world_is_filter_world, "true: fixes already in W; false: VO, anchored");
   v.value("reanchor_after_failure", o.reanchor_after_failure, "absolute: re-anchor after a VO failure");

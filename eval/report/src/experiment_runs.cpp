@@ -22,7 +22,9 @@ std::vector<EstimatorSpec> experiment_estimators() {
           {"afekf_relative", "IMU/Kinect AFEKF, relative", true, "single", "relative"}};
 }
 
-std::string default_coupling_name() { return to_string(CouplingOptions{}.mode); }
+std::string default_coupling_name() {
+  return to_string(resolve_coupling_mode(CouplingOptions{}.mode, true, false));  // the experiments fuse VO
+}
 
 namespace {
 

@@ -78,6 +78,9 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     measurements = *vo;
     fo.coupling.world_is_filter_world = false;
   }
+  const CouplingOptions::Mode configured_coupling = fo.coupling.mode;
+  std::string coupling_why;
+  fo.coupling.mode = resolve_coupling_mode(fo.coupling.mode, !fixes, fo.smooth, &coupling_why);
   std::stable_sort(measurements.begin(), measurements.end(),
                    [](const PoseMeasurement& a, const PoseMeasurement& b) { return a.t_cur < b.t_cur; });
   const Timestamp td_ns = static_cast<Timestamp>(std::llround(fo.coupling.td_s * 1e9));
@@ -155,9 +158,9 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   x0.t = std::clamp(x0.t, log.samples.front().t, log.samples.back().t - 1);
   const Mat15 P0 = initial_covariance(sigma_p, sigma_v, sigma_att, fo.filter.imu);
   std::vector<PoseMeasurement> to_apply(measurements.begin() + static_cast<long>(first_meas), measurements.end());
-  say(fmt::format("fusion: {} IMU samples, {} {} , init {}, fading {}, coupling {}", log.samples.size(),
+  say(fmt::format("fusion: {} IMU samples, {} {} , init {}, fading {}, coupling {} ({})", log.samples.size(),
                   to_apply.size(), fixes ? "fixes" : "visual measurements", init_used,
-                  to_string(fo.filter.fading.mode), to_string(fo.coupling.mode)));
+                  to_string(fo.filter.fading.mode), to_string(fo.coupling.mode), coupling_why));
 
   // Outputs, appended and flushed as they come: a run that stops keeps what it had.
   TumTrajectoryWriter fused(out_dir / "fused.tum", "body (IMU) B in world W",
@@ -220,6 +223,8 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
       {"init", init_used},
       {"fading", to_string(fo.filter.fading.mode)},
       {"coupling", to_string(fo.coupling.mode)},
+      {"coupling_configured", to_string(configured_coupling)},
+      {"coupling_reason", coupling_why},
       {"robust", fo.filter.robust.mode != RobustOptions::Mode::Off},
       {"zupt", fo.zupt},
       {"smoothed", fo.smooth},

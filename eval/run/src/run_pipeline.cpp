@@ -64,7 +64,8 @@ RunOutput run_pipeline(const RunConfig& c, const std::filesystem::path& out_dir,
     if (!c.imu.empty()) {
       std::vector<PoseMeasurement> measurements;
       if (out.vo)
-        measurements = c.pipeline.fusion.coupling.mode == CouplingOptions::Mode::Relative
+        measurements = resolve_coupling_mode(c.pipeline.fusion.coupling.mode, true, c.pipeline.fusion.smooth) ==
+                               CouplingOptions::Mode::Relative
                            ? out.vo->relative_measurements()
                            : out.vo->absolute_measurements();
       out.fusion = run_fusion(c, out_dir, out.vo ? &measurements : nullptr, observer.note);

@@ -30,8 +30,12 @@ void camera_to_body_relative(const Pose& T_cref_ccur, const Mat6& cov_c, const P
                              Mat6* cov_b);
 
 struct CouplingOptions {
-  enum class Mode { Absolute, Relative };
-  Mode mode = Mode::Absolute;
+  /// Auto: relative for visual odometry (its consecutive absolute errors share a keyframe's, which an absolute
+  /// model takes as white noise; README "Visual odometry fused with the IMU"), absolute for pose fixes and for the
+  /// RTS smoother (it carries no clones). resolve_coupling_mode turns it into one of the other two; LooseCoupling
+  /// given Auto uses the model of each measurement's own kind (absolute or relative).
+  enum class Mode { Absolute, Relative, Auto };
+  Mode mode = Mode::Auto;
   Pose T_b_c;                        ///< camera in body (identity for body-frame fixes)
   double td_s = 0.0;                 ///< t_imu = t_cam + td
   bool world_is_filter_world = false;  ///< true for fixes already in W (no anchoring); false for VO (anchored)
@@ -39,7 +43,11 @@ struct CouplingOptions {
   bool IsValid(std::string* error) const;
 };
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode);
-const char* to_string(CouplingOptions::Mode mode);  ///< "absolute" | "relative"
+const char* to_string(CouplingOptions::Mode mode);  ///< "absolute" | "relative" | "auto"
+/// The model a run uses: `mode` unless Auto; Auto is relative for visual odometry without the RTS smoother, else
+/// absolute. *why (optional) gets the reason, for the run's log.
+CouplingOptions::Mode resolve_coupling_mode(CouplingOptions::Mode mode, bool visual_odometry, bool smooth,
+                                            std::string* why = nullptr);
 
 /// Absolute pose fixes T_w_b (t_ref = t_cur = the pose's stamp) with σ per axis on position (m) and rotation (rad).
 std::vector<PoseMeasurement> pose_fixes(const std::vector<StampedPose>& poses, double sigma_m, double sigma_rad);

@@ -27,7 +27,7 @@ struct EstimatorSpec {
 
 /// Kinect only, then EKF and AFEKF with absolute coupling (the paper's), then both with relative coupling.
 std::vector<EstimatorSpec> experiment_estimators();
-/// The coupling vinav uses when none is configured (CouplingOptions' default), for the report.
+/// The coupling vinav uses for visual odometry when none is configured (auto resolved), for the report.
 std::string default_coupling_name();
 
 /// How an estimate is put into the truth's world before the control points: the paper starts every run at the

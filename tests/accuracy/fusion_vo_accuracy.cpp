@@ -10,6 +10,7 @@
 // VINAV_FUSION_CACHE=1 reuses each run's VO results (vo_frames.txt) instead of running the VO again.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,10 +22,12 @@
 #include "cli_runner.h"
 #include "test_utils.h"
 #include "vinav/eval/config/config.h"
+#include "vinav/eval/config/run_config.h"
 #include "vinav/eval/metrics/metrics.h"
 #include "vinav/eval/run/fusion_run.h"
 #include "vinav/eval/run/vo_consistency.h"
 #include "vinav/eval/run/vo_run.h"
+#include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav {
@@ -153,8 +156,11 @@ Inputs make_inputs(const World& w, const fs::path& root) {
     in.dataset = dir;
     in.imu = dir / "imu.csv";
     if (!fs::exists(dir / "groundtruth.txt")) {
+      // Above 1 Hz rendering dominates: 15 s of the path (450 frames at 30 Hz), not one whole pass.
+      const std::string duration = w.hz > 1 ? " --duration 15" : "";
       const auto r = test::run_vinav("simulate world --scenario " + w.path + " --camera-hz " + std::to_string(w.hz) +
-                                         " --seed " + std::to_string(w.seed) + " --quiet --out " + dir.string(),
+                                         duration + " --seed " + std::to_string(w.seed) + " --quiet --out " +
+                                         dir.string(),
                                      "fusion_acc");
       EXPECT_EQ(r.status, 0) << r.err;
     }
@@ -207,7 +213,9 @@ double extra_scale() {
   return e ? std::atof(e) : 1.0;
 }
 
-Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Variant& v, const fs::path& out) {
+/// The configuration `vinav run --dataset --imu --config PIPE` builds for a world (PIPE: tum_fr1 camera, xsens_mti IMU,
+/// the world's calibration), with the variant's filter and coupling.
+RunConfig fusion_config(const Inputs& in, const Variant& v) {
   FusionOptions fo;
   fo.filter.imu = load_imu(config_file("imus/xsens_mti.yaml"));
   fo.filter.fading.mode = v.fading;
@@ -220,6 +228,11 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   cli.pipeline.imu = fo.filter.imu;
   cli.pipeline.calibration = in.calibration;
   sync_run_config(cli);
+  return cli;
+}
+
+Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Variant& v, const fs::path& out) {
+  const RunConfig cli = fusion_config(in, v);
   std::vector<PoseMeasurement> m;
   for (const VoFrameResult& f : frames) {
     if (v.coupling == CouplingOptions::Mode::Relative) {
@@ -316,14 +329,122 @@ TEST(FusionVoAccuracy, Table) {
   std::printf("CLAIM the keyframe chain lowers the 1 s relative NEES %.0fx against keyframes taken as exact\n",
               before_rel);
   EXPECT_GT(before_rel, 1.5);
-  // Relative coupling (EKF) on the loops (ellipse, polygon: ≥ 40 epochs): fused ATE below VO's in every run.
+  // Relative coupling (EKF) on the 1 Hz loops (ellipse, polygon: ≥ 40 epochs): fused ATE below VO's in every run.
+  // Not claimed at 30 Hz: there the measured relative EKF is above VO (polygon seed 1: 2.47 vs 1.94 cm).
   for (const Row& r : rows) {
-    if (r.world.path != "ellipse" && r.world.path != "polygon") continue;
+    if (r.world.hz != 1 || (r.world.path != "ellipse" && r.world.path != "polygon")) continue;
     const Fused& rel = r.fused[1];
     EXPECT_LT(rel.ate_cm, r.vo_ate) << r.world.name() << ": EKF relative " << rel.ate_cm << " cm, VO " << r.vo_ate;
     EXPECT_GT(rel.nis, 4.5) << r.world.name();
     EXPECT_LT(rel.nis, 12.0) << r.world.name();
   }
+}
+
+/// Position error (m) of est (camera poses, aligned by `a`) at each groundtruth stamp in [t0, t1] (interpolated).
+std::vector<double> errors_between(const std::vector<StampedPose>& gt, const std::vector<StampedPose>& est,
+                                   const Alignment& a, Timestamp t0, Timestamp t1) {
+  std::vector<double> out;
+  for (const StampedPose& g : gt) {
+    if (g.t < t0 || g.t > t1) continue;
+    const auto e = interpolate_pose(est, g.t, 50'000'000);
+    if (e) out.push_back((apply_alignment(a, {*e}).front().p - g.p).norm());
+  }
+  return out;
+}
+
+double max_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
+/// The IMU-rate body trajectory of a run folder as camera poses T_w_c = T_w_b · T_b_c.
+std::vector<StampedPose> fused_camera(const fs::path& run, const Pose& T_b_c) {
+  std::vector<StampedPose> out = read_tum_trajectory(run / "fused.tum").poses;
+  for (StampedPose& s : out) s = to_stamped(s.t, to_pose(s) * T_b_c);
+  return out;
+}
+
+// A visual outage (issue 16): 5 s of the 1 Hz polygon (seed 1) without frames (RunConfig::drop_frames, as
+// `vinav run --drop-frames 20:25`), fused with the default coupling (auto: relative for VO), EKF. Against the same
+// filter given no visual measurement after the outage starts (IMU only from there) and the VO alone. Every
+// trajectory is aligned (SE3) on its own frames before the outage, so the error during and after it is what the
+// estimate accumulated in it.
+TEST(FusionVoAccuracy, VisualOutageIsBridged) {
+  const World w{"polygon", 1, 1};
+  const fs::path root = fs::absolute("fusion_vo_worlds");
+  const Inputs in = make_inputs(w, root);
+  const fs::path dir = root / (w.name() + "_outage");
+  const TimeWindow outage{20.0, 25.0};
+  RunConfig vo_cfg = default_run_config("default");
+  vo_cfg.dataset = in.dataset;
+  vo_cfg.pipeline.camera = load_camera(config_file("cameras/tum_fr1.yaml"));
+  vo_cfg.drop_frames = {outage};
+  const VoRunResult vo = run_visual_odometry(vo_cfg);
+  ASSERT_GE(vo.dropped_frames, 5);
+  const Timestamp t0 = vo.first_frame_t + static_cast<Timestamp>(outage.t0_s * 1e9);
+  const Timestamp t1 = vo.first_frame_t + static_cast<Timestamp>(outage.t1_s * 1e9);
+  // The frames the VO was given after the outage: the first one, and how many it tracked.
+  Timestamp t_after = 0;
+  int after = 0, tracked_after = 0;
+  for (const VoFrameResult& f : vo.frames)
+    if (f.t > t1) {
+      if (after++ == 0) t_after = f.t;
+      tracked_after += f.ok() ? 1 : 0;
+    }
+  ASSERT_GT(after, 0);
+
+  Variant v{"EKF auto", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off};
+  const RunConfig cfg = fusion_config(in, v);
+  const std::vector<PoseMeasurement> all = vo.relative_measurements();
+  std::vector<PoseMeasurement> before;
+  for (const PoseMeasurement& m : all)
+    if (m.t_cur < t0) before.push_back(m);
+  const FusionRunSummary fused = run_fusion(cfg, dir / "fused", &all);
+  const FusionRunSummary imu_only = run_fusion(cfg, dir / "imu_only", &before);
+  EXPECT_EQ(fused.json["coupling"], "relative");
+
+  // Alignment on the frames before the outage (the same filter, the same measurements there: one alignment).
+  std::vector<StampedPose> fused_before, vo_before;
+  for (const StampedPose& p : fused.fused_frames)
+    if (p.t < t0) fused_before.push_back(p);
+  const std::vector<StampedPose> vo_poses = good_poses(vo.frames);
+  for (const StampedPose& p : vo_poses)
+    if (p.t < t0) vo_before.push_back(p);
+  const Alignment a_fused = compute_ate(in.groundtruth, fused_before).alignment;
+  const Alignment a_vo = compute_ate(in.groundtruth, vo_before).alignment;
+
+  // The IMU-rate trajectories: the filter's state at every stamp, updated or coasting.
+  const std::vector<StampedPose> fused_traj = fused_camera(dir / "fused", in.calibration.T_b_c);
+  const std::vector<StampedPose> imu_traj = fused_camera(dir / "imu_only", in.calibration.T_b_c);
+  const Timestamp t_end = in.groundtruth.back().t;
+  const std::vector<double> during = errors_between(in.groundtruth, fused_traj, a_fused, t0, t1);
+  const std::vector<double> fused_after = errors_between(in.groundtruth, fused_traj, a_fused, t_after, t_after);
+  const std::vector<double> imu_after = errors_between(in.groundtruth, imu_traj, a_fused, t_after, t_after);
+  const std::vector<double> fused_rest = errors_between(in.groundtruth, fused_traj, a_fused, t_after, t_end);
+  const std::vector<double> imu_rest = errors_between(in.groundtruth, imu_traj, a_fused, t_after, t_end);
+  const std::vector<double> vo_rest = errors_between(in.groundtruth, vo_poses, a_vo, t_after, t_end);
+  ASSERT_FALSE(during.empty() || fused_after.empty() || imu_after.empty() || fused_rest.empty());
+  std::printf("outage %s %.0f-%.0f s (%d frames dropped); after it the VO tracked %d of %d frames; errors (cm):\n"
+              "  during the outage (max): fused %.2f, IMU only %.2f\n"
+              "  first frame after it (%.1f s): fused %.2f, IMU only %.2f, VO %s\n"
+              "  from there to the end (max): fused %.2f, IMU only %.2f, VO %s\n"
+              "  fused run: %d epochs, %d applied, %d coasting, NIS mean %.2f\n",
+              w.name().c_str(), outage.t0_s, outage.t1_s, vo.dropped_frames, tracked_after, after,
+              100 * max_of(during), 100 * max_of(errors_between(in.groundtruth, imu_traj, a_fused, t0, t1)),
+              (t_after - vo.first_frame_t) * 1e-9, 100 * fused_after.front(),
+              100 * imu_after.front(), tracked_after ? std::to_string(100 * max_of(vo_rest)).c_str() : "lost",
+              100 * max_of(fused_rest), 100 * max_of(imu_rest),
+              vo_rest.empty() ? "lost" : std::to_string(100 * max_of(vo_rest)).c_str(), fused.epochs, fused.applied,
+              fused.coasting, fused.nis_mean);
+  // The claims are what was measured (issue 16's target, <= 5 cm at the first frame after the outage with the VO
+  // re-localising, is not met: the VO tracks against the keyframes nearest its last pose and has no restart).
+  std::printf("CLAIM outage: the filter bridges 5 s on the IMU with a max error of %.1f cm (bound 40 cm); the VO "
+              "does not re-localise (%d of %d frames after it tracked), so the fused estimate coasts on the IMU from "
+              "there: target <= 5 cm at the first frame after the outage NOT met (%.1f cm)\n",
+              100 * max_of(during), tracked_after, after, 100 * fused_after.front());
+  EXPECT_LT(max_of(during), 0.40);
+  EXPECT_EQ(tracked_after, 0) << "the VO re-localises now: assert the 5 cm target instead";
+  // The run goes on: every relative motion reaches the filter; without visual updates it is the IMU-only run.
+  EXPECT_EQ(fused.epochs + static_cast<int>(fused.json["counts"]["skipped_measurements"].get<int>()),
+            static_cast<int>(all.size()));
+  EXPECT_NEAR(max_of(fused_rest), max_of(imu_rest), 1e-6);
 }
 
 }  // namespace

@@ -169,3 +169,11 @@ alignment:                                    # static coarse alignment (estimat
   min_static_s: 1.0                           # static window at least this long, s
   search_s: 30.0                              # looked for within this span from the start, s
   yaw_rad: 0.0                                # initial heading (unobservable when static), rad
+
+# kinect:                                     # `vinav live` only: overrides of the Kinect v1 calibration (eval/config
+#                                             # kinect_config.h; absent keys keep the defaults of sensors/live
+#                                             # kinect_calibration.h), each key optional:
+#   ir: {width: 640, height: 480, fx: 594.214, fy: 591.040, cx: 339.308, cy: 242.739, distortion: [0, 0, 0, 0, 0]}
+#   T_rgb_ir: {q_xyzw: [qx, qy, qz, qw], p: [0.01999, -0.00074, -0.01092]}   # x_rgb = T_rgb_ir * x_ir, m
+#   disparity_c0: 3.3309495161                # z = 1 / (c0 + c1 * raw), 1/m, > 0
+#   disparity_c1: -0.0030711016               # 1/m per raw unit, < 0

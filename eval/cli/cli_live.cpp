@@ -12,6 +12,7 @@
 #include "cli_command.h"
 #include "commands.h"
 #include "vinav/eval/config/config.h"
+#include "vinav/eval/config/kinect_config.h"
 #include "vinav/eval/config/run_config.h"
 #include "vinav/eval/run/fusion_run.h"
 #include "vinav/eval/run/live_run.h"
@@ -36,6 +37,17 @@ struct LiveCliOptions {
   double duration_s = 0, max_lag_s = 2.0;
 };
 
+/// The pipeline file's `kinect:` overrides on top of the default Kinect v1 calibration, checked as a whole.
+void apply_kinect_overrides(const std::string& file, live::KinectCalibration* c) {
+  const KinectOverrides k = load_kinect_overrides(file);
+  if (k.ir) c->ir = *k.ir;
+  if (k.T_rgb_ir) c->T_rgb_ir = *k.T_rgb_ir;
+  if (k.disparity_c0) c->disparity_c0 = *k.disparity_c0;
+  if (k.disparity_c1) c->disparity_c1 = *k.disparity_c1;
+  std::string why;
+  if (!c->IsValid(&why)) throw InputError(file, 0, "key 'kinect': the Kinect calibration it gives is invalid: " + why);
+}
+
 void run_live_command(const LiveCliOptions& a) {
   if (!a.kinect) throw std::invalid_argument("vinav live needs a camera: --kinect (the only live camera so far)");
   live::KinectOptions ko;
@@ -59,6 +71,7 @@ void run_live_command(const LiveCliOptions& a) {
   const PipelineConfig& p = config.pipeline;
   // The colour camera: the Kinect v1 calibration's, or the pipeline file's camera (registration targets it).
   if (config.has_camera) ko.calibration.rgb = p.camera;
+  if (!a.config.empty()) apply_kinect_overrides(a.config, &ko.calibration);
   ro.pipeline.camera = ko.calibration.rgb;
   ro.pipeline.features = p.features;
   ro.pipeline.vo = p.vo;

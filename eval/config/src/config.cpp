@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 #include "vinav/eval/config/config_reader.h"
+#include "vinav/eval/config/kinect_config.h"
 
 namespace vinav {
 namespace {
@@ -27,8 +29,8 @@ std::string default_name(const ConfigReader& r) {
   return r.prefix().empty() ? stem : stem + "." + r.prefix();
 }
 
-Pose read_T_b_c(ConfigReader& r) {
-  const std::string key = "T_b_c";
+/// A rigid transform under key: {q_xyzw, p} or a 4x4 matrix (identity when absent).
+Pose read_transform(ConfigReader& r, const std::string& key) {
   if (r.is_map(key)) {
     ConfigReader& s = r.section(key);
     std::array<double, 4> q{};
@@ -124,7 +126,7 @@ void read_imu(ConfigReader& r, ImuNoiseParams& imu) {
 }
 
 void read_calibration(ConfigReader& r, CameraImuCalibration& calib) {
-  calib.T_b_c = read_T_b_c(r);
+  calib.T_b_c = read_transform(r, "T_b_c");
   r.get("td_s", calib.td_s, Bounds::closed(-1.0, 1.0));
 }
 
@@ -158,6 +160,10 @@ void read_pipeline(ConfigReader& r, PipelineConfig& config) {
   ConfigReader& fusion_section = r.section("fusion");
   read_fusion_options(fusion_section, fusion);
   read_alignment_options(r.section("alignment"), config.alignment);
+  if (r.has("kinect")) {  // used by `vinav live` (load_kinect_overrides); checked here too: no run takes a bad one
+    KinectOverrides kinect;
+    read_kinect_overrides(r.section("kinect"), kinect);
+  }
   // One fact, one place: the filter's IMU model is the imu section, the coupling's extrinsic the calibration.
   fusion.filter.imu = config.imu;
   fusion.coupling.T_b_c = config.calibration.T_b_c;
@@ -166,6 +172,29 @@ void read_pipeline(ConfigReader& r, PipelineConfig& config) {
   if (!fusion.coupling.IsValid(&why)) throw InputError(r.file(), r.line("calibration"), "invalid calibration: " + why);
   if (!fusion.filter.IsValid(&why)) throw InputError(r.file(), r.line("filter"), "invalid section 'filter': " + why);
   check_valid(fusion_section, fusion, "fusion options");
+}
+
+void read_kinect_overrides(ConfigReader& r, KinectOverrides& out) {
+  if (r.has("ir")) {
+    CameraModel ir;
+    std::vector<std::filesystem::path> sources;
+    read_file_or_inline(r, "ir", ir, sources, read_camera);
+    out.ir = ir;
+  }
+  if (r.has("T_rgb_ir")) out.T_rgb_ir = read_transform(r, "T_rgb_ir");
+  double c = 0;
+  if (r.get("disparity_c0", c, Bounds::positive())) out.disparity_c0 = c;
+  if (r.get("disparity_c1", c, Bounds{-std::numeric_limits<double>::infinity(), 0.0, false, true})) out.disparity_c1 = c;
+}
+
+KinectOverrides load_kinect_overrides(const std::filesystem::path& pipeline_file) {
+  ConfigReader r = ConfigReader::open(pipeline_file);
+  KinectOverrides out;
+  if (!r.has("kinect")) return out;
+  ConfigReader& k = r.section("kinect");
+  read_kinect_overrides(k, out);
+  k.finish();
+  return out;
 }
 
 PipelineConfig load_pipeline(const std::filesystem::path& file) {

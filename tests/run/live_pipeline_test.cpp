@@ -51,12 +51,11 @@ Loaded load_world() {
   return l;
 }
 
-FusionOptions fusion_options() {
+FusionOptions fusion_options(CouplingOptions::Mode mode) {
   FusionOptions fo;
   fo.filter.imu = sim::xsens_mti_noise();
   fo.coupling.T_b_c = sim::default_T_b_c();
-  // Both sides are handed absolute VO poses: the comparison needs the same model on both, named.
-  fo.coupling.mode = CouplingOptions::Mode::Absolute;
+  fo.coupling.mode = mode;
   return fo;
 }
 
@@ -76,7 +75,8 @@ void push_live(LivePipeline& p, const Loaded& l) {
   p.finish();
 }
 
-TEST(LivePipeline, OnlineEqualsOfflineForVoAndFusion) {
+/// Online vs offline with the coupling model configured as mode (Auto: each side resolves it, to relative for VO).
+void expect_online_equals_offline(CouplingOptions::Mode mode) {
   const Loaded l = load_world();
   ASSERT_GE(l.frames.size(), 20u);
 
@@ -87,13 +87,15 @@ TEST(LivePipeline, OnlineEqualsOfflineForVoAndFusion) {
   rc.pipeline.camera = sim::simulated_kinect_v1();
   rc.has_camera = true;
   rc.pipeline.imu = sim::xsens_mti_noise();
-  rc.pipeline.fusion = fusion_options();
+  rc.pipeline.fusion = fusion_options(mode);
   rc.pipeline.calibration.T_b_c = sim::default_T_b_c();
   rc.has_calibration = true;
   sync_run_config(rc);
   const VoRunResult offline_vo = run_visual_odometry(rc);
-  const fs::path out = sim_world() / "offline_run";
-  const std::vector<PoseMeasurement> meas = offline_vo.absolute_measurements();
+  const fs::path out = sim_world() / (std::string("offline_run_") + to_string(mode));
+  const bool relative = resolve_coupling_mode(mode, true, false) == CouplingOptions::Mode::Relative;
+  const std::vector<PoseMeasurement> meas =
+      relative ? offline_vo.relative_measurements() : offline_vo.absolute_measurements();
   run_fusion(rc, out, &meas);
   const TumTrajectory offline_fused = read_tum_trajectory(out / "fused.tum");
 
@@ -102,7 +104,7 @@ TEST(LivePipeline, OnlineEqualsOfflineForVoAndFusion) {
   o.camera = rc.pipeline.camera;
   o.frame_queue = 1000;  // nothing dropped: the comparison needs every frame
   o.fuse = true;
-  o.fusion = fusion_options();
+  o.fusion = fusion_options(mode);
   o.max_lag_s = 1000;
   std::mutex m;
   std::vector<VoFrameResult> vo;
@@ -141,6 +143,13 @@ TEST(LivePipeline, OnlineEqualsOfflineForVoAndFusion) {
   // trajectory where later updates corrected it).
   EXPECT_GT(published.size(), 0.5 * l.imu.size());
   for (size_t i = 1; i < published.size(); ++i) ASSERT_GT(published[i].t, published[i - 1].t);
+}
+
+TEST(LivePipeline, OnlineEqualsOfflineForVoAndFusion) { expect_online_equals_offline(CouplingOptions::Mode::Absolute); }
+
+// The default coupling (Auto) is relative for VO offline: the live pipeline must resolve it the same way.
+TEST(LivePipeline, OnlineEqualsOfflineWithTheDefaultCoupling) {
+  expect_online_equals_offline(CouplingOptions::Mode::Auto);
 }
 
 TEST(LivePipeline, FullQueueDropsTheOldestFrameAndCountsIt) {

@@ -321,7 +321,10 @@ struct LivePipeline::Impl {
 LivePipeline::LivePipeline(const LivePipelineOptions& options, Callbacks callbacks) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("live pipeline: " + error);
-  impl_ = std::make_unique<Impl>(options, std::move(callbacks));
+  // The coupling model as the offline run resolves it (run_fusion), so that a replay of the recording agrees.
+  LivePipelineOptions resolved = options;
+  resolved.fusion.coupling.mode = resolve_coupling_mode(options.fusion.coupling.mode, true, options.fusion.smooth);
+  impl_ = std::make_unique<Impl>(resolved, std::move(callbacks));
   impl_->features_thread = std::thread([this] { impl_->features_loop(); });
   impl_->track_thread = std::thread([this] { impl_->track_loop(); });
 }

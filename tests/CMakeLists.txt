@@ -86,6 +86,7 @@ if(VINAV_BUILD_SLOW_CHECKS)
   vinav_check_program(accuracy slam2d_accuracy vinav_report)
   vinav_check_program(accuracy vo_accuracy vinav_run)
   vinav_check_program(accuracy fusion_vo_accuracy vinav_run)
+  vinav_check_program(accuracy fusion_nees_accuracy vinav_sim vinav_estimation)
   vinav_check_program(accuracy graph_accuracy vinav_graph)
   # Benchmarks, each against its reference in the same process (make bench).
   vinav_check_program(bench backend_bench vinav_estimation)

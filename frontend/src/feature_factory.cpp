@@ -6,12 +6,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "vinav/sensors/time.h"
+
 namespace vinav {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 const char* const kMethods[] = {"default", "paper", "radial", "sift", "orb"};
 

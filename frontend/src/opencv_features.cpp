@@ -4,13 +4,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vinav/frontend/features.h"
+#include "vinav/sensors/time.h"
 
 namespace vinav {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 cv::Mat to_grey(const cv::Mat& image) {
   if (image.channels() == 1) return image;

@@ -62,8 +62,8 @@ RingDescriptorOptions radial_ring_options() { return RingDescriptorOptions{}; }
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-constexpr float kTwoPi = 2.0f * kPi;
+constexpr float kPiF = 3.14159265358979f;  // float: the SSE2 atan2 works in single precision
+constexpr float kTwoPiF = 2.0f * kPiF;
 
 // atan2 in (−π, π], max error ≈ 1e-4 rad (minimax polynomial on [0, 1]); 0 for (0, 0).
 inline float fast_atan2(float y, float x) {
@@ -73,7 +73,7 @@ inline float fast_atan2(float y, float x) {
   const float a = mn / mx, s = a * a;
   float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
   if (ay > ax) r = 1.57079637f - r;
-  if (x < 0) r = kPi - r;
+  if (x < 0) r = kPiF - r;
   if (y < 0) r = -r;
   return r;
 }
@@ -85,9 +85,9 @@ inline float atan2_positive(float y, float x) {
   const float a = mn / std::max(mx, 1e-30f), s = a * a;
   float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
   r = ay > ax ? 1.57079637f - r : r;
-  r = x < 0 ? kPi - r : r;
-  r = y < 0 ? kTwoPi - r : r;
-  return r >= kTwoPi ? 0.0f : r;
+  r = x < 0 ? kPiF - r : r;
+  r = y < 0 ? kTwoPiF - r : r;
+  return r >= kTwoPiF ? 0.0f : r;
 }
 
 // Magnitude and atan2_positive of n gradients (gr, gt), four at a time where SSE2 exists: GCC keeps the scalar loop
@@ -97,7 +97,7 @@ void magnitude_and_angle(const float* gr, const float* gt, int n, float* mag, fl
 #if defined(__SSE2__)
   const __m128 sign = _mm_set1_ps(-0.0f), tiny = _mm_set1_ps(1e-30f), zero = _mm_setzero_ps();
   const __m128 c0 = _mm_set1_ps(-0.0464964749f), c1 = _mm_set1_ps(0.15931422f), c2 = _mm_set1_ps(0.327622764f);
-  const __m128 half_pi = _mm_set1_ps(1.57079637f), pi = _mm_set1_ps(kPi), two_pi = _mm_set1_ps(kTwoPi);
+  const __m128 half_pi = _mm_set1_ps(1.57079637f), pi = _mm_set1_ps(kPiF), two_pi = _mm_set1_ps(kTwoPiF);
   const auto select = [](__m128 mask, __m128 a, __m128 b) {  // mask ? a : b
     return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
   };
@@ -193,7 +193,7 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
     for (int j = 0; j < nr; ++j) {
       const float r = (j + 0.5f) / nr;
       for (int m = 0; m < na; ++m) {
-        const float th = kTwoPi * m / na;
+        const float th = kTwoPiF * m / na;
         add(r * std::cos(th), r * std::sin(th), r);  // area element ∝ r (constant factors cancel in normalise)
       }
     }
@@ -296,7 +296,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   const bool on_grid = !grid_rows.empty();
   const int bins = o.angle_bins;
   const int base = o.rings * bins, H = o.harmonics;
-  const float bin_scale = bins / kTwoPi;
+  const float bin_scale = bins / kTwoPiF;
   // Keypoints come strongest first, scattered over the image; described in level-then-row order instead, neighbours
   // share the gradient rows already in cache (the gradient images are far larger than the cache).
   std::vector<int> order(kps.size());
@@ -338,7 +338,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
           const float mag = std::sqrt(gx * gx + gy * gy);
           if (mag == 0.0f) continue;
           float a = fast_atan2(gy, gx);
-          if (a < 0) a += kTwoPi;
+          if (a < 0) a += kTwoPiF;
           const int b = std::min(bins - 1, static_cast<int>(a * bin_scale));
           hist[t.ring0 * bins + b] += t.w0 * mag;
         }

@@ -8,6 +8,7 @@
 
 #include "vinav/frontend/pose_covariance.h"
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/time.h"
 
 namespace vinav {
 
@@ -48,7 +49,6 @@ bool VoOptions::IsValid(std::string* error) const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 /// Uniform grid over the undistorted keypoints of the current frame, for radius queries.
 class KeypointGrid {

@@ -14,9 +14,7 @@ namespace {
 
 using test::catch_input_error;
 using test::repo_config;
-std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  return test::write_temp_file("vinav_config_pipeline", name, text);
-}
+using test::write_temp;
 
 /// What default.yaml must load to: every options struct at its in-class default, the named sensor files.
 PipelineConfig expected_default() {

@@ -13,9 +13,7 @@ namespace vinav {
 namespace {
 
 using test::catch_input_error;
-std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  return test::write_temp_file("vinav_config_reader", name, text);
-}
+using test::write_temp;
 
 TEST(Bounds, DescribesAndContains) {
   EXPECT_EQ(Bounds::closed(0, 1).describe(), "in [0, 1]");

@@ -17,9 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 using test::catch_input_error;
 using test::repo_config;
-std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  return test::write_temp_file("vinav_config", name, text);
-}
+using test::write_temp;
 
 void expect_same_camera(const CameraModel& a, const CameraModel& b) {
   EXPECT_EQ(a.name, b.name);

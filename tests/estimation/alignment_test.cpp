@@ -6,12 +6,13 @@
 #include <random>
 
 #include "vinav/estimation/fusion.h"
+#include "imu_test_constants.h"
 
 namespace vinav {
 namespace {
 
-constexpr double kG = 9.80665;
-constexpr Timestamp kStep = 5'000'000;
+using test::kG;
+using test::kStep;
 
 // 2 s of shaking, then 5 s still with a tilt, gyro bias and white noise (EuRoC datasheet level).
 std::vector<ImuSample> log_with_static_part(const Quat& q_w_b, const Vec3& bg, unsigned seed) {

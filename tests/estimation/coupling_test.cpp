@@ -7,12 +7,13 @@
 #include <random>
 
 #include "test_utils.h"
+#include "imu_test_constants.h"
 
 namespace vinav {
 namespace {
 
-constexpr double kG = 9.80665;
-constexpr Timestamp kStep = 5'000'000;
+using test::kG;
+using test::kStep;
 
 struct Aug {  // state + one clone, for numeric Jacobians over the 21-D error
   NavState x;

@@ -9,12 +9,13 @@
 #include "test_utils.h"
 #include "vinav/estimation/chi2.h"
 #include "vinav/estimation/coupling.h"
+#include "imu_test_constants.h"
 
 namespace vinav {
 namespace {
 
-constexpr double kG = 9.80665;
-constexpr Timestamp kStep = 5'000'000;
+using test::kG;
+using test::kStep;
 
 ImuSample level(Timestamp t) { return ImuSample{t, Vec3::Zero(), Vec3(0, 0, kG)}; }
 

@@ -8,12 +8,13 @@
 #include <random>
 
 #include "test_utils.h"
+#include "imu_test_constants.h"
 
 namespace vinav {
 namespace {
 
-constexpr double kG = 9.80665;
-constexpr Timestamp kStep = 5'000'000;  // 200 Hz
+using test::kG;
+using test::kStep;
 
 
 TEST(Sins, StationaryLevelHoldsStillWithoutBias) {

@@ -35,6 +35,12 @@ inline std::filesystem::path write_temp_file(const std::string& suite_folder, co
   return p;
 }
 
+/// write_temp_file into a folder named after the running test's suite (one per test, so files never collide).
+inline std::filesystem::path write_temp(const std::string& name, const std::string& text) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return write_temp_file("vinav_" + std::string(info->test_suite_name()), name, text);
+}
+
 /// A file of the repository's config/ folder (config/cameras/tum_fr1.yaml, ...).
 inline std::filesystem::path repo_config(const std::string& relative) {
   return (data_path("..") / ".." / "config" / relative).lexically_normal();

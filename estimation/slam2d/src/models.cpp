@@ -4,10 +4,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "vinav/sensors/geometry.h"
+
 namespace vinav::slam2d {
 
 namespace {
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 

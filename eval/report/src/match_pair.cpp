@@ -8,14 +8,9 @@
 #include "vinav/frontend/camera_geometry.h"
 #include "vinav/frontend/feature_factory.h"
 #include "vinav/frontend/matching.h"
+#include "vinav/sensors/time.h"
 
 namespace vinav {
-
-namespace {
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
 
 MatchPairResult match_image_pair(const MatchPairOptions& o, const cv::Mat& im1, const cv::Mat& im2, const cv::Mat& d1,
                                  const cv::Mat& d2, const CameraModel& cam) {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "vinav/frontend/rgbd_images.h"
+#include "vinav/sensors/time.h"
 
 namespace vinav {
 
@@ -64,7 +65,7 @@ LoadedFrame decode(const RgbdFrame& frame, bool skip_bad) {
     l.ok = false;
     l.error = e.what();
   }
-  l.ms_decode = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  l.ms_decode = ms_since(t0);
   return l;
 }
 

@@ -7,7 +7,6 @@
 namespace vinav::sim {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 
 inline std::uint32_t hash2(std::int64_t x, std::int64_t y, std::uint32_t seed) {
   std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^

@@ -13,7 +13,6 @@
 namespace vinav::sim {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 
 // Slopes m_i of the C2 cubic Hermite spline through y at knot times t (clamped ends: m0, mN given; or periodic).
 std::vector<Eigen::Vector2d> solve_slopes(const std::vector<Eigen::Vector2d>& y, const std::vector<double>& h,

@@ -12,6 +12,8 @@
 
 namespace vinav {
 
+inline constexpr double kTwoPi = 6.283185307179586;
+
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;

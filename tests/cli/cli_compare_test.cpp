@@ -14,7 +14,7 @@ namespace {
 using test::slurp;
 
 std::filesystem::path temp(const std::string& name) { return test::temp_path("compare", name); }
-test::CliRun vinav(const std::string& args) { return test::run_vinav(args, "compare"); }
+using test::vinav;
 
 std::string fixes_run(const std::filesystem::path& out, const std::string& extra) {
   return "run --imu " + test::data_path("euroc_30s/imu0.csv").string() + " --poses " +

@@ -14,7 +14,7 @@ namespace {
 using test::CliRun;
 using test::slurp;
 std::filesystem::path temp_file(const std::string& name) { return test::temp_path("cli_eval", name); }
-CliRun vinav(const std::string& args) { return test::run_vinav(args, "cli_eval"); }
+using test::vinav;
 
 const std::string kGt = test::data_path("trajectory_reference/freiburg1_xyz-groundtruth.txt").string();
 const std::string kEst = test::data_path("trajectory_reference/freiburg1_xyz-rgbdslam.txt").string();

@@ -18,8 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 using test::CliRun;
 using test::slurp;
-fs::path temp_path(const std::string& name) { return test::temp_path("cli_run_ds", name); }
-CliRun vinav(const std::string& args) { return test::run_vinav(args, "cli_run_ds"); }
+using test::temp_path;
+using test::vinav;
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
 
 /// One small simulated world for the whole suite (4 s of the paper's line at 2 Hz: 9 frames, 100 Hz IMU).

@@ -19,8 +19,8 @@ namespace {
 
 using test::CliRun;
 using test::slurp;
-std::filesystem::path temp_path(const std::string& name) { return test::temp_path("cli_run", name); }
-CliRun vinav(const std::string& args) { return test::run_vinav(args, "cli_run"); }
+using test::temp_path;
+using test::vinav;
 
 const std::string kData = test::data_path("tum_fr1_xyz_20").string();
 const std::string kCamera = test::data_path("../../config/cameras/tum_fr1.yaml").string();

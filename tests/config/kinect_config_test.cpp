@@ -9,9 +9,7 @@
 namespace vinav {
 namespace {
 
-std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  return test::write_temp_file("vinav_kinect_config", name, text);
-}
+using test::write_temp;
 
 TEST(KinectConfig, OverridesAreReadAndTheRestStaysEmpty) {
   const auto file = write_temp("p.yaml",

@@ -20,14 +20,14 @@
 namespace vinav {
 namespace {
 
-constexpr Timestamp kSecond = 1'000'000'000;
+constexpr Timestamp kTenthSecond = 100'000'000;
 
 std::vector<StampedPose> path_through(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& offset) {
   std::vector<StampedPose> out;
   Timestamp t = 0;
   for (size_t i = 0; i + 1 < pts.size(); ++i) {
     const int steps = std::max(1, static_cast<int>((pts[i + 1] - pts[i]).norm() / 0.025));  // 0.25 m/s at 10 Hz
-    for (int k = 0; k < steps; ++k, t += kSecond / 10) {
+    for (int k = 0; k < steps; ++k, t += kTenthSecond) {
       StampedPose p;
       p.t = t;
       p.p.head<2>() = pts[i] + (pts[i + 1] - pts[i]) * (static_cast<double>(k) / steps) + offset;

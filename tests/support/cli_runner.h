@@ -1,6 +1,7 @@
 // Runs the built `vinav` binary from a test and captures its exit status, stdout and stderr.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -40,5 +41,16 @@ inline CliRun run_vinav(const std::string& args, const std::string& prefix) {
   std::filesystem::remove(err);
   return r;
 }
+
+/// The running test suite's name (also inside SetUpTestSuite): keeps the temporary files of suites apart.
+inline std::string suite_prefix() {
+  const ::testing::UnitTest* u = ::testing::UnitTest::GetInstance();
+  if (const auto* info = u->current_test_info()) return info->test_suite_name();
+  if (const auto* suite = u->current_test_suite()) return suite->name();
+  return "tests";
+}
+inline std::filesystem::path temp_path(const std::string& name) { return temp_path(suite_prefix(), name); }
+/// Runs `vinav ARGS` with this suite's temporary files.
+inline CliRun vinav(const std::string& args) { return run_vinav(args, suite_prefix()); }
 
 }  // namespace vinav::test

@@ -214,7 +214,10 @@ struct LivePipeline::Impl {
   void try_start() {
     if (init_buffer.size() < 2) return;
     const bool have_meas = !ready.empty() && coupling.imu_stamp(ready.front()) <= last_imu;
-    if (!have_meas && !drain_all && last_imu - last_align_try < 200'000'000) return;
+    // Without a measurement, alignment is retried at most every 0.2 s once a first try was made (the first try
+    // waits for a measurement or the end of the input).
+    const bool never_tried = last_align_try == std::numeric_limits<Timestamp>::min();
+    if (!have_meas && !drain_all && (never_tried || last_imu - last_align_try < 200'000'000)) return;
     last_align_try = last_imu;
     const AlignmentResult align = static_coarse_alignment(init_buffer, o.alignment, o.fusion.filter.imu.rate_hz);
     const Timestamp window = static_cast<Timestamp>(o.alignment.standstill.window_s * 1e9);

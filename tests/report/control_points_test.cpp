@@ -142,7 +142,7 @@ TEST(ControlPoints, ABadPaperTableNamesFileAndLine) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 4);
-    EXPECT_NE(std::string(e.what()).find("column 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("column 5: true_y is 'x'"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_paper_control_points(dir, "ellipse"), InputError);
 }

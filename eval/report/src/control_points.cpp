@@ -3,10 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
+#include "vinav/sensors/csv_table.h"
 #include "vinav/sensors/errors.h"
 
 namespace vinav {
@@ -141,42 +140,17 @@ PaperStatedAverages paper_stated_averages(const std::string& scenario) {
 PaperControlPointTable load_paper_control_points(const std::filesystem::path& tables_dir,
                                                  const std::string& scenario) {
   const std::filesystem::path file = tables_dir / (scenario + "_control_points.csv");
-  std::ifstream in(file);
-  if (!in) throw InputError(file, 0, "cannot open the paper's control-point table");
+  const CsvTable csv = read_csv_table(file);
+  csv.expect_header({"waypoint", "true_x", "true_y", "kinect_x", "kinect_y", "imu_kinect_x", "imu_kinect_y"});
   PaperControlPointTable t;
   t.name = scenario;
-  std::string line;
-  int line_no = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      if (line != "waypoint,true_x,true_y,kinect_x,kinect_y,imu_kinect_x,imu_kinect_y")
-        throw InputError(file, line_no,
-                         "expected the header waypoint,true_x,true_y,kinect_x,kinect_y,imu_kinect_x,imu_kinect_y");
-      header = true;
-      continue;
-    }
-    std::stringstream ss(line);
-    std::string cell;
-    std::vector<double> v;
-    while (std::getline(ss, cell, ',')) {
-      try {
-        size_t used = 0;
-        v.push_back(std::stod(cell, &used));
-        if (used != cell.size()) throw std::invalid_argument(cell);
-      } catch (const std::exception&) {
-        throw InputError(file, line_no, "column " + std::to_string(v.size() + 1) + ": not a number: '" + cell + "'");
-      }
-    }
-    if (v.size() != 7) throw InputError(file, line_no, "expected 7 columns, got " + std::to_string(v.size()));
-    t.truth.emplace_back(v[1], v[2]);
-    t.kinect.emplace_back(v[3], v[4]);
-    t.imu_kinect.emplace_back(v[5], v[6]);
+  for (size_t i = 0; i < csv.rows.size(); ++i) {
+    csv.number(i, "waypoint");  // checked like the other cells; the row order numbers the waypoints
+    t.truth.emplace_back(csv.number(i, "true_x"), csv.number(i, "true_y"));
+    t.kinect.emplace_back(csv.number(i, "kinect_x"), csv.number(i, "kinect_y"));
+    t.imu_kinect.emplace_back(csv.number(i, "imu_kinect_x"), csv.number(i, "imu_kinect_y"));
   }
-  if (t.truth.empty()) throw InputError(file, line_no, "no rows");
+  if (t.truth.empty()) throw InputError(file, 0, "no rows");
   return t;
 }
 

@@ -12,6 +12,7 @@
 #include "vinav/eval/report/experiment_paper.h"
 #include "vinav/eval/report/experiment_runs.h"
 #include "vinav/sensors/atomic_file.h"
+#include "vinav/sensors/csv_table.h"
 
 namespace vinav {
 

@@ -1,14 +1,10 @@
-// Internal to the experiment report: results per scenario/front end/estimator, mean and spread, small CSV tables.
+// Internal to the experiment report: results per scenario/front end/estimator, mean and spread over seeds.
 #include "experiment_tables.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
-
-#include "vinav/sensors/errors.h"
 
 namespace vinav::report {
 
@@ -67,40 +63,6 @@ MeanSd over_seeds(const std::vector<const nlohmann::json*>& results, const std::
     if (x.is_number()) v.push_back(x.get<double>());
   }
   return mean_sd(v);
-}
-
-const std::string& CsvTable::at(size_t row, const std::string& column) const {
-  const auto it = std::find(header.begin(), header.end(), column);
-  if (it == header.end() || row >= rows.size() || static_cast<size_t>(it - header.begin()) >= rows[row].size())
-    throw InputError(file, 0, "no column '" + column + "' in row " + std::to_string(row + 1));
-  return rows[row][static_cast<size_t>(it - header.begin())];
-}
-
-CsvTable read_csv_table(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, 0, "cannot open");
-  CsvTable t;
-  t.file = file;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (t.header.empty()) {
-      t.header = cells;
-    } else {
-      if (cells.size() != t.header.size())
-        throw InputError(file, n, fmt::format("expected {} columns, got {}", t.header.size(), cells.size()));
-      t.rows.push_back(cells);
-    }
-  }
-  if (t.header.empty()) throw InputError(file, n, "empty table");
-  return t;
 }
 
 }  // namespace vinav::report

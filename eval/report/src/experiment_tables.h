@@ -1,9 +1,8 @@
 // Internal to the experiment report: reading the jobs' results back (per scenario, front end, estimator), mean and
-// spread over seeds, and the paper's small tables (Tables 1-4) as rows of strings.
+// spread over seeds (the paper's small tables are read with vinav/sensors/csv_table.h).
 #pragma once
 
 #include <Eigen/Core>
-#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -34,14 +33,5 @@ const nlohmann::json* estimator_result(const nlohmann::json& sim_result, const s
 MeanSd over_seeds(const std::vector<const nlohmann::json*>& results, const std::string& frontend,
                   const std::string& name, const std::string& key);
 
-/// A CSV of the paper_tables folder with '#' comments: the header's column names and the rows as strings.
-struct CsvTable {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  /// The cell of a row by column name; throws InputError when absent.
-  const std::string& at(size_t row, const std::string& column) const;
-  std::filesystem::path file;
-};
-CsvTable read_csv_table(const std::filesystem::path& file);
 
 }  // namespace vinav::report

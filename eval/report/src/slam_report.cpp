@@ -5,12 +5,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
 #include <map>
+#include <ostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "vinav/sensors/atomic_file.h"
+#include "vinav/sensors/csv_table.h"
 #include "vinav/sensors/errors.h"
 
 namespace vinav {
@@ -19,66 +19,11 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream s(line);
-  while (std::getline(s, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-double parse_number(const std::string& text, const std::filesystem::path& file, int line, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw InputError(file, line, "expected a finite number for " + what + ", got '" + text + "'");
-  return v;
-}
-
-/// Rows of a CSV with a header line; '#' lines and blank lines skipped. Each row keeps its 1-based line number.
-struct CsvRows {
-  std::vector<std::string> header;
-  std::vector<std::pair<int, std::vector<std::string>>> rows;
-};
-
-CsvRows read_csv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, 0, "cannot open the file");
-  CsvRows out;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    if (out.header.empty()) {
-      out.header = split_csv(line);
-      continue;
-    }
-    std::vector<std::string> cells = split_csv(line);
-    if (cells.size() != out.header.size())
-      throw InputError(file, n, fmt::format("expected {} comma-separated fields, got {}", out.header.size(),
-                                            cells.size()));
-    out.rows.emplace_back(n, std::move(cells));
-  }
-  if (out.header.empty()) throw InputError(file, 0, "the file is empty (no header line)");
-  return out;
-}
-
 std::vector<slam2d::Point2> read_points(const std::filesystem::path& file) {
-  const CsvRows csv = read_csv(file);
-  if (csv.header.size() != 2 || csv.header[0] != "x" || csv.header[1] != "y")
-    throw InputError(file, 1, "expected the header 'x,y'");
+  const CsvTable csv = read_csv_table(file);
+  csv.expect_header({"x", "y"});
   std::vector<slam2d::Point2> pts;
-  for (const auto& [line, cells] : csv.rows)
-    pts.emplace_back(parse_number(cells[0], file, line, "x"), parse_number(cells[1], file, line, "y"));
+  for (size_t i = 0; i < csv.rows.size(); ++i) pts.emplace_back(csv.number(i, "x"), csv.number(i, "y"));
   if (pts.empty()) throw InputError(file, 0, "no points in the file");
   return pts;
 }
@@ -183,15 +128,14 @@ SlamStudyData load_slam_study_data(const std::filesystem::path& bailey_dir, cons
   if (!d.filter.IsValid(&why)) throw InputError(pfile, 0, "invalid filter parameters: " + why);
 
   const std::filesystem::path tfile = tables_dir / "slam_control_points.csv";
-  const CsvRows t = read_csv(tfile);
-  const std::vector<std::string> want = {"point", "true_x", "true_y", "ekf_x", "ekf_y", "afekf_x", "afekf_y"};
-  if (t.header != want) throw InputError(tfile, 0, "expected the header point,true_x,true_y,ekf_x,ekf_y,afekf_x,afekf_y");
-  for (const auto& [line, c] : t.rows) {
+  const CsvTable t = read_csv_table(tfile);
+  t.expect_header({"point", "true_x", "true_y", "ekf_x", "ekf_y", "afekf_x", "afekf_y"});
+  for (size_t i = 0; i < t.rows.size(); ++i) {
     PaperControlPoint cp;
-    cp.point = static_cast<int>(parse_number(c[0], tfile, line, "point"));
-    cp.truth = {parse_number(c[1], tfile, line, "true_x"), parse_number(c[2], tfile, line, "true_y")};
-    cp.ekf = {parse_number(c[3], tfile, line, "ekf_x"), parse_number(c[4], tfile, line, "ekf_y")};
-    cp.afekf = {parse_number(c[5], tfile, line, "afekf_x"), parse_number(c[6], tfile, line, "afekf_y")};
+    cp.point = static_cast<int>(t.number(i, "point"));
+    cp.truth = {t.number(i, "true_x"), t.number(i, "true_y")};
+    cp.ekf = {t.number(i, "ekf_x"), t.number(i, "ekf_y")};
+    cp.afekf = {t.number(i, "afekf_x"), t.number(i, "afekf_y")};
     d.paper.push_back(cp);
   }
   if (d.paper.empty()) throw InputError(tfile, 0, "no control points in the file");

@@ -62,12 +62,8 @@ void run_live_command(const LiveCliOptions& a) {
   files.pipeline = a.config;
   files.calibration = a.calibration;
   files.method = a.method;
+  files.live_imu = !a.imu.empty();  // the loader's calibration rule covers the live IMU
   const RunConfig config = load_run_config(files);
-  if (!a.imu.empty() && !config.has_calibration)
-    throw std::invalid_argument(
-        "key 'calibration': fusing the Kinect with an IMU needs the camera-IMU calibration" +
-        (a.config.empty() ? std::string() : " (" + a.config + " has none)") +
-        ": give --calibration FILE, or --calibration identity");
   const PipelineConfig& p = config.pipeline;
   // The colour camera: the Kinect v1 calibration's, or the pipeline file's camera (registration targets it).
   if (config.has_camera) ko.calibration.rgb = p.camera;

@@ -75,5 +75,14 @@ TEST(CliLive, KinectUnderFakenectRecordsAndReplaysDeterministically) {
   fs::remove_all(dump);
 }
 
+TEST(CliLive, AnImuWithoutACalibrationIsRefusedBeforeAnyDeviceIsOpened) {
+  const fs::path out = fresh("no_calibration");
+  const test::CliRun r = test::run_vinav("live --kinect --imu csv:- --quiet --out " + out.string(), "cli_live");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("key 'calibration'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--calibration identity"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
 }  // namespace
 }  // namespace vinav

@@ -195,10 +195,11 @@ RunConfig load_run_config(const RunConfigFiles& files, const std::function<void(
   sync_run_config(c);
   std::string why;
   if (!c.IsValid(&why)) throw std::invalid_argument(why);
-  if (c.fuses_vo() && !c.has_calibration)
+  if ((c.fuses_vo() || files.live_imu) && !c.has_calibration)
     throw std::invalid_argument(
         "key 'calibration' (T_b_c, td_s) is needed to fuse the visual odometry with an IMU, and none was given: not "
-        "in --config, no " + (files.dataset / "calibration.yaml").string() +
+        "in " + (files.pipeline.empty() ? std::string("--config") : files.pipeline.string()) +
+        (files.dataset.empty() ? std::string() : ", no " + (files.dataset / "calibration.yaml").string()) +
         "; give --calibration FILE, or --calibration identity for a camera at the IMU");
   return c;
 }

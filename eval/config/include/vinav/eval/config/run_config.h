@@ -92,6 +92,9 @@ struct RunConfigFiles {
   std::filesystem::path imu_noise;   ///< --imu-config: beats the pipeline file's imu and the data set's imu.yaml
   std::string calibration;           ///< --calibration FILE | "identity": beats the file's and calibration.yaml
   std::string method;                ///< --method: applied after the pipeline file's keys
+  /// A live IMU stream will be fused with the visual odometry (`vinav live --imu`): no IMU file is named, yet the
+  /// calibration rule holds as for RunConfig::fuses_vo().
+  bool live_imu = false;
 };
 
 /// Builds a run's configuration once, in this order:
@@ -102,7 +105,8 @@ struct RunConfigFiles {
 ///   4. the files named on the command line (files.camera, files.imu_noise, files.calibration), then files.method;
 ///   5. apply_flags(config): the command line's values;
 /// then keeps imu and calibration equal in the filter and coupling, and validates. Fusing the visual odometry
-/// with an IMU and no calibration anywhere is an InputError naming the key 'calibration' (ask for "identity").
+/// with an IMU (fuses_vo(), or files.live_imu) and no calibration anywhere is a std::invalid_argument naming the key
+/// 'calibration' and where it was looked for (ask for "identity").
 /// Throws InputError (file, line, key) for bad files, std::invalid_argument for bad values.
 RunConfig load_run_config(const RunConfigFiles& files, const std::function<void(RunConfig&)>& apply_flags = {});
 

@@ -1,0 +1,68 @@
+// The run loader's calibration rule: fusing the visual odometry with an IMU (an IMU log beside a data set, or a live
+// IMU stream) needs a camera-IMU calibration, named by key and where it was looked for; "identity" satisfies it.
+#include "vinav/eval/config/run_config.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "config_test_utils.h"
+
+namespace vinav {
+namespace {
+
+using test::write_temp;
+
+/// The message of the std::invalid_argument load_run_config throws ("" when it throws none).
+std::string load_error(const RunConfigFiles& files, const std::function<void(RunConfig&)>& flags = {}) {
+  try {
+    load_run_config(files, flags);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RunConfigCalibration, ALiveImuWithoutACalibrationIsAnErrorNamingTheKeyAndTheConfig) {
+  RunConfigFiles files;
+  files.live_imu = true;
+  std::string what = load_error(files);
+  EXPECT_NE(what.find("key 'calibration'"), std::string::npos) << what;
+  EXPECT_NE(what.find("not in --config;"), std::string::npos) << what;
+  EXPECT_NE(what.find("--calibration identity"), std::string::npos) << what;
+
+  files.pipeline = write_temp("no_calibration.yaml", "features:\n  method: sift\n");
+  what = load_error(files);
+  EXPECT_NE(what.find("not in " + files.pipeline.string() + ";"), std::string::npos) << what;
+
+  files.calibration = "identity";
+  EXPECT_EQ(load_error(files), "");
+  files.calibration.clear();
+  files.pipeline = write_temp("with_calibration.yaml",
+                              "calibration:\n  T_b_c:\n    q_xyzw: [0, 0, 0, 1]\n    p: [0, 0, 0.1]\n  td_s: 0.01\n");
+  EXPECT_EQ(load_error(files), "");
+  const RunConfig c = load_run_config(files);
+  EXPECT_DOUBLE_EQ(c.pipeline.fusion.coupling.td_s, 0.01);
+  EXPECT_DOUBLE_EQ(c.pipeline.fusion.coupling.T_b_c.p.z(), 0.1);
+}
+
+TEST(RunConfigCalibration, TheVisualOdometryAloneNeedsNone) {
+  EXPECT_EQ(load_error(RunConfigFiles{}), "");
+  RunConfigFiles files;
+  files.dataset = write_temp("set/placeholder", "").parent_path();  // a folder with no calibration.yaml
+  EXPECT_EQ(load_error(files), "");
+}
+
+TEST(RunConfigCalibration, AnImuLogBesideADataSetNeedsOneAndTheMessageNamesTheDataSetsFile) {
+  RunConfigFiles files;
+  files.dataset = write_temp("set/placeholder", "").parent_path();
+  const std::string what = load_error(files, [](RunConfig& c) { c.imu = "imu.csv"; });
+  EXPECT_NE(what.find("key 'calibration'"), std::string::npos) << what;
+  EXPECT_NE(what.find((files.dataset / "calibration.yaml").string()), std::string::npos) << what;
+  files.calibration = "identity";
+  EXPECT_EQ(load_error(files, [](RunConfig& c) { c.imu = "imu.csv"; }), "");
+}
+
+}  // namespace
+}  // namespace vinav

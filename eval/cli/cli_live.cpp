@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "vinav/eval/config/kinect_config.h"
 #include "vinav/eval/config/run_config.h"
 #include "vinav/eval/run/fusion_run.h"
+#include "vinav/eval/run/kinect_counts.h"
 #include "vinav/eval/run/live_run.h"
 #include "vinav/eval/run/vo_run.h"
 #include "vinav/sensors/live/imu_stream.h"
@@ -96,12 +98,7 @@ void run_live_command(const LiveCliOptions& a) {
 
   LiveSources sources;
   sources.camera_name = "Kinect " + std::to_string(a.kinect_index);
-  sources.camera_counts = [&kinect] {
-    const live::KinectStats st = kinect.stats();
-    return nlohmann::json{{"rgb_images", st.rgb_images},   {"depth_images", st.depth_images},
-                          {"pairs", st.frames},            {"dropped_in_driver_queue", st.dropped},
-                          {"unpaired_images", st.unpaired}, {"accelerometer_samples", st.accel_samples}};
-  };
+  sources.camera_counts = [&kinect] { return to_json(kinect.stats()); };
   sources.camera = [&](LiveFrame* f, std::vector<std::pair<Timestamp, Vec3>>* accel, std::chrono::milliseconds timeout) {
     auto take_accel = [&] {
       std::vector<live::KinectAccelSample> samples;
@@ -146,10 +143,13 @@ void run_live_command(const LiveCliOptions& a) {
   kinect.stop();
 
   const LiveCounts& c = r.status.counts;
-  const live::KinectStats ks = kinect.stats();
+  // The driver's counts as summary.json has them (source_counts.camera, taken when the run ended).
+  const nlohmann::json& driver = r.summary["source_counts"]["camera"];
   std::printf("vinav live: %llu frames processed (%llu dropped, %llu failed), %llu IMU samples; ended: %s\n",
               static_cast<unsigned long long>(c.frames_processed),
-              static_cast<unsigned long long>(c.frames_dropped + ks.dropped + ks.unpaired),
+              static_cast<unsigned long long>(c.frames_dropped +
+                                              driver["dropped_in_driver_queue"].get<std::uint64_t>() +
+                                              driver["unpaired_images"].get<std::uint64_t>()),
               static_cast<unsigned long long>(c.frames_failed), static_cast<unsigned long long>(c.imu_in),
               r.ended.c_str());
   const auto& lat = r.summary["latency"]["ms_latency"];

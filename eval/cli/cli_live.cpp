@@ -143,15 +143,17 @@ void run_live_command(const LiveCliOptions& a) {
   kinect.stop();
 
   const LiveCounts& c = r.status.counts;
-  // The driver's counts as summary.json has them (source_counts.camera, taken when the run ended).
+  // Apart, as summary.json keeps them: frames the pipeline dropped (counts), and before it, in the driver, pairs
+  // dropped from its queue and images that found no partner (source_counts.camera, taken when the run ended).
   const nlohmann::json& driver = r.summary["source_counts"]["camera"];
-  std::printf("vinav live: %llu frames processed (%llu dropped, %llu failed), %llu IMU samples; ended: %s\n",
-              static_cast<unsigned long long>(c.frames_processed),
-              static_cast<unsigned long long>(c.frames_dropped +
-                                              driver["dropped_in_driver_queue"].get<std::uint64_t>() +
-                                              driver["unpaired_images"].get<std::uint64_t>()),
-              static_cast<unsigned long long>(c.frames_failed), static_cast<unsigned long long>(c.imu_in),
-              r.ended.c_str());
+  std::printf(
+      "vinav live: %llu frames processed, %llu failed; dropped: %llu by the pipeline, %llu in the driver's queue, "
+      "%llu images unpaired; %llu IMU samples; ended: %s\n",
+      static_cast<unsigned long long>(c.frames_processed), static_cast<unsigned long long>(c.frames_failed),
+      static_cast<unsigned long long>(c.frames_dropped),
+      static_cast<unsigned long long>(driver["dropped_in_driver_queue"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(driver["unpaired_images"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(c.imu_in), r.ended.c_str());
   const auto& lat = r.summary["latency"]["ms_latency"];
   if (!lat.is_null())
     std::printf("latency arrival -> pose: median %.1f ms, p99 %.1f ms\n", lat["median"].get<double>(),

@@ -23,13 +23,15 @@ fs::path fresh(const std::string& name) {
 
 TEST(CliLive, KinectUnderFakenectRecordsAndReplaysDeterministically) {
   if (!test::fakenect_installed()) GTEST_SKIP() << "fakenect is not installed at " << VINAV_FAKENECT_DIR;
-  const fs::path dump = fresh("dump"), out = fresh("run"), replay = fresh("replay");
+  const fs::path dump = fresh("dump"), out = fresh("run"), replay = fresh("replay"), end_line = fresh("stdout");
   constexpr int kFrames = 12;
   test::write_fakenect_world(dump, kFrames, live::default_kinect_v1_calibration());
 
   // fakenect ends its recording like an unplugged device: exit 1, with everything written and the reason given.
-  const int rc = test::run_under_fakenect(dump, {VINAV_BINARY, "live", "--kinect", "--out", out.string(), "--record",
-                                                 "--queue", "100", "--pair-gap", "15", "--quiet"});
+  const int rc = test::run_under_fakenect(
+      dump, {"/bin/sh", "-c",
+             std::string(VINAV_BINARY) + " live --kinect --out " + out.string() +
+                 " --record --queue 100 --pair-gap 15 --quiet > " + end_line.string()});
   // No drops: the replay compares every frame. Colour and depth pair by their device times (1 ms apart in the
   // recording), so how late fakenect hands an image over on a busy machine does not lose it; within 15 ms they are
   // also the pairs that TUM's association (20 ms, nearest first) finds again offline.
@@ -47,6 +49,15 @@ TEST(CliLive, KinectUnderFakenectRecordsAndReplaysDeterministically) {
   EXPECT_EQ(driver["pairs"].get<int>(), kFrames) << driver.dump();
   EXPECT_EQ(driver["dropped_in_driver_queue"].get<int>(), 0) << driver.dump();
   EXPECT_EQ(driver["unpaired_images"].get<int>(), 0) << driver.dump();
+  // The end line gives the drops apart, as summary.json does.
+  const std::string printed = test::slurp(end_line);
+  EXPECT_NE(printed.find("vinav live: " + std::to_string(kFrames) + " frames processed, " +
+                         std::to_string(summary["counts"]["frames_failed"].get<int>()) + " failed; dropped: " +
+                         std::to_string(summary["counts"]["frames_dropped"].get<int>()) +
+                         " by the pipeline, 0 in the driver's queue, 0 images unpaired;"),
+            std::string::npos)
+      << printed;
+  fs::remove(end_line);
 
   nlohmann::json note;
   std::ifstream(out / "recording" / "recording.json") >> note;

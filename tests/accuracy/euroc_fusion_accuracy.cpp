@@ -18,6 +18,7 @@
 #include "vinav/estimation/fusion.h"
 #include "vinav/eval/run/fusion_run.h"
 #include "vinav/eval/report/fusion_plot.h"
+#include "vinav/sensors/gravity.h"
 #include "vinav/sensors/imu_csv.h"
 #include "vinav/sensors/state_csv.h"
 #include "vinav/sensors/tum_trajectory.h"
@@ -257,7 +258,7 @@ TEST(EurocFusion, WhereTheForwardErrorComesFrom) {
   mean_after /= static_cast<double>(test_after.size());
   std::printf("1 s dead reckoning from state_20hz rows, second half: median %.2f cm; with the world offset fitted on the "
               "first half (%.4f, %.4f) m/s^2 = a tilt of %.2f deg: %.2f cm (mean error in W now (%.2f %.2f %.2f) cm)\n",
-              100 * median_norm(test_before), c_w.x(), c_w.y(), std::atan(c_w.norm() / 9.80665) * 180 / M_PI,
+              100 * median_norm(test_before), c_w.x(), c_w.y(), std::atan(c_w.norm() / kStandardGravity) * 180 / M_PI,
               100 * median_norm(test_after), 100 * mean_after.x(), 100 * mean_after.y(), 100 * mean_after.z());
   EXPECT_LT(median_norm(test_after), median_norm(test_before));
 

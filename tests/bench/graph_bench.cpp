@@ -10,6 +10,7 @@
 #include "vinav/estimation/fusion.h"
 #include "vinav/estimation/graph/batch_smoother.h"
 #include "vinav/estimation/graph/sliding_window.h"
+#include "vinav/sensors/gravity.h"
 #include "vinav/sensors/sim/imu_synth.h"
 #include "vinav/sensors/sim/trajectory.h"
 
@@ -33,7 +34,7 @@ Run make_run(double seconds) {
   ImuNoiseParams noise;
   sim::ImuSynthOptions so;
   so.rate_hz = 200;
-  so.gravity_mps2 = 9.80665;
+  so.gravity_mps2 = kStandardGravity;
   so.initial_bias = false;
   Run r;
   r.imu = sim::synthesize_imu(tr, noise, so);

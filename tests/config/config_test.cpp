@@ -9,6 +9,7 @@
 #include "config_test_utils.h"
 #include "test_utils.h"
 #include "vinav/eval/config/config_reader.h"
+#include "vinav/sensors/gravity.h"
 
 namespace vinav {
 namespace {
@@ -140,7 +141,7 @@ TEST(LoadImu, EurocFileHoldsSensorYamlValues) {
 
 TEST(LoadImu, XsensFileIsTheDatasheetConvertedToSiDensities) {
   const ImuNoiseParams imu = load_imu(repo_config("imus/xsens_mti.yaml"));
-  const double g = 9.80665, deg = kPi / 180.0;
+  const double g = kStandardGravity, deg = kPi / 180.0;  // 1 µg = 1e-6 standard gravity
   EXPECT_EQ(imu.rate_hz, 100.0);
   EXPECT_NEAR(imu.gyro_noise_density, 0.01 * deg, 1e-6 * 0.01 * deg);   // 0.01 °/s/√Hz
   EXPECT_NEAR(imu.accel_noise_density, 60e-6 * g, 1e-6 * 60e-6 * g);    // 60 µg/√Hz

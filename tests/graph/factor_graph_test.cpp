@@ -11,6 +11,7 @@
 #include "vinav/estimation/graph/batch_smoother.h"
 #include "vinav/estimation/graph/keyframe_plan.h"
 #include "vinav/estimation/graph/sliding_window.h"
+#include "vinav/sensors/gravity.h"
 
 namespace vinav {
 namespace {
@@ -57,7 +58,7 @@ GraphOptions test_options() {
 
 Mat15 start_cov() { return initial_covariance(0.01, 0.05, 0.5 * kDeg, ImuNoiseParams{}); }
 
-const double kGravity[3] = {0, 0, -9.80665};
+const double kGravity[3] = {0, 0, -kStandardGravity};
 
 // Residual of one factor at keyframes perturbed in the vinav error state (gravity constant).
 Eigen::VectorXd factor_residual(const Factor& f, const std::vector<GraphKeyframe>& kfs) {

@@ -137,6 +137,7 @@ TEST(FakenectReplay, FramesAccelerometerAndRegisteredDepth) {
     EXPECT_EQ(x, test::fakenect_accel_count(n, 0));
     EXPECT_EQ(y, test::fakenect_accel_count(n, 1));
     EXPECT_EQ(z, test::fakenect_accel_count(n, 2));
+    // libfreenect's own conversion (freenect_get_mks_accel: counts / 819 times its GRAVITY, 9.80665), pinned here.
     EXPECT_NEAR(ay, test::fakenect_accel_count(n, 1) / 819.0 * 9.80665, 1e-9);
   }
   EXPECT_EQ(n, kFrames);

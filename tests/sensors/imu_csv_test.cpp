@@ -6,6 +6,7 @@
 #include "bad_record_checks.h"
 #include "temp_files.h"
 #include "test_utils.h"
+#include "vinav/sensors/gravity.h"
 
 namespace vinav {
 namespace {
@@ -29,7 +30,7 @@ TEST(ImuCsv, ReadsRealEurocHeadWithCrlf) {
     const auto dt = log.samples[k].t - log.samples[k - 1].t;
     EXPECT_NEAR(dt, 5000000, 1000);  // 200 Hz
   }
-  EXPECT_NEAR(log.samples.front().accel.norm(), 9.81, 0.2);
+  EXPECT_NEAR(log.samples.front().accel.norm(), kStandardGravity, 0.2);  // about 1 g
 }
 
 TEST(ImuCsv, ReadsThePlainSecondsFormWithOrWithoutHeader) {

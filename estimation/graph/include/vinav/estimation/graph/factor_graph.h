@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "vinav/estimation/graph/factors.h"
+#include "vinav/sensors/gravity.h"
 
 namespace vinav {
 
@@ -80,7 +81,7 @@ class FactorGraph {
   std::deque<GraphKeyframe> keyframes_;
   std::int64_t first_id_ = 0;
   std::vector<Factor> factors_;
-  std::array<double, 3> gravity_{0, 0, -9.80665};
+  std::array<double, 3> gravity_{0, 0, -kStandardGravity};
   bool estimate_gravity_ = false;
   double* block(const FactorBlock& b);
 };

@@ -162,11 +162,17 @@ TEST(LoadImu, RequiresTheDensitiesAndRejectsBadValues) {
   EXPECT_EQ(load_imu(write_temp("imu.yaml", ok)).name, "imu");
   InputError e = catch_input_error([] { load_imu(write_temp("imu.yaml", "rate_hz: 200\n")); });
   EXPECT_EQ(e.detail(), "missing required key 'gyro_noise_density'");
+  // The ranges are ImuNoiseParams::IsValid's, reported at the key that breaks one.
   e = catch_input_error([&] { load_imu(write_temp("imu.yaml", ok + "gyro_bias_tau: -5\n")); });
   EXPECT_EQ(e.line(), 6);
-  EXPECT_EQ(e.detail(), "key 'gyro_bias_tau': expected a number >= 0, got '-5'");
-  e = catch_input_error([] { load_imu(write_temp("imu.yaml", "rate_hz: 0\n")); });
-  EXPECT_EQ(e.detail(), "key 'rate_hz': expected a number in (0, 10000], got '0'");
+  EXPECT_EQ(e.detail(), "key 'gyro_bias_tau': expected a number >= 0, got -5");
+  e = catch_input_error([&] { load_imu(write_temp("imu.yaml", "rate_hz: 0\n" + ok.substr(ok.find('\n') + 1))); });
+  EXPECT_EQ(e.line(), 1);
+  EXPECT_EQ(e.detail(), "key 'rate_hz': expected a number in (0, 10000], got 0");
+  e = catch_input_error([&] { load_imu(write_temp("imu.yaml", ok + "accel_bias_init_sigma: -0.5\n")); });
+  EXPECT_EQ(e.detail(), "key 'accel_bias_init_sigma': expected a finite number >= 0, got -0.5");
+  e = catch_input_error([] { load_imu(write_temp("imu.yaml", "rate_hz: x\n")); });
+  EXPECT_NE(e.detail().find("key 'rate_hz': expected a number"), std::string::npos) << e.detail();
   e = catch_input_error([&] { load_imu(write_temp("imu.yaml", ok + "accel_noise_density2: 1\n")); });
   EXPECT_NE(e.detail().find("unknown key 'accel_noise_density2'"), std::string::npos);
 }
@@ -282,10 +288,12 @@ TEST(LoadPipeline, ErrorsNameTheFileThatHoldsTheMistake) {
   const std::filesystem::path p4 = write_temp("p4.yaml", "camera: [1, 2]\n");
   EXPECT_EQ(catch_input_error([&] { load_pipeline(p4); }).detail(),
             "key 'camera': expected a file path or an inline map of keys");
-  const std::filesystem::path p5 = write_temp("p5.yaml", "imu:\n  rate_hz: 100\n  gyro_noise_density: -1\n");
+  const std::filesystem::path p5 = write_temp("p5.yaml",
+                                              "imu:\n  rate_hz: 100\n  gyro_noise_density: -1\n  gyro_random_walk: 1e-5\n"
+                                              "  accel_noise_density: 1e-3\n  accel_random_walk: 1e-4\n");
   e = catch_input_error([&] { load_pipeline(p5); });
   EXPECT_EQ(e.line(), 3);
-  EXPECT_EQ(e.detail(), "key 'imu.gyro_noise_density': expected a number >= 0, got '-1'");
+  EXPECT_EQ(e.detail(), "key 'imu.gyro_noise_density': expected a finite number >= 0, got -1");
   const std::filesystem::path p6 = write_temp("p6.yaml", "camra: x.yaml\n");
   EXPECT_EQ(catch_input_error([&] { load_pipeline(p6); }).detail(), "unknown key 'camra' (did you mean 'camera'?)");
 }

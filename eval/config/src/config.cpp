@@ -14,11 +14,16 @@
 namespace vinav {
 namespace {
 
-/// Throws at the map's line with the struct's own reason.
+/// Throws at the map's line with the struct's own reason. A reason "<field>: ..." whose field is a key of the map (a
+/// struct whose field names are its keys, as ImuNoiseParams) is reported at that key's line as "key '<key>': ...",
+/// so the struct's IsValid is the one place its ranges are written.
 template <typename T>
 void check_valid(const ConfigReader& reader, const T& value, const std::string& what) {
   std::string why;
   if (value.IsValid(&why)) return;
+  const size_t colon = why.find(": ");
+  if (colon != std::string::npos && reader.has(why.substr(0, colon)))
+    reader.fail(why.substr(0, colon), why.substr(colon + 2));
   const std::string where = reader.prefix().empty() ? std::string() : " (section '" + reader.prefix() + "')";
   throw InputError(reader.file(), reader.line(""), "invalid " + what + where + ": " + why);
 }
@@ -113,15 +118,16 @@ void read_camera(ConfigReader& r, CameraModel& cam) {
 
 void read_imu(ConfigReader& r, ImuNoiseParams& imu) {
   if (!r.get("name", imu.name)) imu.name = default_name(r);
-  r.require("rate_hz", imu.rate_hz, Bounds::open_closed(0.0, 10000.0));
-  r.require("gyro_noise_density", imu.gyro_noise_density, Bounds::non_negative());
-  r.require("gyro_random_walk", imu.gyro_random_walk, Bounds::non_negative());
-  r.require("accel_noise_density", imu.accel_noise_density, Bounds::non_negative());
-  r.require("accel_random_walk", imu.accel_random_walk, Bounds::non_negative());
-  r.get("gyro_bias_tau", imu.gyro_bias_tau, Bounds::non_negative());
-  r.get("accel_bias_tau", imu.accel_bias_tau, Bounds::non_negative());
-  r.get("gyro_bias_init_sigma", imu.gyro_bias_init_sigma, Bounds::non_negative());
-  r.get("accel_bias_init_sigma", imu.accel_bias_init_sigma, Bounds::non_negative());
+  // The ranges are ImuNoiseParams::IsValid's: check_valid names the key that breaks one.
+  r.require("rate_hz", imu.rate_hz);
+  r.require("gyro_noise_density", imu.gyro_noise_density);
+  r.require("gyro_random_walk", imu.gyro_random_walk);
+  r.require("accel_noise_density", imu.accel_noise_density);
+  r.require("accel_random_walk", imu.accel_random_walk);
+  r.get("gyro_bias_tau", imu.gyro_bias_tau);
+  r.get("accel_bias_tau", imu.accel_bias_tau);
+  r.get("gyro_bias_init_sigma", imu.gyro_bias_init_sigma);
+  r.get("accel_bias_init_sigma", imu.accel_bias_init_sigma);
   check_valid(r, imu, "IMU");
 }
 

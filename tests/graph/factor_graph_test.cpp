@@ -16,66 +16,15 @@
 namespace vinav {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-// Truth: the SINS run over a smooth log from a known state, so every IMU factor is exact.
-struct World {
-  std::vector<ImuSample> imu;
-  std::vector<NavState> truth;  // after every sample
-  const NavState& at(Timestamp t) const {
-    for (const NavState& x : truth)
-      if (x.t == t) return x;
-    throw std::out_of_range("no truth state at that stamp");
-  }
-};
-
-World make_world(double seconds) {
-  World w;
-  w.imu = test::smooth_imu(static_cast<int>(seconds * 200));
-  NavState x = test::some_state(w.imu.front().t);
-  const Sins sins;
-  w.truth.push_back(x);
-  for (size_t k = 1; k < w.imu.size(); ++k) {
-    sins.step(x, w.imu[k - 1], w.imu[k]);
-    w.truth.push_back(x);
-  }
-  return w;
-}
-
-// Exact fixes every `every` samples after the start.
-std::vector<PoseMeasurement> exact_fixes(const World& w, int every) {
-  std::vector<StampedPose> poses;
-  for (size_t k = every; k < w.truth.size(); k += every) poses.push_back({w.truth[k].t, w.truth[k].q, w.truth[k].p});
-  return pose_fixes(poses, 0.01, 0.5 * kDeg);
-}
-
-GraphOptions test_options() {
-  GraphOptions o;
-  o.coupling.world_is_filter_world = true;
-  o.huber_probability = 0;  // linear algebra checks compare plain least squares
-  return o;
-}
-
-Mat15 start_cov() { return initial_covariance(0.01, 0.05, 0.5 * kDeg, ImuNoiseParams{}); }
-
-const double kGravity[3] = {0, 0, -kStandardGravity};
-
-// Residual of one factor at keyframes perturbed in the vinav error state (gravity constant).
-Eigen::VectorXd factor_residual(const Factor& f, const std::vector<GraphKeyframe>& kfs) {
-  std::vector<const double*> params;
-  for (const FactorBlock& b : f.blocks)
-    params.push_back(b.block == KeyframeBlock::Gravity ? kGravity : kfs[b.keyframe].block(b.block));
-  Eigen::VectorXd r(f.cost->num_residuals());
-  EXPECT_TRUE(f.cost->Evaluate(params.data(), r.data(), nullptr));
-  return r;
-}
-
-std::vector<GraphKeyframe> perturbed(const std::vector<GraphKeyframe>& kfs, const Eigen::VectorXd& d) {
-  std::vector<GraphKeyframe> out = kfs;
-  for (size_t k = 0; k < kfs.size(); ++k)
-    out[k] = GraphKeyframe::from(kfs[k].state().boxplus(d.segment<kErrorDim>(kErrorDim * static_cast<int>(k))));
-  return out;
-}
+using test::exact_fixes;
+using test::factor_residual;
+using test::kDeg;
+using test::kGravity;
+using test::make_world;
+using test::perturbed;
+using test::start_cov;
+using test::test_options;
+using test::World;
 
 TEST(Factors, JacobiansInTheVinavErrorStateMatchNumericOnes) {
   const World w = make_world(1.0);
@@ -199,7 +148,7 @@ TEST(SlidingWindow, MarginalPriorEqualsTheBatchMarginal) {
   plan.keyframes.resize(4);
   // Keyframes away from the truth, so the gradient part of the prior is exercised too.
   FactorGraph graph;
-  add_start_keyframe(graph, plan, w.truth[0], start_cov(), o);
+  add_start_keyframe(graph, plan, w.imu, w.truth[0], start_cov(), o);
   for (size_t k = 1; k < 4; ++k) add_planned_keyframe(graph, plan, k, w.imu, o);
   std::vector<GraphKeyframe> kfs;
   for (std::int64_t id = 0; id < 4; ++id) {

@@ -1,11 +1,20 @@
-// Shared fixtures of the graph tests: a smooth synthetic IMU log and a noise model.
+// Shared fixtures of the graph tests: a smooth synthetic IMU log, a noise model, the exact world the SINS makes of it,
+// its fixes, and residual/perturbation helpers for numeric Jacobians in the vinav error state.
 #pragma once
 
 #include <cmath>
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "vinav/estimation/coupling.h"
+#include "vinav/estimation/fusion.h"
+#include "vinav/estimation/graph/graph_options.h"
 #include "vinav/estimation/sins.h"
+#include "vinav/sensors/gravity.h"
 
 namespace vinav::test {
 
@@ -51,6 +60,103 @@ inline NavState some_state(Timestamp t) {
   x.bg = Vec3(0.01, -0.02, 0.005);
   x.ba = Vec3(0.05, 0.1, -0.08);
   return x;
+}
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Truth: the SINS run over a smooth log from a known state, so every IMU factor is exact.
+struct World {
+  std::vector<ImuSample> imu;
+  std::vector<NavState> truth;  // after every sample
+  const NavState& at(Timestamp t) const {
+    for (const NavState& x : truth)
+      if (x.t == t) return x;
+    throw std::out_of_range("no truth state at that stamp");
+  }
+};
+
+inline World make_world(double seconds) {
+  World w;
+  w.imu = smooth_imu(static_cast<int>(seconds * 200));
+  NavState x = some_state(w.imu.front().t);
+  const Sins sins;
+  w.truth.push_back(x);
+  for (size_t k = 1; k < w.imu.size(); ++k) {
+    sins.step(x, w.imu[k - 1], w.imu[k]);
+    w.truth.push_back(x);
+  }
+  return w;
+}
+
+/// A world that moves like a robot: p, v of about a metre and 0.5 m/s, yaw-like rotation about a fixed tilted axis at
+/// 0.1-0.7 rad/s; its IMU (200 Hz, no noise, no bias) sampled from the analytic motion, the truth the SINS over it.
+inline World moving_world(double seconds, double rate_hz = 200.0, Timestamp t0 = 1'000'000'000) {
+  const Vec3 axis = Vec3(0.2, -0.1, 1.0).normalized();
+  const Vec3 g(0, 0, -kStandardGravity);
+  auto psi = [](double t) { return 0.6 * std::sin(0.6 * t) + 0.3 * t; };
+  World w;
+  for (int k = 0; k <= static_cast<int>(seconds * rate_hz); ++k) {
+    const double t = k / rate_hz;
+    const Vec3 a(-0.24 * std::sin(0.4 * t), 0.25 * std::cos(0.5 * t), -0.098 * std::sin(0.7 * t));
+    ImuSample s;
+    s.t = t0 + static_cast<Timestamp>(std::llround(k * 1e9 / rate_hz));
+    s.gyro = axis * (0.36 * std::cos(0.6 * t) + 0.3);
+    s.accel = so3_exp(axis * psi(t)).conjugate() * (a - g);
+    w.imu.push_back(s);
+  }
+  NavState x;
+  x.t = t0;
+  x.q = so3_exp(axis * psi(0));
+  x.p = Vec3(0, 0, 0);
+  x.v = Vec3(0.6, 0.0, 0.14);
+  const Sins sins;
+  w.truth.push_back(x);
+  for (size_t k = 1; k < w.imu.size(); ++k) {
+    sins.step(x, w.imu[k - 1], w.imu[k]);
+    w.truth.push_back(x);
+  }
+  return w;
+}
+
+/// Exact fixes every `every` samples after the start, stamped `stamp_shift_ns` after the truth's stamp (a camera
+/// clock behind the IMU by td is a shift of −td), with the σ they are told.
+inline std::vector<PoseMeasurement> exact_fixes(const World& w, int every, Timestamp stamp_shift_ns = 0,
+                                                double sigma_m = 0.01, double sigma_rad = 0.5 * kDeg) {
+  std::vector<StampedPose> poses;
+  for (size_t k = every; k < w.truth.size(); k += every)
+    poses.push_back({w.truth[k].t + stamp_shift_ns, w.truth[k].q, w.truth[k].p});
+  return pose_fixes(poses, sigma_m, sigma_rad);
+}
+
+inline GraphOptions test_options() {
+  GraphOptions o;
+  o.coupling.world_is_filter_world = true;
+  o.huber_probability = 0;  // linear algebra checks compare plain least squares
+  return o;
+}
+
+inline Mat15 start_cov() { return initial_covariance(0.01, 0.05, 0.5 * kDeg, ImuNoiseParams{}); }
+
+inline constexpr double kGravity[3] = {0, 0, -kStandardGravity};
+
+/// Residual of one factor at the given keyframes (gravity constant, the time offset at td).
+inline Eigen::VectorXd factor_residual(const Factor& f, const std::vector<GraphKeyframe>& kfs, double td = 0.0) {
+  std::vector<const double*> params;
+  for (const FactorBlock& b : f.blocks)
+    params.push_back(b.block == KeyframeBlock::Gravity      ? kGravity
+                     : b.block == KeyframeBlock::TimeOffset ? &td
+                                                            : kfs[b.keyframe].block(b.block));
+  Eigen::VectorXd r(f.cost->num_residuals());
+  EXPECT_TRUE(f.cost->Evaluate(params.data(), r.data(), nullptr));
+  return r;
+}
+
+/// The keyframes moved by d in the vinav error state (15 per keyframe; entries beyond are ignored).
+inline std::vector<GraphKeyframe> perturbed(const std::vector<GraphKeyframe>& kfs, const Eigen::VectorXd& d) {
+  std::vector<GraphKeyframe> out = kfs;
+  for (size_t k = 0; k < kfs.size(); ++k)
+    out[k] = GraphKeyframe::from(kfs[k].state().boxplus(d.segment<kErrorDim>(kErrorDim * static_cast<int>(k))));
+  return out;
 }
 
 }  // namespace vinav::test

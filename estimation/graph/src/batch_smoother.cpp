@@ -30,7 +30,7 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   if (!out.report.message.empty()) return out;
 
   FactorGraph graph;
-  add_start_keyframe(graph, plan, x0, P0, o);
+  add_start_keyframe(graph, plan, imu, x0, P0, o);
   for (size_t k = 1; k < plan.keyframes.size(); ++k) add_planned_keyframe(graph, plan, k, imu, o);
   out.report = graph.solve(o.solver);
   out.ok = out.report.usable;

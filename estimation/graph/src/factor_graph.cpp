@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 namespace vinav {
@@ -48,13 +49,23 @@ void FactorGraph::set_gravity(const Vec3& g, bool estimate_direction) {
   estimate_gravity_ = estimate_direction;
 }
 
+void FactorGraph::set_time_offset(double td, bool estimate, double bound_s) {
+  if (!std::isfinite(td) || (estimate && !(bound_s > 0)))
+    throw std::invalid_argument("factor graph: time offset must be finite and its bound > 0");
+  td_[0] = td_center_ = td;
+  td_bound_ = bound_s;
+  estimate_td_ = estimate;
+}
+
 double* FactorGraph::block(const FactorBlock& b) {
-  return b.block == KeyframeBlock::Gravity ? gravity_.data() : keyframe(b.keyframe).block(b.block);
+  if (b.block == KeyframeBlock::Gravity) return gravity_.data();
+  if (b.block == KeyframeBlock::TimeOffset) return td_.data();
+  return keyframe(b.keyframe).block(b.block);
 }
 
 void FactorGraph::add_factor(Factor f) {
   for (const FactorBlock& b : f.blocks)
-    if (b.block != KeyframeBlock::Gravity) keyframe(b.keyframe);  // throws for an unknown keyframe
+    if (b.keyframe != kGraphBlock) keyframe(b.keyframe);  // throws for an unknown keyframe
   factors_.push_back(std::move(f));
 }
 
@@ -96,6 +107,13 @@ GraphSolveReport FactorGraph::solve(const GraphSolverOptions& o) {
     problem.SetManifold(gravity_.data(), &sphere);
   else
     problem.SetParameterBlockConstant(gravity_.data());
+  problem.AddParameterBlock(td_.data(), 1);
+  if (estimate_td_) {
+    problem.SetParameterLowerBound(td_.data(), 0, td_center_ - td_bound_);
+    problem.SetParameterUpperBound(td_.data(), 0, td_center_ + td_bound_);
+  } else {
+    problem.SetParameterBlockConstant(td_.data());
+  }
   std::vector<double*> blocks;
   for (const Factor& f : factors_) {
     blocks.clear();
@@ -134,6 +152,7 @@ GraphSolveReport FactorGraph::solve(const GraphSolverOptions& o) {
     for (KeyframeBlock b : {KeyframeBlock::Pose, KeyframeBlock::Velocity, KeyframeBlock::GyroBias,
                             KeyframeBlock::AccelBias})
       for (int n = 0; n < GraphKeyframe::block_size(b); ++n) finite = finite && std::isfinite(k.block(b)[n]);
+  finite = finite && std::isfinite(td_[0]);
   report.usable = summary.IsSolutionUsable() && finite;
   report.message = note + summary.message + (finite ? "" : " (non-finite estimate)");
   report.linear_solver = std::string(ceres::LinearSolverTypeToString(summary.linear_solver_type_used));
@@ -143,6 +162,19 @@ GraphSolveReport FactorGraph::solve(const GraphSolverOptions& o) {
   report.iterations = static_cast<int>(summary.iterations.size());
   report.initial_cost = summary.initial_cost;
   report.final_cost = summary.final_cost;
+  if (estimate_td_) {
+    report.td_s = td_[0];
+    if (report.usable) {
+      // σ of td from the Gauss-Newton covariance at the solution (all other variables marginalised).
+      ceres::Covariance::Options co;
+      co.num_threads = o.num_threads;
+      ceres::Covariance cov(co);
+      const std::vector<std::pair<const double*, const double*>> want = {{td_.data(), td_.data()}};
+      double var = 0;
+      if (cov.Compute(want, &problem) && cov.GetCovarianceBlock(td_.data(), td_.data(), &var) && var >= 0)
+        report.td_sigma_s = std::sqrt(var);
+    }
+  }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }
@@ -180,8 +212,9 @@ void FactorGraph::marginalize_oldest(const MarginalizationOptions& o) {
   if (estimate_gravity_) throw std::logic_error("marginalize_oldest: gravity must be held constant in a window");
   const std::int64_t m = first_id_, next = m + 1;
   const std::vector<std::int64_t> ids = {m, next};
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2 * kErrorDim, 2 * kErrorDim);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * kErrorDim);
+  const int n = 2 * kErrorDim + (estimate_td_ ? 1 : 0);  // [oldest, next, td]
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
   std::vector<Factor> remaining;
   for (Factor& f : factors_) {
     if (f.first_keyframe() != m) {
@@ -191,7 +224,8 @@ void FactorGraph::marginalize_oldest(const MarginalizationOptions& o) {
     if (f.last_keyframe() > next)
       throw std::logic_error("marginalize_oldest: a factor links the oldest keyframe to one beyond the next");
     const LinearizedFactor lin =
-        linearize(f, ids, [&](std::int64_t id) -> const GraphKeyframe& { return keyframe(id); }, gravity_.data());
+        linearize(f, ids, [&](std::int64_t id) -> const GraphKeyframe& { return keyframe(id); }, gravity_.data(),
+                  estimate_td_ ? td_.data() : nullptr);
     H += lin.J.transpose() * lin.J;
     g += lin.J.transpose() * lin.r;
   }
@@ -202,7 +236,8 @@ void FactorGraph::marginalize_oldest(const MarginalizationOptions& o) {
   const NavState x_bar = keyframe(next).state();
   keyframes_.pop_front();
   ++first_id_;
-  if (A.rows() > 0) factors_.push_back(linear_prior_factor(next, x_bar, A, b));
+  if (A.rows() > 0)
+    factors_.push_back(linear_prior_factor(next, x_bar, A, b, estimate_td_ ? std::optional<double>(td_[0]) : std::nullopt));
 }
 
 }  // namespace vinav

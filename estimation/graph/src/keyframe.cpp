@@ -35,7 +35,8 @@ const double* GraphKeyframe::block(KeyframeBlock b) const {
     case KeyframeBlock::Velocity: return v.data();
     case KeyframeBlock::GyroBias: return bg.data();
     case KeyframeBlock::AccelBias: return ba.data();
-    case KeyframeBlock::Gravity: break;
+    case KeyframeBlock::Gravity:
+    case KeyframeBlock::TimeOffset: break;
   }
   return nullptr;
 }
@@ -55,7 +56,8 @@ Eigen::MatrixXd ambient_lift(const GraphKeyframe& k, KeyframeBlock b) {
     case KeyframeBlock::Velocity: L.block<3, 3>(0, kDv).setIdentity(); break;
     case KeyframeBlock::GyroBias: L.block<3, 3>(0, kBg).setIdentity(); break;
     case KeyframeBlock::AccelBias: L.block<3, 3>(0, kBa).setIdentity(); break;
-    case KeyframeBlock::Gravity: break;  // not a keyframe variable
+    case KeyframeBlock::Gravity:
+    case KeyframeBlock::TimeOffset: break;  // not keyframe variables
   }
   return L;
 }

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "vinav/estimation/chi2.h"
+#include "vinav/sensors/interpolation.h"
 
 namespace vinav {
 
@@ -29,6 +30,7 @@ bool GraphOptions::IsValid(std::string* error) const {
     return fail("graph keyframe_period_s must be 0 or >= 2 min_keyframe_gap_s");
   if (!(huber_probability >= 0 && huber_probability < 1)) return fail("graph huber_probability must be in [0, 1)");
   if (min_absolute_measurements < 0) return fail("graph min_absolute_measurements must be >= 0");
+  if (!(td_sigma_s > 0) || !(td_bound_s > 0)) return fail("graph td_sigma_s and td_bound_s must be > 0");
   return true;
 }
 
@@ -55,6 +57,20 @@ PlannedKeyframe* near(std::vector<PlannedKeyframe>& kfs, Timestamp t, Timestamp 
   for (auto it = kfs.rbegin(); it != kfs.rend(); ++it)
     if (std::llabs(it->t - t) < gap) return &*it;
   return nullptr;
+}
+
+// The bias-corrected body rate at keyframe k (interpolated IMU), which the time-offset factors hold constant.
+Vec3 body_rate(const std::vector<ImuSample>& imu, const GraphKeyframe& k) {
+  const std::optional<ImuSample> s = interpolate_imu(imu, k.t);
+  if (!s) throw std::invalid_argument("graph: no IMU sample around keyframe at " + std::to_string(k.t) + " ns");
+  return s->gyro - k.state().bg;
+}
+
+// The factor of an absolute measurement on keyframe k (with td as a variable when the graph estimates it).
+Factor absolute_factor(const FactorGraph& graph, std::int64_t k, const BodyPoseMeasurement& m,
+                       const std::vector<ImuSample>& imu, const GraphOptions& o) {
+  if (!graph.estimates_time_offset()) return absolute_pose_factor(k, m.T, m.cov, o.huber_sigma());
+  return absolute_pose_td_factor(k, m.T, m.cov, o.huber_sigma(), o.coupling.td_s, body_rate(imu, graph.keyframe(k)));
 }
 
 }  // namespace
@@ -114,14 +130,16 @@ std::string plan_degeneracy(const KeyframePlan& plan, const GraphOptions& o) {
   return "";
 }
 
-void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavState& x0, const Mat15& P0,
-                        const GraphOptions& o) {
+void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const std::vector<ImuSample>& imu,
+                        const NavState& x0, const Mat15& P0, const GraphOptions& o) {
   if (x0.t != plan.keyframes.front().t) throw std::invalid_argument("graph: the start state is not at the plan's start");
   graph.set_gravity(Sins(o.sins).gravity(x0.p), o.estimate_gravity_direction);
+  graph.set_time_offset(o.coupling.td_s, o.estimate_td, o.td_bound_s);
   const std::int64_t k = graph.add_keyframe(x0);
   graph.add_factor(gaussian_prior_factor(k, x0, P0));
+  if (o.estimate_td) graph.add_factor(time_offset_prior_factor(o.coupling.td_s, o.td_sigma_s));
   for (const BodyPoseMeasurement& m : plan.keyframes.front().measurements)
-    if (m.absolute()) graph.add_factor(absolute_pose_factor(k, m.T, m.cov, o.huber_sigma()));
+    if (m.absolute()) graph.add_factor(absolute_factor(graph, k, m, imu, o));
 }
 
 std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, std::size_t k,
@@ -145,12 +163,16 @@ std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, 
   const Timestamp gap = static_cast<Timestamp>(std::llround(o.min_keyframe_gap_s * 1e9));
   for (const BodyPoseMeasurement& m : pk.measurements) {
     if (m.absolute()) {
-      graph.add_factor(absolute_pose_factor(j, m.T, m.cov, huber));
+      graph.add_factor(absolute_factor(graph, j, m, imu, o));
       continue;
     }
     for (std::int64_t r = graph.last_id() - 1; r >= graph.first_id(); --r)
       if (std::llabs(graph.keyframe(r).t - m.t_ref) < gap) {
-        graph.add_factor(relative_pose_factor(r, j, m.T, m.cov, huber));
+        graph.add_factor(graph.estimates_time_offset()
+                             ? relative_pose_td_factor(r, j, m.T, m.cov, huber, o.coupling.td_s,
+                                                       body_rate(imu, graph.keyframe(r)),
+                                                       body_rate(imu, graph.keyframe(j)))
+                             : relative_pose_factor(r, j, m.T, m.cov, huber));
         break;
       }
   }

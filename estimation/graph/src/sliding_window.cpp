@@ -15,17 +15,18 @@ bool WindowOptions::IsValid(std::string* error) const {
 
 SlidingWindow::SlidingWindow(const GraphOptions& graph, const WindowOptions& window, const KeyframePlan& plan,
                              const NavState& x0, const Mat15& P0)
-    : options_(graph), window_(window), plan_(plan) {
+    : options_(graph), window_(window), plan_(plan), x0_(x0), P0_(P0) {
   std::string why;
   if (!graph.IsValid(&why)) throw std::invalid_argument("GraphOptions: " + why);
   if (!window.IsValid(&why)) throw std::invalid_argument("WindowOptions: " + why);
   if (graph.estimate_gravity_direction)
     throw std::invalid_argument("GraphOptions: estimate_gravity_direction is for the batch; the window keeps g fixed");
-  add_start_keyframe(graph_, plan_, x0, P0, options_);
 }
 
 bool SlidingWindow::step(const std::vector<ImuSample>& imu) {
   if (next_ >= plan_.keyframes.size()) return false;
+  // The start keyframe here, where the IMU is known (the time-offset factors read its rate).
+  if (graph_.empty()) add_start_keyframe(graph_, plan_, imu, x0_, P0_, options_);
   // The IMU prediction from the solved newest state is the better start here (a fix's pose with a predicted
   // velocity makes an inconsistent start that costs Levenberg-Marquardt a dozen iterations).
   add_planned_keyframe(graph_, plan_, next_++, imu, options_, false);
@@ -59,7 +60,9 @@ WindowOutput run_window(const std::vector<ImuSample>& imu, const std::vector<Pos
     }
     out.solve_seconds.push_back(r.seconds);
     out.newest.push_back(window.newest());
+    if (o.estimate_td) out.td_s.push_back(r.td_s);
   }
+  out.td_sigma_s = window.last_report().td_sigma_s;
   window.flush();
   out.lag = window.left();
   out.body = imu_rate_trajectory(imu, out.newest, o.sins, false, nullptr, imu.back().t);

@@ -21,6 +21,7 @@ struct BatchOutput {
   std::vector<NavState> keyframes;   ///< the solution at every keyframe
   std::vector<StampedPose> body;     ///< T_w_b at the IMU rate through them (imu_rate_trajectory, blended)
   Vec3 gravity = Vec3::Zero();       ///< gravity in W (estimated with estimate_gravity_direction)
+  /// td and its 1σ with estimate_td: report.td_s, report.td_sigma_s.
   GraphCounts counts;
 };
 

@@ -13,11 +13,14 @@
 // not inform (e.g. yaw of a fix-less window) stay uninformed instead of becoming huge, noisy information. With
 // H* = V Λ Vᵀ the prior is r = Λ^½ Vᵀ (x̄ ⊟ x) + Λ^-½ Vᵀ g*, whose cost is ½ δᵀH*δ + g*ᵀδ + const. The Jacobians
 // are evaluated once, at the marginalisation point (no first-estimate Jacobians for the remaining factors).
+// A graph that estimates the camera-IMU offset td keeps it in the marginalised set: the prior is then on the next
+// keyframe and td (16 columns), so what the dropped measurements said about td stays in the window.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -44,6 +47,9 @@ struct GraphSolveReport {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;
   double seconds = 0;
+  /// With the time offset estimated: its value and 1σ (Ceres' covariance of the td block; NaN when that failed).
+  double td_s = std::numeric_limits<double>::quiet_NaN();
+  double td_sigma_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The sparse linear algebra this Ceres has: "SUITE_SPARSE", "EIGEN_SPARSE", or "" (none).
@@ -61,6 +67,11 @@ class FactorGraph {
   /// direction is a variable (|g| fixed) — then marginalize_oldest() refuses (the window keeps g fixed).
   void set_gravity(const Vec3& g, bool estimate_direction);
   Vec3 gravity() const { return Vec3(gravity_[0], gravity_[1], gravity_[2]); }
+  /// The camera-IMU offset td (s) read by the time-offset factors: held constant at td, or with estimate a variable
+  /// bounded to [td − bound_s, td + bound_s] (the first-order shift of the pose factors holds for small changes).
+  void set_time_offset(double td, bool estimate, double bound_s);
+  double time_offset() const { return td_[0]; }
+  bool estimates_time_offset() const { return estimate_td_; }
   /// Adds a factor; every keyframe it reads must be in the graph.
   void add_factor(Factor f);
   GraphSolveReport solve(const GraphSolverOptions& options);
@@ -83,6 +94,9 @@ class FactorGraph {
   std::vector<Factor> factors_;
   std::array<double, 3> gravity_{0, 0, -kStandardGravity};
   bool estimate_gravity_ = false;
+  std::array<double, 1> td_{0};
+  double td_center_ = 0, td_bound_ = 0;
+  bool estimate_td_ = false;
   double* block(const FactorBlock& b);
 };
 

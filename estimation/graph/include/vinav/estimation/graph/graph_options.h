@@ -21,6 +21,12 @@ struct GraphOptions {
   /// Estimate the direction of gravity in W (|g| fixed, SphereManifold): for a W that is not exactly level, as
   /// EuRoC's state_20hz frame (0.24° off, ../shared/data README). Batch only; the window keeps g fixed.
   bool estimate_gravity_direction = false;
+  /// Estimate the camera-IMU offset td (t_imu = t_cam + td) from coupling.td_s: a scalar variable with prior
+  /// N(coupling.td_s, td_sigma_s²), bounded to ± td_bound_s around it; keyframes stay at t_cam + coupling.td_s and the
+  /// pose factors move to t_cam + td to first order (factors.h). Off: td is coupling.td_s, exactly as the filter.
+  bool estimate_td = false;
+  double td_sigma_s = 0.02;
+  double td_bound_s = 0.1;
   int min_absolute_measurements = 2;   ///< fewer (and no relative ones): reported as degenerate, not solved
   GraphSolverOptions solver;
   bool IsValid(std::string* error) const;

@@ -14,8 +14,9 @@
 namespace vinav {
 
 /// Which parameter block of a keyframe.
-/// Gravity is not a keyframe's: the one gravity vector of the graph (FactorGraph::gravity), read by IMU factors.
-enum class KeyframeBlock : int { Pose = 0, Velocity = 1, GyroBias = 2, AccelBias = 3, Gravity = 4 };
+/// Gravity and TimeOffset are not a keyframe's but the graph's: its one gravity vector (FactorGraph::gravity), read
+/// by IMU factors, and the camera-IMU offset td in s (FactorGraph::time_offset), read by the time-offset factors.
+enum class KeyframeBlock : int { Pose = 0, Velocity = 1, GyroBias = 2, AccelBias = 3, Gravity = 4, TimeOffset = 5 };
 
 struct GraphKeyframe {
   Timestamp t = 0;
@@ -26,7 +27,9 @@ struct GraphKeyframe {
   NavState state() const;
   double* block(KeyframeBlock b);
   const double* block(KeyframeBlock b) const;
-  static int block_size(KeyframeBlock b) { return b == KeyframeBlock::Pose ? 7 : 3; }  // Gravity: 3
+  static int block_size(KeyframeBlock b) {
+    return b == KeyframeBlock::Pose ? 7 : b == KeyframeBlock::TimeOffset ? 1 : 3;  // Gravity: 3
+  }
 };
 
 /// ∂(parameter block) / ∂(vinav error state x, 15) at the keyframe's value: block_size(b) × 15.

@@ -35,9 +35,9 @@ KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Ti
                             const GraphOptions& options);
 
 /// Starts a graph: keyframe 0 at x0 (x0.t = plan.keyframes[0].t), its Gaussian prior N(x0, P0) — the gauge — and
-/// the factors of measurements attached to it.
-void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const NavState& x0, const Mat15& P0,
-                        const GraphOptions& options);
+/// the factors of measurements attached to it; with options.estimate_td, the td variable and its prior.
+void add_start_keyframe(FactorGraph& graph, const KeyframePlan& plan, const std::vector<ImuSample>& imu,
+                        const NavState& x0, const Mat15& P0, const GraphOptions& options);
 
 /// Adds plan keyframe `k` (k ≥ 1) to the graph after its newest keyframe: the keyframe, initialised by the IMU
 /// prediction from the newest keyframe (with pose_from_fix, the pose of an absolute measurement when it has one: for

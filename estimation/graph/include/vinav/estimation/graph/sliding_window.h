@@ -24,8 +24,8 @@ class SlidingWindow {
   bool step(const std::vector<ImuSample>& imu);
   std::size_t next() const { return next_; }
   const GraphSolveReport& last_report() const { return report_; }
-  /// The newest state after the last solve.
-  NavState newest() const { return graph_.keyframe(graph_.last_id()).state(); }
+  /// The newest state after the last solve (x0 before the first step).
+  NavState newest() const { return graph_.empty() ? x0_ : graph_.keyframe(graph_.last_id()).state(); }
   /// States that have left the window, in order (fixed lag).
   const std::vector<NavState>& left() const { return left_; }
   /// Moves the remaining window states to left() (end of the run).
@@ -36,6 +36,8 @@ class SlidingWindow {
   GraphOptions options_;
   WindowOptions window_;
   const KeyframePlan& plan_;
+  NavState x0_;
+  Mat15 P0_;
   FactorGraph graph_;
   std::size_t next_ = 1;
   GraphSolveReport report_;
@@ -50,6 +52,9 @@ struct WindowOutput {
   std::vector<StampedPose> body;       ///< causal: the SINS from each newest state to the next keyframe
   std::vector<StampedPose> body_lag;   ///< fixed lag, blended between the lagged states (as the batch)
   std::vector<double> solve_seconds;   ///< per keyframe
+  /// With estimate_td: td after each solve (causal estimate; the last is the window's final one) and its last 1σ.
+  std::vector<double> td_s;
+  double td_sigma_s = std::numeric_limits<double>::quiet_NaN();
   GraphCounts counts;
 };
 

@@ -39,6 +39,12 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
   run.add_option("--window-size", o.graph.window_size, "keyframes N of the sliding window")
       ->check(CLI::Range(2, 1000))
       ->capture_default_str();
+  run.add_flag("--estimate-td", o.graph.estimate_td,
+               "the graph smoothers estimate the camera-IMU offset td (online temporal calibration), starting from "
+               "the configured td (--td, the calibration's td_s); the result and its sigma in summary.json");
+  run.add_option("--td-sigma", o.graph.td_sigma_s, "prior sigma of td around its starting value (s), with --estimate-td")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   run.add_option("--init", o.init, "initial state: auto | static (coarse alignment) | first-fix")
       ->check(CLI::IsMember({"auto", "static", "first-fix"}))
       ->capture_default_str();

@@ -58,6 +58,26 @@ TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
   std::filesystem::remove(md);
 }
 
+TEST(CliCompare, EstimateTdPutsTheOffsetAndItsSigmaInTheSummary) {
+  const auto run = temp("td");
+  const test::CliRun r = vinav(fixes_run(run, "--smoother batch --estimate-td --td-sigma 0.01"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto graph = nlohmann::json::parse(slurp(run / "summary.json"))["fusion"]["graph"];
+  EXPECT_EQ(graph["time_offset"]["td0_s"], 0.0);
+  EXPECT_EQ(graph["time_offset"]["prior_sigma_s"], 0.01);
+  ASSERT_TRUE(graph["batch"]["td_s"].is_number()) << graph.dump();
+  ASSERT_TRUE(graph["batch"]["td_sigma_s"].is_number()) << graph.dump();
+  // 1 Hz fixes say little about td: σ is below the prior's and the estimate within the bound.
+  EXPECT_GT(graph["batch"]["td_sigma_s"].get<double>(), 0.0);
+  EXPECT_LT(graph["batch"]["td_sigma_s"].get<double>(), 0.01);
+  EXPECT_LT(std::abs(graph["batch"]["td_s"].get<double>()), 0.1);
+  const test::CliRun alone = vinav(fixes_run(temp("td_alone"), "--estimate-td"));
+  EXPECT_NE(alone.status, 0);
+  EXPECT_NE(alone.err.find("--estimate-td"), std::string::npos) << alone.err;
+  std::filesystem::remove_all(run);
+  std::filesystem::remove_all(temp("td_alone"));
+}
+
 TEST(CliCompare, BadInputIsNamed) {
   const auto empty = temp("empty");
   std::filesystem::create_directories(empty);

@@ -58,6 +58,8 @@ bool GraphRunOptions::IsValid(std::string* error) const {
   if (!smoother.empty() && !window() && !batch())
     return fail("--smoother must be window, batch or both, got '" + smoother + "'");
   if (window_size < 2) return fail("--window-size must be >= 2");
+  if (!(td_sigma_s > 0)) return fail("--td-sigma must be > 0");
+  if (estimate_td && smoother.empty()) return fail("--estimate-td needs --smoother window, batch or both");
   return true;
 }
 

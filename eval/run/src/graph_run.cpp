@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "vinav/estimation/graph/batch_smoother.h"
@@ -13,6 +14,9 @@ namespace vinav {
 
 
 namespace {
+
+// JSON has no NaN: a σ Ceres could not compute is null.
+nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
 
 nlohmann::json counts_json(const GraphCounts& c) {
   return {{"keyframes", c.keyframes}, {"absolute", c.absolute}, {"relative", c.relative},
@@ -27,9 +31,13 @@ nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions
                                    const std::function<void(const std::string&)>& say) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
-  const GraphOptions g = graph_options_for(filter);
+  GraphOptions g = graph_options_for(filter);
+  g.estimate_td = o.estimate_td;
+  g.td_sigma_s = o.td_sigma_s;
   if (!g.IsValid(&why)) throw std::invalid_argument("graph smoother: " + why);
   nlohmann::json j = {{"sparse_backend", sparse_backend().empty() ? "none" : sparse_backend()}};
+  if (g.estimate_td)
+    j["time_offset"] = {{"td0_s", g.coupling.td_s}, {"prior_sigma_s", g.td_sigma_s}, {"bound_s", g.td_bound_s}};
   const std::string frame = "body (IMU) B in world W";
   if (o.batch()) {
     say("graph: batch over the whole run ...");
@@ -41,6 +49,12 @@ nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions
                   {"iterations", b.report.iterations}, {"initial_cost", b.report.initial_cost},
                   {"final_cost", b.report.final_cost}, {"solve_s", b.report.seconds},
                   {"message", b.report.message}};
+    if (g.estimate_td) {
+      j["batch"]["td_s"] = b.report.td_s;
+      j["batch"]["td_sigma_s"] = finite_or_null(b.report.td_sigma_s);
+      say(fmt::format("graph: batch td = {:.2f} ms ± {:.2f} ms (from {:.2f} ms)", 1e3 * b.report.td_s,
+                      1e3 * b.report.td_sigma_s, 1e3 * g.coupling.td_s));
+    }
     say(fmt::format("graph: batch {} keyframes, {} iterations, cost {:.4g} -> {:.4g}, {:.2f} s ({})",
                     b.counts.keyframes, b.report.iterations, b.report.initial_cost, b.report.final_cost,
                     b.report.seconds, b.report.linear_solver));
@@ -60,6 +74,12 @@ nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions
     for (double s : r.solve_seconds) total += s;
     j["window"] = {{"size", w.size}, {"counts", counts_json(r.counts)}, {"solve_s_total", total},
                    {"solve_ms_mean", r.solve_seconds.empty() ? 0.0 : 1e3 * total / r.solve_seconds.size()}};
+    if (g.estimate_td && !r.td_s.empty()) {
+      j["window"]["td_s"] = r.td_s.back();
+      j["window"]["td_sigma_s"] = finite_or_null(r.td_sigma_s);
+      say(fmt::format("graph: window td = {:.2f} ms ± {:.2f} ms at the end (from {:.2f} ms)", 1e3 * r.td_s.back(),
+                      1e3 * r.td_sigma_s, 1e3 * g.coupling.td_s));
+    }
     say(fmt::format("graph: window {} keyframes, {:.1f} ms per update", r.counts.keyframes,
                     r.solve_seconds.empty() ? 0.0 : 1e3 * total / r.solve_seconds.size()));
   }

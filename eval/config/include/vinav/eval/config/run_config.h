@@ -38,6 +38,8 @@ bool parse_fusion_init(const std::string& text, FusionInit* init);
 struct GraphRunOptions {
   std::string smoother;  ///< "window", "batch" or "both"; empty = none
   int window_size = 10;  ///< N keyframes of the window
+  bool estimate_td = false;  ///< estimate the camera-IMU offset td from the configured one (`--estimate-td`)
+  double td_sigma_s = 0.02;  ///< its prior σ (`--td-sigma`)
   bool IsValid(std::string* error) const;
   bool window() const { return smoother == "window" || smoother == "both"; }
   bool batch() const { return smoother == "batch" || smoother == "both"; }

@@ -10,6 +10,9 @@
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vinav {
 
@@ -180,6 +183,68 @@ bool refine(const ScaleSpace& ss, const DogDetectorOptions& o, Candidate cand, D
 
 }  // namespace
 
+// Whether the sample at p (|v| above the pre-filter) is an extremum of its 26 neighbours: ≥ all of them when
+// positive, ≤ all when negative. prv / nxt point at the same pixel in the layers below and above; step = row stride.
+inline bool is_extremum(const float* p, const float* prv, const float* nxt, ptrdiff_t step) {
+  const float v = *p;
+  if (v > 0) {
+    bool is_ext = v >= p[-1] && v >= p[1] && v >= p[-step - 1] && v >= p[-step] && v >= p[-step + 1] &&
+                  v >= p[step - 1] && v >= p[step] && v >= p[step + 1];
+    for (const float* q : {prv, nxt}) {
+      if (!is_ext) break;
+      is_ext = v >= q[0] && v >= q[-1] && v >= q[1] && v >= q[-step - 1] && v >= q[-step] && v >= q[-step + 1] &&
+               v >= q[step - 1] && v >= q[step] && v >= q[step + 1];
+    }
+    return is_ext;
+  }
+  bool is_ext = v <= p[-1] && v <= p[1] && v <= p[-step - 1] && v <= p[-step] && v <= p[-step + 1] &&
+                v <= p[step - 1] && v <= p[step] && v <= p[step + 1];
+  for (const float* q : {prv, nxt}) {
+    if (!is_ext) break;
+    is_ext = v <= q[0] && v <= q[-1] && v <= q[1] && v <= q[-step - 1] && v <= q[-step] && v <= q[-step + 1] &&
+             v <= q[step - 1] && v <= q[step] && v <= q[step + 1];
+  }
+  return is_ext;
+}
+
+// Calls on_extremum(c) for every column c in [c0, c1) of one DoG row whose sample passes the pre-filter |v| > pre
+// and is an extremum of its 26 neighbours, in increasing c. Four columns at a time with SSE2: most groups fail the
+// pre-filter or the neighbour test, and the scalar test's branches on them mispredict.
+template <typename F>
+void scan_row(const float* cur, const float* prv, const float* nxt, ptrdiff_t step, int c0, int c1, float pre,
+              F&& on_extremum) {
+  int c = c0;
+#if defined(__SSE2__)
+  const __m128 sign = _mm_set1_ps(-0.0f), thr = _mm_set1_ps(pre), zero = _mm_setzero_ps();
+  for (; c + 4 <= c1; c += 4) {
+    const float* p = cur + c;
+    const __m128 v = _mm_loadu_ps(p);
+    const __m128 strong = _mm_cmpgt_ps(_mm_andnot_ps(sign, v), thr);
+    if (_mm_movemask_ps(strong) == 0) continue;
+    __m128 mx = _mm_max_ps(_mm_loadu_ps(p - 1), _mm_loadu_ps(p + 1)), mn = _mm_min_ps(_mm_loadu_ps(p - 1), _mm_loadu_ps(p + 1));
+    for (const ptrdiff_t d : {-step - 1, -step, -step + 1, step - 1, step, step + 1}) {
+      const __m128 n = _mm_loadu_ps(p + d);
+      mx = _mm_max_ps(mx, n), mn = _mm_min_ps(mn, n);
+    }
+    for (const float* q : {prv + c, nxt + c})
+      for (const ptrdiff_t d : {ptrdiff_t(0), ptrdiff_t(-1), ptrdiff_t(1), -step - 1, -step, -step + 1, step - 1, step, step + 1}) {
+        const __m128 n = _mm_loadu_ps(q + d);
+        mx = _mm_max_ps(mx, n), mn = _mm_min_ps(mn, n);
+      }
+    const __m128 maximum = _mm_and_ps(_mm_cmpgt_ps(v, zero), _mm_cmpge_ps(v, mx));
+    const __m128 minimum = _mm_and_ps(_mm_cmplt_ps(v, zero), _mm_cmple_ps(v, mn));
+    int bits = _mm_movemask_ps(_mm_and_ps(strong, _mm_or_ps(maximum, minimum)));
+    while (bits) {
+      const int k = __builtin_ctz(bits);
+      bits &= bits - 1;
+      on_extremum(c + k);
+    }
+  }
+#endif
+  for (; c < c1; ++c)
+    if (std::abs(cur[c]) > pre && is_extremum(cur + c, prv + c, nxt + c, step)) on_extremum(c);
+}
+
 DogDetector::DogDetector(const DogDetectorOptions& options) : options_(options) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
@@ -204,37 +269,12 @@ std::vector<DogKeypoint> DogDetector::detect(const cv::Mat& image, ScaleSpace* s
       tbb::parallel_for(tbb::blocked_range<int>(o.border, rows - o.border, 8), [&](const tbb::blocked_range<int>& rr) {
         std::vector<DogKeypoint> mine;
         const size_t step = d[layer].step1();
-        for (int r = rr.begin(); r < rr.end(); ++r) {
-          const float* cur = d[layer].ptr<float>(r);
-          const float* prv = d[layer - 1].ptr<float>(r);
-          const float* nxt = d[layer + 1].ptr<float>(r);
-          for (int c = o.border; c < cols - o.border; ++c) {
-            const float v = cur[c];
-            if (!(std::abs(v) > pre)) continue;
-            const float* p = cur + c;
-            bool is_ext;
-            if (v > 0) {
-              is_ext = v >= p[-1] && v >= p[1] && v >= p[-step - 1] && v >= p[-step] && v >= p[-step + 1] &&
-                       v >= p[step - 1] && v >= p[step] && v >= p[step + 1];
-              for (const float* q : {prv + c, nxt + c}) {
-                if (!is_ext) break;
-                is_ext = v >= q[0] && v >= q[-1] && v >= q[1] && v >= q[-step - 1] && v >= q[-step] &&
-                         v >= q[-step + 1] && v >= q[step - 1] && v >= q[step] && v >= q[step + 1];
-              }
-            } else {
-              is_ext = v <= p[-1] && v <= p[1] && v <= p[-step - 1] && v <= p[-step] && v <= p[-step + 1] &&
-                       v <= p[step - 1] && v <= p[step] && v <= p[step + 1];
-              for (const float* q : {prv + c, nxt + c}) {
-                if (!is_ext) break;
-                is_ext = v <= q[0] && v <= q[-1] && v <= q[1] && v <= q[-step - 1] && v <= q[-step] &&
-                         v <= q[-step + 1] && v <= q[step - 1] && v <= q[step] && v <= q[step + 1];
-              }
-            }
-            if (!is_ext) continue;
-            DogKeypoint k;
-            if (refine(ss, o, {oc, layer, r, c}, &k)) mine.push_back(k);
-          }
-        }
+        for (int r = rr.begin(); r < rr.end(); ++r)
+          scan_row(d[layer].ptr<float>(r), d[layer - 1].ptr<float>(r), d[layer + 1].ptr<float>(r),
+                   static_cast<ptrdiff_t>(step), o.border, cols - o.border, pre, [&](int c) {
+                     DogKeypoint k;
+                     if (refine(ss, o, {oc, layer, r, c}, &k)) mine.push_back(k);
+                   });
         if (!mine.empty()) {
           std::lock_guard<std::mutex> lock(mutex);
           found.insert(found.end(), mine.begin(), mine.end());

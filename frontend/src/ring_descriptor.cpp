@@ -215,6 +215,122 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
   return t;
 }
 
+// The template of the default path (square grid, soft rings and angles, no harmonics) as arrays, so four
+// consecutive samples of a grid row load their radial direction, histogram offsets and ring weights at once.
+struct SoftVoteTable {
+  std::vector<float> cphi, sphi, w0, w1;
+  std::vector<int> offset0, offset1;
+  explicit SoftVoteTable(const std::vector<Sample>& t) {
+    for (const Sample& s : t) {
+      cphi.push_back(s.cphi), sphi.push_back(s.sphi), w0.push_back(s.w0), w1.push_back(s.w1);
+      offset0.push_back(s.offset0), offset1.push_back(s.offset1);
+    }
+  }
+};
+
+// Where the four soft votes of each sample of a grid row go (histogram index) and how much each adds.
+struct RowVotes {
+  std::vector<int> at[4];
+  std::vector<float> amount[4];
+  explicit RowVotes(int n) {
+    for (int k = 0; k < 4; ++k) at[k].resize(n), amount[k].resize(n);
+  }
+};
+
+// The votes of one sample: gradient (gx, gy) rotated into the radial frame, its magnitude split between the two
+// angle bins around its orientation and between the sample's two rings (w0, w1).
+inline void soft_votes_of_sample(const SoftVoteTable& tb, int j, float gx, float gy, int bins, float bin_scale,
+                                 RowVotes* v, int q) {
+  const float r = gx * tb.cphi[j] + gy * tb.sphi[j], t = gy * tb.cphi[j] - gx * tb.sphi[j];
+  const float m = std::sqrt(r * r + t * t);
+  const float c = atan2_positive(t, r) * bin_scale + 0.5f;  // in [0.5, bins + 0.5]
+  int b0 = static_cast<int>(c) - 1;                         // floor(c) − 1: bin centres at (b + 0.5)
+  const float f = c - 1.0f - b0;
+  int b1 = b0 + 1;
+  b0 += b0 < 0 ? bins : 0;
+  b1 -= b1 >= bins ? bins : 0;
+  const float m1 = m * f, m0 = m - m1;
+  v->at[0][q] = tb.offset0[j] + b0, v->amount[0][q] = tb.w0[j] * m0;
+  v->at[1][q] = tb.offset0[j] + b1, v->amount[1][q] = tb.w0[j] * m1;
+  v->at[2][q] = tb.offset1[j] + b0, v->amount[2][q] = tb.w1[j] * m0;
+  v->at[3][q] = tb.offset1[j] + b1, v->amount[3][q] = tb.w1[j] * m1;
+}
+
+// The votes of grid columns a … b of one row whose gradient lines are blended into `line` (starting at column x0s[a]):
+// the horizontal bilinear blend, the rotation, magnitude, angle and bin split, four samples at a time with SSE2
+// (the same operations in the same order as soft_votes_of_sample, so the same floats). j0 = template index of a.
+// Returns how many votes (one per sample) it wrote.
+int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float* line, const int* x0s,
+                      const float* fx, int bins, float bin_scale, RowVotes* v) {
+  const int xa = x0s[a];
+  int ix = a, q = 0;
+#if defined(__SSE2__)
+  const __m128 one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f), scale = _mm_set1_ps(bin_scale);
+  const __m128 sign = _mm_set1_ps(-0.0f), tiny = _mm_set1_ps(1e-30f), zero = _mm_setzero_ps();
+  const __m128 c0 = _mm_set1_ps(-0.0464964749f), c1 = _mm_set1_ps(0.15931422f), c2 = _mm_set1_ps(0.327622764f);
+  const __m128 half_pi = _mm_set1_ps(1.57079637f), pi = _mm_set1_ps(kPiF), two_pi = _mm_set1_ps(kTwoPiF);
+  const __m128i one_i = _mm_set1_epi32(1), bins_i = _mm_set1_epi32(bins), last_i = _mm_set1_epi32(bins - 1);
+  const __m128i zero_i = _mm_setzero_si128();
+  const auto select = [](__m128 mask, __m128 x, __m128 y) { return _mm_or_ps(_mm_and_ps(mask, x), _mm_andnot_ps(mask, y)); };
+  for (; ix + 4 <= b + 1; ix += 4, q += 4) {
+    const int j = j0 + ix - a;
+    __m128 g0 = _mm_loadu_ps(line + 2 * (x0s[ix] - xa)), g1 = _mm_loadu_ps(line + 2 * (x0s[ix + 1] - xa));
+    __m128 g2 = _mm_loadu_ps(line + 2 * (x0s[ix + 2] - xa)), g3 = _mm_loadu_ps(line + 2 * (x0s[ix + 3] - xa));
+    _MM_TRANSPOSE4_PS(g0, g1, g2, g3);  // gx, gy at column x0, then gx, gy at x0 + 1, of the four samples
+    const __m128 f = _mm_loadu_ps(fx + ix), f0 = _mm_sub_ps(one, f);
+    const __m128 gx = _mm_add_ps(_mm_mul_ps(f0, g0), _mm_mul_ps(f, g2));
+    const __m128 gy = _mm_add_ps(_mm_mul_ps(f0, g1), _mm_mul_ps(f, g3));
+    const __m128 cp = _mm_loadu_ps(&tb.cphi[j]), sp = _mm_loadu_ps(&tb.sphi[j]);
+    const __m128 x = _mm_add_ps(_mm_mul_ps(gx, cp), _mm_mul_ps(gy, sp));
+    const __m128 y = _mm_sub_ps(_mm_mul_ps(gy, cp), _mm_mul_ps(gx, sp));
+    const __m128 m = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)));
+    // atan2_positive(y, x), four at a time
+    const __m128 ax = _mm_andnot_ps(sign, x), ay = _mm_andnot_ps(sign, y);
+    const __m128 mx = _mm_max_ps(ax, ay), mn = _mm_min_ps(ax, ay);
+    const __m128 r0 = _mm_div_ps(mn, _mm_max_ps(mx, tiny)), s = _mm_mul_ps(r0, r0);
+    __m128 ang = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(c0, s), c1), s);
+    ang = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(ang, c2), s), r0), r0);
+    ang = select(_mm_cmpgt_ps(ay, ax), _mm_sub_ps(half_pi, ang), ang);
+    ang = select(_mm_cmplt_ps(x, zero), _mm_sub_ps(pi, ang), ang);
+    ang = select(_mm_cmplt_ps(y, zero), _mm_sub_ps(two_pi, ang), ang);
+    ang = _mm_and_ps(_mm_cmplt_ps(ang, two_pi), ang);
+    // bins
+    const __m128 c = _mm_add_ps(_mm_mul_ps(ang, scale), half);
+    __m128i b0 = _mm_sub_epi32(_mm_cvttps_epi32(c), one_i);
+    const __m128 frac = _mm_sub_ps(_mm_sub_ps(c, one), _mm_cvtepi32_ps(b0));
+    __m128i b1 = _mm_add_epi32(b0, one_i);
+    b0 = _mm_add_epi32(b0, _mm_and_si128(_mm_cmplt_epi32(b0, zero_i), bins_i));
+    b1 = _mm_sub_epi32(b1, _mm_and_si128(_mm_cmpgt_epi32(b1, last_i), bins_i));
+    const __m128 m1 = _mm_mul_ps(m, frac), m0 = _mm_sub_ps(m, m1);
+    const __m128i o0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&tb.offset0[j]));
+    const __m128i o1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&tb.offset1[j]));
+    const __m128 w0 = _mm_loadu_ps(&tb.w0[j]), w1 = _mm_loadu_ps(&tb.w1[j]);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[0][q]), _mm_add_epi32(o0, b0));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[1][q]), _mm_add_epi32(o0, b1));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[2][q]), _mm_add_epi32(o1, b0));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[3][q]), _mm_add_epi32(o1, b1));
+    _mm_storeu_ps(&v->amount[0][q], _mm_mul_ps(w0, m0));
+    _mm_storeu_ps(&v->amount[1][q], _mm_mul_ps(w0, m1));
+    _mm_storeu_ps(&v->amount[2][q], _mm_mul_ps(w1, m0));
+    _mm_storeu_ps(&v->amount[3][q], _mm_mul_ps(w1, m1));
+  }
+#endif
+  for (; ix <= b; ++ix, ++q) {
+    const float* lp = line + 2 * (x0s[ix] - xa);
+    const float f = fx[ix], f0 = 1 - f;
+    soft_votes_of_sample(tb, j0 + ix - a, f0 * lp[0] + f * lp[2], f0 * lp[1] + f * lp[3], bins, bin_scale, v, q);
+  }
+  return q;
+}
+
+inline void prefetch(const float* p) {
+#if defined(__SSE2__)
+  _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
+#else
+  (void)p;
+#endif
+}
+
 // Central-difference gradients of one pyramid level, interleaved (gx, gy) so a bilinear lookup touches 2 lines;
 // written into g's memory when it has the size already (only the one-pixel border is zeroed, not the whole image).
 void gradient_of(const cv::Mat& img, cv::Mat& g) {
@@ -294,6 +410,10 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   std::vector<float> grid_u;
   const std::vector<Sample> tmpl = make_template(o, &tmpl_h, &grid_rows, &grid_u);
   const bool on_grid = !grid_rows.empty();
+  const float grid_step = 2.0f / (o.samples - 1);
+  // The default (grid, soft angles, no harmonics) votes row by row from the blended gradient lines, vectorised.
+  const bool row_votes = on_grid && o.harmonics == 0 && o.soft_angles && o.variant == RingVariant::kRadial;
+  const SoftVoteTable table(row_votes ? tmpl : std::vector<Sample>());
   const int bins = o.angle_bins;
   const int base = o.rings * bins, H = o.harmonics;
   const float bin_scale = bins / kTwoPiF;
@@ -301,8 +421,15 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   // share the gradient rows already in cache (the gradient images are far larger than the cache).
   std::vector<int> order(kps.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  const int band_px = getenv("RTVO_BAND") ? atoi(getenv("RTVO_BAND")) : 0;
+  std::vector<int> band(kps.size(), 0);
+  if (band_px > 0)
+    for (size_t i = 0; i < kps.size(); ++i)
+      band[i] = static_cast<int>(kps[i].y / ss.octave_scale(level[i] / n_levels) / band_px);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     if (level[a] != level[b]) return level[a] < level[b];
+    if (band[a] != band[b]) return band[a] < band[b];
+    if (band_px > 0 && kps[a].x != kps[b].x) return kps[a].x < kps[b].x;
     if (kps[a].y != kps[b].y) return kps[a].y < kps[b].y;
     return a < b;
   });
@@ -314,6 +441,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
     const int ns = static_cast<int>(grid_u.size());
     std::vector<float> xs(ns), fx(ns), line;
     std::vector<int> x0s(ns);
+    RowVotes votes(row_votes ? ns : 0);
     for (int oi = range.begin(); oi < range.end(); ++oi) {
       const int i = order[oi];
       const DogKeypoint& k = kps[i];
@@ -363,6 +491,9 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
           // A grid row of samples shares y and a grid column shares x: the two gradient lines under a row are blended
           // vertically once (contiguous, vectorised), then each sample blends horizontally — the same bilinear
           // value as below at a fraction of the loads. Validity is separable too (x and y inside the level).
+          std::fill(hist2.begin(), hist2.end(), 0.0f);
+          float* hs[2] = {hist.data(), hist2.data()};
+          int n_votes = 0;
           int vx_lo = ns, vx_hi = -1;
           for (int ix = 0; ix < ns; ++ix) {
             const float x = kx + grid_u[ix] * radius;
@@ -385,12 +516,36 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
             const float* p1 = p0 + g.step1();
             float* l = line.data();
             for (int q = 0; q < len; ++q) l[q] = gy0 * p0[q] + fy * p1[q];
+            if (row_votes) {
+              // The next row's gradient lines are fetched while this row votes (its loads would otherwise wait
+              // behind this row's arithmetic: the lines are L1 misses).
+              const int y_next = static_cast<int>(ky + (gr.uy + grid_step) * radius);
+              if (y_next >= 1 && y_next < rows - 2)
+                for (int q = 0; q < len; q += 16) {
+                  prefetch(g.ptr<float>(y_next) + 2 * xa + q);
+                  prefetch(g.ptr<float>(y_next + 1) + 2 * xa + q);
+                }
+              // Neighbouring samples vote into the same bins: alternating two histograms halves the chains of
+              // dependent read-modify-writes through memory, which bound this loop.
+              const int cnt = soft_votes_of_row(table, gr.j0 + a - gr.ix_lo, a, b, l, x0s.data(), fx.data(), bins,
+                                                bin_scale, &votes);
+              for (int q = 0; q < cnt; ++q, ++n_votes) {
+                float* h = hs[n_votes & 1];
+                h[votes.at[0][q]] += votes.amount[0][q];
+                h[votes.at[1][q]] += votes.amount[1][q];
+                h[votes.at[2][q]] += votes.amount[2][q];
+                h[votes.at[3][q]] += votes.amount[3][q];
+              }
+              continue;
+            }
             for (int ix = a; ix <= b; ++ix) {
               const float* lp = l + 2 * (x0s[ix] - xa);
               const float f = fx[ix], f0 = 1 - f;
               rotate_into_radial(gr.j0 + ix - gr.ix_lo, f0 * lp[0] + f * lp[2], f0 * lp[1] + f * lp[3]);
             }
           }
+          if (row_votes)
+            for (int q = 0; q < base; ++q) hist[q] += hist2[q];
         } else {
           for (int j = 0; j < n_tmpl; ++j) {
             const Sample& t = tmpl[j];
@@ -408,8 +563,8 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
         }
         // Pass 2: magnitude and angle in [0, 2π).
         magnitude_and_angle(buf_r.data(), buf_t.data(), n, buf_m.data(), buf_a.data());
-        // Pass 3: votes. The plain soft histogram (the default) has its own loop: no harmonics, no branches.
-        if (H == 0 && o.soft_angles) {
+        // Pass 3: votes. The plain soft histogram off the grid has its own loop: no harmonics, no branches.
+        if (H == 0 && o.soft_angles && !row_votes) {
           // Neighbouring samples vote into the same bins: alternating two histograms halves the chains of dependent
           // read-modify-writes through memory, which bound this loop.
           std::fill(hist2.begin(), hist2.end(), 0.0f);

@@ -1,6 +1,9 @@
 // Speed of vinav's default extractor (grey, DoG, radial ring) against cv::SIFT detectAndCompute on the same real
 // frames, in one process; the ratio is printed at the end, beside correct matches per pair of both (k -> k+5 pairs
 // of tum_fr1_xyz judged as in tests/accuracy/features_accuracy.cpp), so speed is not bought by detecting less.
+// The peer is cv::SIFT with its defaults, one detectAndCompute call on the grey image the VO gives it (BGR2GRAY of
+// the same frame, converted before the clock starts); vinav's extractor takes the colour frame, as in the VO, and
+// its time includes its own grey conversion.
 // Run: make bench, or build-*/features_bench. Arg 0 = all threads, 1 = one thread (TBB and OpenCV).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -8,6 +11,8 @@
 #include <cstdio>
 #include <memory>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "../accuracy/feature_study.h"
 #include "ratio_reporter.h"
@@ -24,6 +29,19 @@ const std::vector<cv::Mat>& frames() {
     return v;
   }();
   return f;
+}
+
+const std::vector<cv::Mat>& grey_frames() {
+  static const std::vector<cv::Mat> g = [] {
+    std::vector<cv::Mat> v;
+    for (const cv::Mat& f : frames()) {
+      cv::Mat grey;
+      cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
+      v.push_back(grey);
+    }
+    return v;
+  }();
+  return g;
 }
 
 // Variants of vinav's descriptor beside the default: "fast" samples the disc on 25 x 25 instead of 35 x 35 points
@@ -64,11 +82,37 @@ void run(benchmark::State& state, const std::string& method) {
   state.counters["threads"] = threads;
 }
 
+// The peer: cv::SIFT::create() defaults (upsampled first octave, 3 layers, contrast 0.04, edge 10, all features),
+// one detectAndCompute (one pyramid for detection and description) per grey frame.
+void BM_cv_sift(benchmark::State& state) {
+  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+  const int threads = state.range(0) == 1 ? 1 : cv::getNumberOfCPUs();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  const int cv_threads = cv::getNumThreads();
+  cv::setNumThreads(threads);
+  const auto& f = grey_frames();
+  if (f.empty()) {
+    state.SkipWithError("no frames in ../shared/data/tum_fr1_xyz");
+    return;
+  }
+  size_t i = 0;
+  double keypoints = 0;
+  for (auto _ : state) {
+    std::vector<cv::KeyPoint> k;
+    cv::Mat d;
+    sift->detectAndCompute(f[i++ % f.size()], cv::noArray(), k, d);
+    keypoints += k.size();
+    benchmark::DoNotOptimize(d.data);
+  }
+  cv::setNumThreads(cv_threads);
+  state.counters["keypoints"] = keypoints / std::max<double>(1, state.iterations());
+  state.counters["threads"] = threads;
+}
+
 void BM_vinav_default(benchmark::State& s) { run(s, "default"); }
 void BM_vinav_fast(benchmark::State& s) { run(s, "fast"); }
 void BM_vinav_q8(benchmark::State& s) { run(s, "q8"); }
 void BM_vinav_fast_q8(benchmark::State& s) { run(s, "fast_q8"); }
-void BM_cv_sift(benchmark::State& s) { run(s, "sift"); }
 BENCHMARK(BM_vinav_default)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_vinav_fast)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_vinav_q8)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);

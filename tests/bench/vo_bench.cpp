@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd.hpp>
@@ -71,16 +72,23 @@ void vo_step(benchmark::State& state, const std::string& method, bool features_i
   const auto extractor = make_feature_extractor(c.features);
   const FeatureSet f1 = extractor->extract(p.rgb[1]);
   int inliers = 0;
+  // The odometry of the previous iteration is destroyed while the timer is paused: tearing down a map and an
+  // extractor is not part of a step of a running odometry.
+  std::optional<VisualOdometry> vo;
+  std::optional<VoFrameResult> r;
+  FeatureSet copy;
   for (auto _ : state) {
     state.PauseTiming();
-    VisualOdometry vo(p.camera, c.vo, make_feature_extractor(c.features));
-    vo.process(p.t[0], p.rgb[0], p.depth[0]);
-    FeatureSet copy = f1;
+    r.reset();
+    vo.reset();
+    vo.emplace(p.camera, c.vo, make_feature_extractor(c.features));
+    vo->process(p.t[0], p.rgb[0], p.depth[0]);
+    copy = f1;
     state.ResumeTiming();
-    const VoFrameResult r =
-        features_included ? vo.process(p.t[1], p.rgb[1], p.depth[1]) : vo.process_features(p.t[1], std::move(copy), p.depth[1]);
-    inliers = r.stats.inliers;
-    benchmark::DoNotOptimize(r.absolute.p.data());
+    r = features_included ? vo->process(p.t[1], p.rgb[1], p.depth[1])
+                          : vo->process_features(p.t[1], std::move(copy), p.depth[1]);
+    inliers = r->stats.inliers;
+    benchmark::DoNotOptimize(r->absolute.p.data());
   }
   state.counters["inliers"] = inliers;
 }

@@ -217,6 +217,7 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
 
 // The template of the default path (square grid, soft rings and angles, no harmonics) as arrays, so four
 // consecutive samples of a grid row load their radial direction, histogram offsets and ring weights at once.
+// Three zero entries pad the end: the last group of a row may read past its last sample (those lanes are dropped).
 struct SoftVoteTable {
   std::vector<float> cphi, sphi, w0, w1;
   std::vector<int> offset0, offset1;
@@ -225,15 +226,20 @@ struct SoftVoteTable {
       cphi.push_back(s.cphi), sphi.push_back(s.sphi), w0.push_back(s.w0), w1.push_back(s.w1);
       offset0.push_back(s.offset0), offset1.push_back(s.offset1);
     }
+    for (int k = 0; k < 3; ++k) {
+      cphi.push_back(1), sphi.push_back(0), w0.push_back(0), w1.push_back(0);
+      offset0.push_back(0), offset1.push_back(0);
+    }
   }
 };
 
-// Where the four soft votes of each sample of a grid row go (histogram index) and how much each adds.
+// Where the four soft votes of each sample of a grid row go (histogram index) and how much each adds; room for n
+// samples and the three dropped lanes of a last group.
 struct RowVotes {
   std::vector<int> at[4];
   std::vector<float> amount[4];
   explicit RowVotes(int n) {
-    for (int k = 0; k < 4; ++k) at[k].resize(n), amount[k].resize(n);
+    for (int k = 0; k < 4; ++k) at[k].resize(n + 3), amount[k].resize(n + 3);
   }
 };
 
@@ -259,6 +265,8 @@ inline void soft_votes_of_sample(const SoftVoteTable& tb, int j, float gx, float
 // The votes of grid columns a … b of one row whose gradient lines are blended into `line` (starting at column x0s[a]):
 // the horizontal bilinear blend, the rotation, magnitude, angle and bin split, four samples at a time with SSE2
 // (the same operations in the same order as soft_votes_of_sample, so the same floats). j0 = template index of a.
+// A last group of fewer than four samples repeats column b in its spare lanes and drops their votes; fx must have
+// three readable entries past b.
 // Returns how many votes (one per sample) it wrote.
 int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float* line, const int* x0s,
                       const float* fx, int bins, float bin_scale, RowVotes* v) {
@@ -272,10 +280,11 @@ int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float
   const __m128i one_i = _mm_set1_epi32(1), bins_i = _mm_set1_epi32(bins), last_i = _mm_set1_epi32(bins - 1);
   const __m128i zero_i = _mm_setzero_si128();
   const auto select = [](__m128 mask, __m128 x, __m128 y) { return _mm_or_ps(_mm_and_ps(mask, x), _mm_andnot_ps(mask, y)); };
-  for (; ix + 4 <= b + 1; ix += 4, q += 4) {
+  for (; ix <= b; ix += 4) {
     const int j = j0 + ix - a;
-    __m128 g0 = _mm_loadu_ps(line + 2 * (x0s[ix] - xa)), g1 = _mm_loadu_ps(line + 2 * (x0s[ix + 1] - xa));
-    __m128 g2 = _mm_loadu_ps(line + 2 * (x0s[ix + 2] - xa)), g3 = _mm_loadu_ps(line + 2 * (x0s[ix + 3] - xa));
+    const int i1 = std::min(ix + 1, b), i2 = std::min(ix + 2, b), i3 = std::min(ix + 3, b);
+    __m128 g0 = _mm_loadu_ps(line + 2 * (x0s[ix] - xa)), g1 = _mm_loadu_ps(line + 2 * (x0s[i1] - xa));
+    __m128 g2 = _mm_loadu_ps(line + 2 * (x0s[i2] - xa)), g3 = _mm_loadu_ps(line + 2 * (x0s[i3] - xa));
     _MM_TRANSPOSE4_PS(g0, g1, g2, g3);  // gx, gy at column x0, then gx, gy at x0 + 1, of the four samples
     const __m128 f = _mm_loadu_ps(fx + ix), f0 = _mm_sub_ps(one, f);
     const __m128 gx = _mm_add_ps(_mm_mul_ps(f0, g0), _mm_mul_ps(f, g2));
@@ -313,6 +322,7 @@ int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float
     _mm_storeu_ps(&v->amount[1][q], _mm_mul_ps(w0, m1));
     _mm_storeu_ps(&v->amount[2][q], _mm_mul_ps(w1, m0));
     _mm_storeu_ps(&v->amount[3][q], _mm_mul_ps(w1, m1));
+    q += std::min(4, b + 1 - ix);
   }
 #endif
   for (; ix <= b; ++ix, ++q) {
@@ -421,15 +431,8 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   // share the gradient rows already in cache (the gradient images are far larger than the cache).
   std::vector<int> order(kps.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  const int band_px = getenv("RTVO_BAND") ? atoi(getenv("RTVO_BAND")) : 0;
-  std::vector<int> band(kps.size(), 0);
-  if (band_px > 0)
-    for (size_t i = 0; i < kps.size(); ++i)
-      band[i] = static_cast<int>(kps[i].y / ss.octave_scale(level[i] / n_levels) / band_px);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     if (level[a] != level[b]) return level[a] < level[b];
-    if (band[a] != band[b]) return band[a] < band[b];
-    if (band_px > 0 && kps[a].x != kps[b].x) return kps[a].x < kps[b].x;
     if (kps[a].y != kps[b].y) return kps[a].y < kps[b].y;
     return a < b;
   });
@@ -439,7 +442,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
     std::vector<float> buf_r(n_tmpl), buf_t(n_tmpl), buf_m(n_tmpl), buf_a(n_tmpl);
     std::vector<int> buf_j(n_tmpl);
     const int ns = static_cast<int>(grid_u.size());
-    std::vector<float> xs(ns), fx(ns), line;
+    std::vector<float> xs(ns), fx(ns + 3), line;
     std::vector<int> x0s(ns);
     RowVotes votes(row_votes ? ns : 0);
     for (int oi = range.begin(); oi < range.end(); ++oi) {

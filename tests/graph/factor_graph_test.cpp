@@ -107,6 +107,29 @@ TEST(BatchSmoother, NoiseFreeRecoversTheTruthFromAPerturbedStart) {
   EXPECT_LT(worst_body, 1e-7);
 }
 
+TEST(BatchSmoother, RepreintegrationAtTheSolvedBiasesRemovesTheFirstOrderBiasError) {
+  const World w = make_world(4.0);
+  const auto fixes = exact_fixes(w, 100);
+  // Started 5 mrad/s and 0.05 m/s² off in the biases, under a weak prior: the first-order bias correction of the
+  // preintegration leaves an error that re-preintegrating at the solved biases removes.
+  NavState start = w.truth[0];
+  start.bg += Vec3(5e-3, -5e-3, 2e-3);
+  start.ba += Vec3(0.05, -0.03, 0.02);
+  auto worst = [&](int passes) {
+    GraphOptions o = test_options();
+    o.repreintegration_passes = passes;
+    const BatchOutput out = run_batch(w.imu, fixes, o, start, start_cov() * 1e4);
+    EXPECT_TRUE(out.ok) << out.report.message;
+    double e = 0;
+    for (const NavState& x : out.keyframes)
+      if (x.t != w.truth[0].t) e = std::max(e, (x.p - w.at(x.t).p).norm() + (x.ba - w.at(x.t).ba).norm());
+    return e;
+  };
+  const double first_order = worst(0), repreintegrated = worst(2);
+  EXPECT_LT(repreintegrated, 0.1 * first_order) << first_order;  // measured 1.5e-5 -> 8.3e-7
+  EXPECT_LT(repreintegrated, 2e-6);
+}
+
 TEST(SlidingWindow, NoiseFreeNewestAndLaggedStatesAreTheTruth) {
   const World w = make_world(8.0);
   const auto fixes = exact_fixes(w, 50);  // 4 Hz: 31 keyframes
@@ -237,6 +260,7 @@ TEST(GraphOptions, ValidationNamesTheKey) {
       {"keyframe_period_s", [](GraphOptions& o) { o.keyframe_period_s = 0.001; }},
       {"huber_probability", [](GraphOptions& o) { o.huber_probability = 1.5; }},
       {"gyro_noise_scale", [](GraphOptions& o) { o.gyro_noise_scale = 0; }},
+      {"repreintegration_passes", [](GraphOptions& o) { o.repreintegration_passes = -1; }},
   });
   EXPECT_FALSE(sparse_backend().empty());
 }

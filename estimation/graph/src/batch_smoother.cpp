@@ -18,6 +18,33 @@ GraphCounts GraphCounts::of(const KeyframePlan& plan) {
   return c;
 }
 
+GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan, const std::vector<ImuSample>& imu,
+                                   const GraphOptions& o, const NavState& x0, const Mat15& P0) {
+  add_start_keyframe(graph, plan, imu, x0, P0, o);
+  for (size_t k = 1; k < plan.keyframes.size(); ++k) add_planned_keyframe(graph, plan, k, imu, o);
+  GraphSolveReport report = graph.solve(o.solver);
+  for (int pass = 0; pass < o.repreintegration_passes && report.usable; ++pass) {
+    // Each keyframe is set to its solution before the next is added, so that the next IMU factor is preintegrated
+    // at the solved biases; the graph's gravity and td carry over as variables at their solved values.
+    std::vector<GraphKeyframe> solved;
+    for (std::int64_t id = graph.first_id(); id <= graph.last_id(); ++id) solved.push_back(graph.keyframe(id));
+    const Vec3 g = graph.gravity();
+    const double td = graph.time_offset();
+    FactorGraph next;
+    add_start_keyframe(next, plan, imu, x0, P0, o);
+    next.set_gravity(g, o.estimate_gravity_direction);
+    next.keyframe(next.first_id()) = solved[0];
+    for (size_t k = 1; k < plan.keyframes.size(); ++k) {
+      const std::int64_t j = add_planned_keyframe(next, plan, k, imu, o);
+      next.keyframe(j) = solved[k];
+    }
+    next.set_time_offset_value(td);
+    graph = std::move(next);
+    report = graph.solve(o.solver);
+  }
+  return report;
+}
+
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
                       const GraphOptions& o, const NavState& x0, const Mat15& P0) {
   std::string why;
@@ -30,9 +57,7 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   if (!out.report.message.empty()) return out;
 
   FactorGraph graph;
-  add_start_keyframe(graph, plan, imu, x0, P0, o);
-  for (size_t k = 1; k < plan.keyframes.size(); ++k) add_planned_keyframe(graph, plan, k, imu, o);
-  out.report = graph.solve(o.solver);
+  out.report = solve_batch_graph(graph, plan, imu, o, x0, P0);
   out.ok = out.report.usable;
   if (!out.ok) return out;
   for (std::int64_t id = graph.first_id(); id <= graph.last_id(); ++id) out.keyframes.push_back(graph.keyframe(id).state());

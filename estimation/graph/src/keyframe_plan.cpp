@@ -31,6 +31,7 @@ bool GraphOptions::IsValid(std::string* error) const {
   if (!(huber_probability >= 0 && huber_probability < 1)) return fail("graph huber_probability must be in [0, 1)");
   if (min_absolute_measurements < 0) return fail("graph min_absolute_measurements must be >= 0");
   if (!(td_sigma_s > 0) || !(td_bound_s > 0)) return fail("graph td_sigma_s and td_bound_s must be > 0");
+  if (repreintegration_passes < 0) return fail("graph repreintegration_passes must be >= 0");
   return true;
 }
 

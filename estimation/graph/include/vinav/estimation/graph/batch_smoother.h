@@ -25,6 +25,11 @@ struct BatchOutput {
   GraphCounts counts;
 };
 
+/// Builds the batch graph of a plan into an empty graph and solves it, with options.repreintegration_passes
+/// rebuilds at the solved states and biases (IMU factors preintegrated there). Returns the last solve's report.
+GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan, const std::vector<ImuSample>& imu,
+                                   const GraphOptions& options, const NavState& x0, const Mat15& P0);
+
 /// Solves the run from x0 (prior N(x0, P0), the gauge) over the measurements and the IMU log. A degenerate plan
 /// (see plan_degeneracy) is reported, not solved. Throws std::invalid_argument for invalid options.
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,

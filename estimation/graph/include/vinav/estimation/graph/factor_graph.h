@@ -71,6 +71,8 @@ class FactorGraph {
   /// bounded to [td − bound_s, td + bound_s] (the first-order shift of the pose factors holds for small changes).
   void set_time_offset(double td, bool estimate, double bound_s);
   double time_offset() const { return td_[0]; }
+  /// Moves the current value of td (a start for the solver), keeping the bounds' centre.
+  void set_time_offset_value(double td) { td_[0] = td; }
   bool estimates_time_offset() const { return estimate_td_; }
   /// Adds a factor; every keyframe it reads must be in the graph.
   void add_factor(Factor f);

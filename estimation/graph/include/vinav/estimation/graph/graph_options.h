@@ -27,6 +27,11 @@ struct GraphOptions {
   bool estimate_td = false;
   double td_sigma_s = 0.02;
   double td_bound_s = 0.1;
+  /// Batch: after the solve, rebuild every IMU factor preintegrated at the solved biases and solve again, this many
+  /// times (0: the first-order bias correction only). For starts far from the true biases: with the Xsens initial
+  /// bias σ (0.01 rad/s, 0.1 m/s²) the first-order correction leaves the batch over-confident in b_a
+  /// (graph_nees_accuracy).
+  int repreintegration_passes = 0;
   int min_absolute_measurements = 2;   ///< fewer (and no relative ones): reported as degenerate, not solved
   GraphSolverOptions solver;
   bool IsValid(std::string* error) const;

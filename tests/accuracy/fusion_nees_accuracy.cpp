@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "sim_polygon_run.h"
 #include "vinav/estimation/chi2.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/sensors/sim/imu_synth.h"
@@ -31,24 +32,12 @@ struct Nees {
 };
 
 void add_run(std::uint64_t seed, Nees* acc) {
-  sim::RobotPathOptions po;
-  po.closed = sim::paper_scenario_closed("polygon");
-  po.jitter_seed = seed;
-  const sim::RobotTrajectory body(sim::paper_waypoints("polygon"), po);
   const ImuNoiseParams noise = sim::xsens_mti_noise();
-  sim::ImuSynthOptions so;
-  so.seed = seed;
-  std::vector<sim::ImuBiasSample> biases;
-  const std::vector<ImuSample> imu = sim::synthesize_imu(body, noise, so, &biases);
+  const test::SimPolygonRun run(seed, noise);
+  const std::vector<ImuSample>& imu = run.imu;
+  const sim::ImuSynthOptions& so = run.synth;
   const Pose T_b_c = sim::default_T_b_c();
-  auto truth = [&](size_t k) {
-    const sim::KinematicState s = body.Evaluate(imu[k].t * 1e-9);
-    NavState x;
-    x.t = imu[k].t;
-    x.q = s.q_w_b, x.p = s.p_w, x.v = s.v_w;
-    x.bg = biases[k].gyro, x.ba = biases[k].accel;
-    return x;
-  };
+  auto truth = [&](size_t k) { return run.truth(k); };
   std::mt19937_64 rng(seed * 7919 + 17);
   std::normal_distribution<double> n01;
   // Frames every second (100 samples): the first only starts the chain, each next one is its motion from the last.

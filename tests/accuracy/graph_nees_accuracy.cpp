@@ -16,9 +16,8 @@
 #include "vinav/estimation/chi2.h"
 #include "vinav/estimation/coupling.h"
 #include "vinav/estimation/fusion.h"
+#include "sim_polygon_run.h"
 #include "vinav/estimation/graph/batch_smoother.h"
-#include "vinav/sensors/sim/imu_synth.h"
-#include "vinav/sensors/sim/trajectory.h"
 
 namespace vinav {
 namespace {
@@ -34,28 +33,15 @@ struct NeesSums {
 };
 
 void add_run(std::uint64_t seed, bool small_bias_error, int passes, NeesSums* acc) {
-  sim::RobotPathOptions po;
-  po.closed = sim::paper_scenario_closed("polygon");
-  po.jitter_seed = seed;
-  const sim::RobotTrajectory body(sim::paper_waypoints("polygon"), po);
   ImuNoiseParams noise = sim::xsens_mti_noise();
   noise.gyro_bias_tau = noise.accel_bias_tau = 0;  // the graph models random-walk biases
   if (small_bias_error) noise.gyro_bias_init_sigma = 0.001, noise.accel_bias_init_sigma = 0.01;
-  sim::ImuSynthOptions so;
-  so.seed = seed;
-  std::vector<sim::ImuBiasSample> biases;
-  const std::vector<ImuSample> imu = sim::synthesize_imu(body, noise, so, &biases);
-  auto truth_at = [&](size_t k) {
-    const sim::KinematicState s = body.Evaluate(imu[k].t * 1e-9);
-    NavState x;
-    x.t = imu[k].t;
-    x.q = s.q_w_b, x.p = s.p_w, x.v = s.v_w;
-    x.bg = biases[k].gyro, x.ba = biases[k].accel;
-    return x;
-  };
+  const test::SimPolygonRun run(seed, noise);
+  const std::vector<ImuSample>& imu = run.imu;
+  auto truth_at = [&](size_t k) { return run.truth(k); };
   std::mt19937_64 rng(seed * 6151 + 29);
   std::normal_distribution<double> n01;
-  const size_t step = static_cast<size_t>(std::llround(so.rate_hz));  // 1 Hz fixes at IMU samples
+  const size_t step = static_cast<size_t>(std::llround(run.synth.rate_hz));  // 1 Hz fixes at IMU samples
   std::vector<StampedPose> poses;
   std::vector<size_t> at = {0};
   for (size_t k = step; k < imu.size(); k += step) {

@@ -134,18 +134,15 @@ TEST(GraphTimeOffset, RecoveredFromAWrongStartOnSimulatedWorlds) {
               1e3 * kTdTrue);
   double err_mocap = 0, err_euroc = 0, gap_batch = 0, gap_window = 0, z = 0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    const Row m = run_case(seed, 30.0, kMocapFixes);
-    err_mocap = std::max(err_mocap, worst_error(m));
-    gap_batch = std::max(gap_batch, m.ate_est - m.ate_true);
-    gap_window = std::max(gap_window, m.ate_est_w - m.ate_true_w);
-    z = std::max(z, worst_z(m));
-    EXPECT_GT(m.ate_zero, m.ate_est) << "a wrong td not estimated must cost accuracy";
-    const Row e = run_case(seed, 30.0, kEurocFixes);
-    err_euroc = std::max(err_euroc, worst_error(e));
-    gap_batch = std::max(gap_batch, e.ate_est - e.ate_true);
-    gap_window = std::max(gap_window, e.ate_est_w - e.ate_true_w);
-    z = std::max(z, worst_z(e));
-    EXPECT_GT(e.ate_zero, e.ate_est) << "a wrong td not estimated must cost accuracy";
+    for (const FixNoise* fn : {&kMocapFixes, &kEurocFixes}) {
+      const Row r = run_case(seed, 30.0, *fn);
+      double& err = fn == &kMocapFixes ? err_mocap : err_euroc;
+      err = std::max(err, worst_error(r));
+      gap_batch = std::max(gap_batch, r.ate_est - r.ate_true);
+      gap_window = std::max(gap_window, r.ate_est_w - r.ate_true_w);
+      z = std::max(z, worst_z(r));
+      EXPECT_GT(r.ate_zero, r.ate_est) << "a wrong td not estimated must cost accuracy";
+    }
     z = std::max(z, worst_z(run_case(seed, 1.0, kEurocFixes)));  // 1 Hz: little to say about td, consistent only
   }
   std::printf("CLAIM 30 Hz fixes 2 mm / 0.1°: td recovered to %.3f ms (worst of batch and window, seeds 1-3; bound "

@@ -75,16 +75,22 @@ struct World {
   }
 };
 
+/// The SINS from x over every sample: the state after each (the truth of an exact log).
+inline std::vector<NavState> sins_truth(const std::vector<ImuSample>& imu, NavState x) {
+  const Sins sins;
+  std::vector<NavState> truth = {x};
+  for (size_t k = 1; k < imu.size(); ++k) {
+    sins.step(x, imu[k - 1], imu[k]);
+    truth.push_back(x);
+  }
+  return truth;
+}
+
 inline World make_world(double seconds) {
   World w;
   w.imu = smooth_imu(static_cast<int>(seconds * 200));
   NavState x = some_state(w.imu.front().t);
-  const Sins sins;
-  w.truth.push_back(x);
-  for (size_t k = 1; k < w.imu.size(); ++k) {
-    sins.step(x, w.imu[k - 1], w.imu[k]);
-    w.truth.push_back(x);
-  }
+  w.truth = sins_truth(w.imu, x);
   return w;
 }
 
@@ -109,12 +115,7 @@ inline World moving_world(double seconds, double rate_hz = 200.0, Timestamp t0 =
   x.q = so3_exp(axis * psi(0));
   x.p = Vec3(0, 0, 0);
   x.v = Vec3(0.6, 0.0, 0.14);
-  const Sins sins;
-  w.truth.push_back(x);
-  for (size_t k = 1; k < w.imu.size(); ++k) {
-    sins.step(x, w.imu[k - 1], w.imu[k]);
-    w.truth.push_back(x);
-  }
+  w.truth = sins_truth(w.imu, x);
   return w;
 }
 

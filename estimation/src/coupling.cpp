@@ -126,6 +126,10 @@ EpochReport LooseCoupling::apply(ErrorStateFilter& f, const PoseMeasurement& m, 
     have_last_ = false;
     return f.coast();
   }
+  if (m.new_segment) {
+    new_segment_ = true;
+    have_last_ = false;  // no motion across the restart
+  }
   if (options_.mode == CouplingOptions::Mode::Relative ||
       (options_.mode == CouplingOptions::Mode::Auto && !m.is_absolute()))
     return apply_relative(f, m);
@@ -151,12 +155,13 @@ EpochReport LooseCoupling::apply(ErrorStateFilter& f, const PoseMeasurement& m, 
 EpochReport LooseCoupling::apply_absolute(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov_c,
                                           bool* anchored) {
   if (!options_.world_is_filter_world &&
-      (!have_anchor_ || (options_.reanchor_after_failure && failed_since_anchor_))) {
+      (!have_anchor_ || new_segment_ || (options_.reanchor_after_failure && failed_since_anchor_))) {
     // Anchor: the VO world is placed so that this frame coincides with the filter's camera pose.
     T_w_vo_ = f.state().pose() * options_.T_b_c * T_vo_c.inverse();
     if (have_anchor_) ++reanchors_;
     have_anchor_ = true;
     failed_since_anchor_ = false;
+    new_segment_ = false;
     if (anchored) *anchored = true;
     return f.coast();
   }

@@ -133,6 +133,8 @@ void run_command(RunCliOptions& o) {
                 run.failed(), out.summary["counts"]["keyframes"].get<int>(), run.wall_s,
                 run.wall_s > 0 ? run.frames.size() / run.wall_s : 0.0);
     if (run.dropped_frames > 0) std::printf("  dropped %d frames (--drop-frames)\n", run.dropped_frames);
+    if (const int restarts = out.summary["counts"]["restarts"].get<int>(); restarts > 0)
+      std::printf("  tracking lost and restarted %dx (vo.restart_after_*)\n", restarts);
     for (const auto& [reason, n] : run.failure_reasons()) std::printf("  failed %dx: %s\n", n, reason.c_str());
     print_metrics("", out.vo_metrics);
     if (out.vo_metrics.is_null() && !out.metrics_note.empty()) say("no metrics (" + out.metrics_note + ")");

@@ -42,6 +42,9 @@ bool VoOptions::IsValid(std::string* error) const {
   if (!(keyframe_min_inlier_ratio >= 0 && keyframe_min_inlier_ratio < 1))
     return fail("vo: keyframe_min_inlier_ratio must be in [0, 1)");
   if (max_keyframes < 0) return fail("vo: max_keyframes must be >= 0 (0 = unlimited)");
+  if (restart_after_failures < 0) return fail("vo: restart_after_failures must be >= 0 (0 = never)");
+  if (!(restart_after_s >= 0)) return fail("vo: restart_after_s must be >= 0 (0 = never)");
+  if (restart_min_points < 3) return fail("vo: restart_min_points must be >= 3");
   if (!(covariance_scale > 0) || !std::isfinite(covariance_scale)) return fail("vo: covariance_scale must be > 0");
   return true;
 }
@@ -142,7 +145,38 @@ VoFrameResult VisualOdometry::report_failure(Timestamp t, PoseMeasurement::Statu
   r.absolute.status = status;
   r.absolute.reason = reason.empty() ? std::string(to_string(status)) : reason;
   r.stats.keyframes_in_map = map_.size();
+  ++failures_in_a_row_;
   return r;
+}
+
+bool VisualOdometry::lost(Timestamp t) const {
+  const VoOptions& o = options_;
+  return (o.restart_after_failures > 0 && failures_in_a_row_ + 1 >= o.restart_after_failures) ||
+         (o.restart_after_s > 0 && (t - t_last_good_) * 1e-9 >= o.restart_after_s);
+}
+
+VoFrameResult VisualOdometry::start_segment(Timestamp t, FeatureSet features, std::vector<KeypointGeometry> geometry,
+                                            const Mat6& cov_w, VoFrameStats st) {
+  // The old segment's keyframes are forgotten: its poses are not tied to the new segment's.
+  map_.clear();
+  VoFrameResult res;
+  res.t = t;
+  res.absolute.t_ref = res.absolute.t_cur = t;
+  res.absolute.q = T_w_c_.q;
+  res.absolute.p = T_w_c_.p;
+  res.absolute.cov = cov_w;
+  st.keyframe = true;
+  res.link.becomes_keyframe = map_.add(t, T_w_c_, std::move(features), std::move(geometry), options_.rotation_weight_m_per_rad);
+  res.link.cov_kf_c = cov_w;
+  chain_.add(res.link, T_w_c_, cov_w);
+  last_link_ = res.link;
+  st.keyframes_in_map = map_.size();
+  res.stats = st;
+  t_last_good_ = t;
+  T_w_c_prev_ = T_w_c_;  // no velocity across the gap
+  good_frames_ = 1;
+  failures_in_a_row_ = 0;
+  return res;
 }
 
 VoFrameResult VisualOdometry::process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth) {
@@ -186,24 +220,11 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   res.t = t;
   res.absolute.t_ref = res.absolute.t_cur = t;
 
-  // First frame: it defines the world (T_w_c0) and becomes the first keyframe.
+  // First frame: it defines the world (T_w_c0) and becomes the first keyframe (the anchor: known by definition).
   if (map_.empty()) {
-    st.keyframe = true;
-    res.link = ChainLink{};
-    res.link.becomes_keyframe = map_.add(t, T_w_c_, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
-    res.absolute.q = T_w_c_.q;
-    res.absolute.p = T_w_c_.p;
-    res.absolute.cov = Mat6::Identity() * 1e-12;  // the anchor of the trajectory: known by definition
-    res.link.cov_kf_c = res.absolute.cov;
-    chain_.add(res.link, T_w_c_, res.absolute.cov);
-    last_link_ = res.link;
-    st.keyframes_in_map = map_.size();
-    st.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
-    res.stats = st;
-    t_last_good_ = t;
-    T_w_c_prev_ = T_w_c_;
-    ++good_frames_;
-    return res;
+    VoFrameResult first = start_segment(t, std::move(features), std::move(geom), Mat6::Identity() * 1e-12, st);
+    first.stats.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
+    return first;
   }
 
   // Step 2: initial pose from the keyframe nearest to the prediction (then the newest one), RANSAC.
@@ -269,6 +290,16 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     }
   }
   if (ref < 0) {
+    if (lost(t) && st.keypoints_with_depth >= o.restart_min_points) {
+      // Tracking is lost: a new segment from here, at the last good pose, as uncertain as that pose was.
+      VoFrameResult r = start_segment(t, std::move(features), std::move(geom), chain_.absolute_covariance(last_link_), st);
+      r.stats.restarted = true;
+      r.absolute.new_segment = true;
+      r.stats.matches = r.absolute.matches = first_failure.measurement.matches;
+      r.stats.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
+      ++restarts_;
+      return r;
+    }
     const PoseMeasurement& m = first_failure.measurement;
     return finish_failure(m.status, m.reason, m.matches, m.inliers);
   }
@@ -379,6 +410,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   T_w_c_ = T_w_c;
   t_last_good_ = t;
   ++good_frames_;
+  failures_in_a_row_ = 0;
   st.keyframes_in_map = map_.size();
   st.ms_total = ms_since(t_start) + st.ms_detect + st.ms_describe;
   res.stats = st;

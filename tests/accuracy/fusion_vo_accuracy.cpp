@@ -361,44 +361,51 @@ std::vector<StampedPose> fused_camera(const fs::path& run, const Pose& T_b_c) {
   return out;
 }
 
-// A visual outage (issue 16): 5 s of the 1 Hz polygon (seed 1) without frames (RunConfig::drop_frames, as
-// `vinav run --drop-frames 20:25`), fused with the default coupling (auto: relative for VO), EKF. Against the same
-// filter given no visual measurement after the outage starts (IMU only from there) and the VO alone. Every
-// trajectory is aligned (SE3) on its own frames before the outage, so the error during and after it is what the
-// estimate accumulated in it.
-TEST(FusionVoAccuracy, VisualOutageIsBridged) {
-  const World w{"polygon", 1, 1};
+// A visual outage (issue 16): 5 s of a polygon world without frames (RunConfig::drop_frames, as `vinav run
+// --drop-frames T0:T1`), fused with the EKF. Against the same filter given no visual measurement after the outage
+// starts (IMU only from there) and the VO alone. Every trajectory is aligned (SE3) on its own frames before the
+// outage, so the error during and after it is what the estimate accumulated in it. After the outage the VO has lost
+// its map's neighbourhood and restarts (VoOptions::restart_after_*): a new segment at its last pose, whose motions
+// the fusion takes up again.
+struct OutageResult {
+  int tracked_after = 0, after = 0, restarts = 0;
+  double during_max = 0, fused_first = 0, imu_first = 0, fused_rest_max = 0, imu_rest_max = 0, vo_rest_max = 0;
+};
+
+OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant& v) {
+  OutageResult o;
   const fs::path root = fs::absolute("fusion_vo_worlds");
   const Inputs in = make_inputs(w, root);
   const fs::path dir = root / (w.name() + "_outage");
-  const TimeWindow outage{20.0, 25.0};
   RunConfig vo_cfg = default_run_config("default");
   vo_cfg.dataset = in.dataset;
   vo_cfg.pipeline.camera = load_camera(config_file("cameras/tum_fr1.yaml"));
   vo_cfg.drop_frames = {outage};
   const VoRunResult vo = run_visual_odometry(vo_cfg);
-  ASSERT_GE(vo.dropped_frames, 5);
+  EXPECT_GE(vo.dropped_frames, 5);
   const Timestamp t0 = vo.first_frame_t + static_cast<Timestamp>(outage.t0_s * 1e9);
   const Timestamp t1 = vo.first_frame_t + static_cast<Timestamp>(outage.t1_s * 1e9);
   // The frames the VO was given after the outage: the first one, and how many it tracked.
   Timestamp t_after = 0;
-  int after = 0, tracked_after = 0;
-  for (const VoFrameResult& f : vo.frames)
+  for (const VoFrameResult& f : vo.frames) {
+    o.restarts += f.stats.restarted ? 1 : 0;
     if (f.t > t1) {
-      if (after++ == 0) t_after = f.t;
-      tracked_after += f.ok() ? 1 : 0;
+      if (o.after++ == 0) t_after = f.t;
+      o.tracked_after += f.ok() ? 1 : 0;
     }
-  ASSERT_GT(after, 0);
-
-  Variant v{"EKF auto", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off};
+  }
+  if (o.after == 0) {
+    ADD_FAILURE() << "no frame after the outage";
+    return o;
+  }
   const RunConfig cfg = fusion_config(in, v);
   const std::vector<PoseMeasurement> all = vo.relative_measurements();
   std::vector<PoseMeasurement> before;
   for (const PoseMeasurement& m : all)
     if (m.t_cur < t0) before.push_back(m);
-  const FusionRunSummary fused = run_fusion(cfg, dir / "fused", &all);
-  const FusionRunSummary imu_only = run_fusion(cfg, dir / "imu_only", &before);
-  EXPECT_EQ(fused.json["coupling"], "relative");
+  const std::string tag = v.coupling == CouplingOptions::Mode::Absolute ? "abs" : "auto";
+  const FusionRunSummary fused = run_fusion(cfg, dir / ("fused_" + tag), &all);
+  const FusionRunSummary imu_only = run_fusion(cfg, dir / ("imu_only_" + tag), &before);
 
   // Alignment on the frames before the outage (the same filter, the same measurements there: one alignment).
   std::vector<StampedPose> fused_before, vo_before;
@@ -411,8 +418,8 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   const Alignment a_vo = compute_ate(in.groundtruth, vo_before).alignment;
 
   // The IMU-rate trajectories: the filter's state at every stamp, updated or coasting.
-  const std::vector<StampedPose> fused_traj = fused_camera(dir / "fused", in.calibration.T_b_c);
-  const std::vector<StampedPose> imu_traj = fused_camera(dir / "imu_only", in.calibration.T_b_c);
+  const std::vector<StampedPose> fused_traj = fused_camera(dir / ("fused_" + tag), in.calibration.T_b_c);
+  const std::vector<StampedPose> imu_traj = fused_camera(dir / ("imu_only_" + tag), in.calibration.T_b_c);
   const Timestamp t_end = in.groundtruth.back().t;
   const std::vector<double> during = errors_between(in.groundtruth, fused_traj, a_fused, t0, t1);
   const std::vector<double> fused_after = errors_between(in.groundtruth, fused_traj, a_fused, t_after, t_after);
@@ -420,31 +427,57 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   const std::vector<double> fused_rest = errors_between(in.groundtruth, fused_traj, a_fused, t_after, t_end);
   const std::vector<double> imu_rest = errors_between(in.groundtruth, imu_traj, a_fused, t_after, t_end);
   const std::vector<double> vo_rest = errors_between(in.groundtruth, vo_poses, a_vo, t_after, t_end);
-  ASSERT_FALSE(during.empty() || fused_after.empty() || imu_after.empty() || fused_rest.empty());
-  std::printf("outage %s %.0f-%.0f s (%d frames dropped); after it the VO tracked %d of %d frames; errors (cm):\n"
+  if (during.empty() || fused_after.empty() || imu_after.empty() || fused_rest.empty()) {
+    ADD_FAILURE() << "no groundtruth in the outage or after it";
+    return o;
+  }
+  o.during_max = max_of(during);
+  o.fused_first = fused_after.front(), o.imu_first = imu_after.front();
+  o.fused_rest_max = max_of(fused_rest), o.imu_rest_max = max_of(imu_rest), o.vo_rest_max = max_of(vo_rest);
+  std::printf("outage %s %.0f-%.0f s (%d frames dropped), %s: after it the VO restarted %dx and tracked %d of %d "
+              "frames; errors (cm):\n"
               "  during the outage (max): fused %.2f, IMU only %.2f\n"
-              "  first frame after it (%.1f s): fused %.2f, IMU only %.2f, VO %s\n"
-              "  from there to the end (max): fused %.2f, IMU only %.2f, VO %s\n"
-              "  fused run: %d epochs, %d applied, %d coasting, NIS mean %.2f\n",
-              w.name().c_str(), outage.t0_s, outage.t1_s, vo.dropped_frames, tracked_after, after,
-              100 * max_of(during), 100 * max_of(errors_between(in.groundtruth, imu_traj, a_fused, t0, t1)),
-              (t_after - vo.first_frame_t) * 1e-9, 100 * fused_after.front(),
-              100 * imu_after.front(), tracked_after ? std::to_string(100 * max_of(vo_rest)).c_str() : "lost",
-              100 * max_of(fused_rest), 100 * max_of(imu_rest),
-              vo_rest.empty() ? "lost" : std::to_string(100 * max_of(vo_rest)).c_str(), fused.epochs, fused.applied,
-              fused.coasting, fused.nis_mean);
-  // The claims are what was measured (issue 16's target, <= 5 cm at the first frame after the outage with the VO
-  // re-localising, is not met: the VO tracks against the keyframes nearest its last pose and has no restart).
-  std::printf("CLAIM outage: the filter bridges 5 s on the IMU with a max error of %.1f cm (bound 40 cm); the VO "
-              "does not re-localise (%d of %d frames after it tracked), so the fused estimate coasts on the IMU from "
-              "there: target <= 5 cm at the first frame after the outage NOT met (%.1f cm)\n",
-              100 * max_of(during), tracked_after, after, 100 * fused_after.front());
-  EXPECT_LT(max_of(during), 0.40);
-  EXPECT_EQ(tracked_after, 0) << "the VO re-localises now: assert the 5 cm target instead";
-  // The run goes on: every relative motion reaches the filter; without visual updates it is the IMU-only run.
+              "  first frame after it (%.2f s): fused %.2f, IMU only %.2f\n"
+              "  from there to the end (max): fused %.2f, IMU only %.2f, VO alone %.2f (restarted at its last pose)\n"
+              "  fused run: coupling %s, %d epochs, %d applied, %d coasting, NIS mean %.2f\n",
+              w.name().c_str(), outage.t0_s, outage.t1_s, vo.dropped_frames, v.name.c_str(), o.restarts,
+              o.tracked_after, o.after, 100 * o.during_max,
+              100 * max_of(errors_between(in.groundtruth, imu_traj, a_fused, t0, t1)),
+              (t_after - vo.first_frame_t) * 1e-9, 100 * o.fused_first, 100 * o.imu_first, 100 * o.fused_rest_max,
+              100 * o.imu_rest_max, 100 * o.vo_rest_max, fused.json["coupling"].get<std::string>().c_str(),
+              fused.epochs, fused.applied, fused.coasting, fused.nis_mean);
+  // The run goes on: every relative motion reaches the filter.
   EXPECT_EQ(fused.epochs + static_cast<int>(fused.json["counts"]["skipped_measurements"].get<int>()),
             static_cast<int>(all.size()));
-  EXPECT_NEAR(max_of(fused_rest), max_of(imu_rest), 1e-6);
+  return o;
+}
+
+TEST(FusionVoAccuracy, VisualOutageIsBridged) {
+  // 1 Hz (the paper's rate): 5 s of the polygon, default coupling (auto: relative).
+  const OutageResult slow =
+      outage_case({"polygon", 1, 1}, {20.0, 25.0}, {"EKF auto", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off});
+  // 30 Hz: 5 s of the 15 s polygon, absolute coupling (README: the better one at 30 Hz).
+  const OutageResult fast = outage_case({"polygon", 30, 1}, {5.0, 10.0},
+                                        {"EKF abs", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off});
+  for (const auto& [name, o] : {std::pair<const char*, OutageResult>{"1 Hz", slow}, {"30 Hz", fast}}) {
+    std::printf("CLAIM outage %s: after it the VO %s and tracks %d of %d frames; the filter bridges 5 s on the "
+                "IMU with a max error of %.1f cm; at the first frame after it %.1f cm (target <= 5 cm %s); from there "
+                "to the end the fused error stays at most %.1f cm against %.1f cm on the IMU alone\n",
+                name, o.restarts > 0 ? "restarts" : "re-localises against its keyframes", o.tracked_after, o.after,
+                100 * o.during_max, 100 * o.fused_first,
+                o.fused_first <= 0.05 ? "met" : "NOT met", 100 * o.fused_rest_max, 100 * o.imu_rest_max);
+    EXPECT_GE(o.tracked_after, o.after - 1) << name << ": the VO tracks the frames after the outage";
+    EXPECT_LT(o.fused_rest_max, 0.5 * o.imu_rest_max) << name << ": the visual updates after the outage count";
+  }
+  // 1 Hz: the camera is far from every keyframe after 6 s, the VO restarts (without the restart it tracked 0 of 22
+  // frames and the estimate coasted on the IMU to the end). 30 Hz: the 15 s polygon stays in view of its keyframes,
+  // the VO re-localises. Bounds at the measured figures (1 Hz: 32.6 cm in the outage, 46.6 cm at the first frame
+  // after it; 30 Hz: 36.8 and 23.4 cm).
+  EXPECT_GE(slow.restarts, 1);
+  EXPECT_LT(slow.during_max, 0.40);
+  EXPECT_LT(slow.fused_first, 0.55);
+  EXPECT_LT(fast.during_max, 0.45);
+  EXPECT_LT(fast.fused_first, 0.30);
 }
 
 }  // namespace

@@ -115,7 +115,7 @@ struct MovingRig {
     f.initialize(x, prior(), ImuSample{0, Vec3::Zero(), Vec3(0, 0, kG)});
   }
   Pose truth(Timestamp t) const { return Pose(Quat::Identity(), v * (t * 1e-9)); }
-  EpochReport frame(bool ok = true) {
+  EpochReport frame(bool ok = true, bool new_segment = false) {
     for (int i = 0; i < 20; ++i) f.propagate(ImuSample{t += kStep, Vec3::Zero(), Vec3(0, 0, kG)});
     PoseMeasurement m;
     m.t_ref = m.t_cur = t;
@@ -124,6 +124,7 @@ struct MovingRig {
     m.p = T_vo_c.p;
     m.cov = Mat6::Identity() * 1e-6;
     if (!ok) m.status = PoseMeasurement::Status::TooFewMatches;
+    m.new_segment = new_segment;
     return coupling->apply(f, m, &anchored);
   }
   Vec3 v = Vec3(0.5, 0.2, 0.0);
@@ -153,6 +154,33 @@ TEST(Coupling, AbsoluteAnchorsTheVoWorldAndReanchorsAfterAFailure) {
   EXPECT_EQ(rig.coupling->reanchors(), 1);
   for (int i = 0; i < 5; ++i) EXPECT_LT(rig.frame().nis, 30.0);
   EXPECT_LT((rig.f.state().p - rig.truth(rig.t).p).norm(), 1e-3);
+}
+
+TEST(Coupling, ANewVoSegmentReanchorsAbsoluteAndStartsANewRelativeChain) {
+  // The VO restarted (a visual outage: no failed frame reached the filter), in a different world.
+  for (const bool reanchor_option : {true, false}) {
+    MovingRig rig(CouplingOptions::Mode::Absolute, Pose(so3_exp(Vec3(0.3, -0.1, 2.0)), Vec3(4, -1, 2)));
+    rig.co.reanchor_after_failure = reanchor_option;
+    rig.coupling = std::make_unique<LooseCoupling>(rig.co);
+    for (int i = 0; i < 5; ++i) rig.frame();
+    rig.T_vo_w = Pose(so3_exp(Vec3(0, 0, -1.0)), Vec3(0, 3, 0));
+    EXPECT_EQ(rig.frame(true, true).outcome, EpochReport::Outcome::Coasting);
+    EXPECT_TRUE(rig.anchored) << "re-anchors whatever reanchor_after_failure says";
+    EXPECT_EQ(rig.coupling->reanchors(), 1);
+    for (int i = 0; i < 5; ++i) EXPECT_LT(rig.frame().nis, 30.0);
+    EXPECT_LT((rig.f.state().p - rig.truth(rig.t).p).norm(), 1e-3);
+  }
+  // Relative: consecutive absolute poses become motions, but none across the restart.
+  MovingRig rel(CouplingOptions::Mode::Relative, Pose(so3_exp(Vec3(0.3, -0.1, 2.0)), Vec3(4, -1, 2)));
+  for (int i = 0; i < 5; ++i) rel.frame();
+  rel.T_vo_w = Pose(so3_exp(Vec3(0, 0, -1.0)), Vec3(0, 3, 0));
+  EXPECT_EQ(rel.frame(true, true).outcome, EpochReport::Outcome::Coasting);
+  for (int i = 0; i < 5; ++i) {
+    const EpochReport r = rel.frame();
+    EXPECT_EQ(r.outcome, EpochReport::Outcome::Applied);
+    EXPECT_LT(r.nis, 30.0);
+  }
+  EXPECT_LT((rel.f.state().v - rel.v).norm(), 0.01);
 }
 
 TEST(Coupling, RelativeUsesClonesAndIgnoresTheVoWorld) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "test_utils.h"
@@ -132,6 +133,69 @@ TEST_F(VoOnExcerpt, BlankImageAndMissingDepthFailWithReasonAndTheRunGoesOn) {
   ASSERT_TRUE(r.ok()) << r.absolute.reason;
   ASSERT_TRUE(r.has_relative);
   EXPECT_EQ(r.relative.t_ref, fr[0].t_rgb);
+}
+
+/// A textured image unrelated to the scene (fixed seed): it has features, none of which match the map.
+cv::Mat unrelated_image(int seed) {
+  cv::Mat img(480, 640, CV_8UC3);
+  cv::RNG rng(static_cast<uint64_t>(seed));
+  rng.fill(img, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(256));
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 2.0);
+  return img;
+}
+
+TEST_F(VoOnExcerpt, LostTrackingAfterAGapRestartsANewSegmentAtTheLastPose) {
+  VisualOdometry vo(fr1(), VoOptions{}, make_feature_extractor(FeatureOptions{}));
+  const auto& fr = ds_->frames;
+  ASSERT_TRUE(vo.process(fr[0].t_rgb, load_rgb(fr[0]), load_depth(fr[0])).ok());
+  ASSERT_TRUE(vo.process(fr[1].t_rgb, load_rgb(fr[1]), load_depth(fr[1])).ok());
+  const Pose last = vo.pose();
+  // Three seconds later (an outage) the camera sees something the map does not know.
+  const Timestamp t_lost = fr[1].t_rgb + 3'000'000'000LL;
+  const cv::Mat elsewhere = unrelated_image(7), depth = load_depth(fr[1]);
+  VoFrameResult r = vo.process(t_lost, elsewhere, depth);
+  ASSERT_TRUE(r.ok()) << r.absolute.reason;
+  EXPECT_TRUE(r.stats.restarted);
+  EXPECT_TRUE(r.stats.keyframe);
+  EXPECT_FALSE(r.has_relative) << "no motion is known across the loss";
+  EXPECT_TRUE(r.absolute.new_segment);
+  EXPECT_TRUE(r.absolute.reason.empty());
+  EXPECT_EQ(r.absolute.p, last.p);
+  EXPECT_EQ(vo.map().size(), 1);
+  EXPECT_EQ(vo.restarts(), 1);
+  EXPECT_TRUE(r.absolute.cov.allFinite());
+  // The new segment tracks: the same view 0.1 s later is at rest relative to the restart frame.
+  r = vo.process(t_lost + 100'000'000LL, elsewhere, depth);
+  ASSERT_TRUE(r.ok()) << r.absolute.reason;
+  EXPECT_FALSE(r.stats.restarted);
+  EXPECT_FALSE(r.absolute.new_segment);
+  ASSERT_TRUE(r.has_relative);
+  EXPECT_EQ(r.relative.t_ref, t_lost);
+  EXPECT_LT(r.relative.p.norm(), 1e-3);
+  EXPECT_LT((r.absolute.p - last.p).norm(), 1e-3);
+}
+
+TEST_F(VoOnExcerpt, RestartAfterFailuresInARowOrNever) {
+  const auto& fr = ds_->frames;
+  const cv::Mat depth = load_depth(fr[1]);
+  auto failures_before_restart = [&](VoOptions o) {
+    VisualOdometry vo(fr1(), o, make_feature_extractor(FeatureOptions{}));
+    EXPECT_TRUE(vo.process(fr[0].t_rgb, load_rgb(fr[0]), load_depth(fr[0])).ok());
+    for (int k = 1; k <= 5; ++k) {
+      // 30 Hz: no gap in time, only failures (each view unrelated to the others).
+      const VoFrameResult r = vo.process(fr[0].t_rgb + k * 33'000'000LL, unrelated_image(k), depth);
+      if (r.stats.restarted) return k;
+      EXPECT_FALSE(r.ok());
+    }
+    return 0;
+  };
+  VoOptions o;
+  EXPECT_EQ(failures_before_restart(o), 3);  // the third failure in a row restarts
+  o.restart_after_failures = 0;
+  EXPECT_EQ(failures_before_restart(o), 0);  // never
+  VoOptions bad;
+  bad.restart_min_points = 2;
+  EXPECT_FALSE(bad.IsValid(nullptr));
 }
 
 /// An extractor that returns fixed features: lets a test control the geometry exactly.

@@ -177,6 +177,12 @@ void visit(V& v, VoOptions& o) {
   v.value("max_keyframes", o.max_keyframes, IntRange{0, 100000000}, "0 = keep all");
   v.value("constant_velocity_prediction", o.constant_velocity_prediction,
           "predict with the last motion to pick the keyframe");
+  v.value("restart_after_failures", o.restart_after_failures, IntRange{0, 1000000},
+          "lost: restart after this many failed frames in a row (0 = never) ...");
+  v.value("restart_after_s", o.restart_after_s, Bounds::non_negative(),
+          "... or a frame this long after the last good one, s (0 = never)");
+  v.value("restart_min_points", o.restart_min_points, IntRange{3, 1000000},
+          "a restarting frame needs this many points with depth");
 }
 
 template <typename V>

@@ -150,9 +150,9 @@ nlohmann::json vo_summary_json(const VoRunResult& run, const RunConfig& c) {
                  {"refit", to_string(v.ransac.refit.method)},
                  {"camera", c.pipeline.camera.name},
                  {"pipelined", c.pipelined}};
-  int keyframes = 0, refined = 0, guided = 0, full_matching = 0;
+  int keyframes = 0, refined = 0, guided = 0, full_matching = 0, restarts = 0;
   for (const auto& f : run.frames) {
-    keyframes += f.stats.keyframe ? 1 : 0, refined += f.stats.refined ? 1 : 0;
+    keyframes += f.stats.keyframe ? 1 : 0, refined += f.stats.refined ? 1 : 0, restarts += f.stats.restarted ? 1 : 0;
     // Step 2 (initial pose against a keyframe) by prediction-guided matching, or by full descriptor matching
     // (no guiding, or the guided attempt fell short and fell back).
     if (f.ok() && f.stats.reference_keyframe >= 0) (f.stats.guided_initial ? guided : full_matching) += 1;
@@ -168,6 +168,7 @@ nlohmann::json vo_summary_json(const VoRunResult& run, const RunConfig& c) {
                  {"refined_frames", refined},
                  {"guided_initial_frames", guided},
                  {"full_matching_initial_frames", full_matching},
+                 {"restarts", restarts},
                  {"dropped_frames", run.dropped_frames},
                  {"unpaired_rgb", run.unpaired_rgb},
                  {"unpaired_depth", run.unpaired_depth},

@@ -72,6 +72,7 @@ class LooseCoupling {
   Pose T_w_vo_;
   bool have_anchor_ = false;
   bool failed_since_anchor_ = false;
+  bool new_segment_ = false;  // the VO restarted: its world is a new one, re-anchor whatever the option says
   int reanchors_ = 0;
   // Last absolute camera pose in the VO world (chaining relative VO output for absolute coupling).
   bool have_last_ = false;

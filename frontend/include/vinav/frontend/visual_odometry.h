@@ -14,6 +14,10 @@
 //  5. a new keyframe when the nearest keyframe is far in pose or shares too few inliers.
 // FrameToFrame matches against the previous frame only and skips 3-4 (the classic pipeline).
 // A frame that fails keeps the last good pose (status and reason say why) and the next frame starts from there.
+// When tracking stays lost (several failures in a row, or a gap in time such as a visual outage), the next frame that
+// fails against the map but has enough points with depth restarts the VO: the map is cleared and that frame becomes
+// the first keyframe of a new segment at the last good pose, with no relative motion to the frames before it (the
+// fusion bridges the gap on the IMU and takes the new segment's motions from there).
 #pragma once
 
 #include <memory>
@@ -65,6 +69,9 @@ struct VoOptions {
                                            ///< 40, tests/bench/vo_soak_bench.cpp): past it the keyframe farthest in
                                            ///< pose is forgotten; 0 = keep all
   bool constant_velocity_prediction = true;///< predict with the last motion to choose the nearest keyframe
+  int restart_after_failures = 3;          ///< restart when this many frames in a row failed (0 = never) ...
+  double restart_after_s = 2.0;            ///< ... or the frame comes this long after the last good one (0 = never)
+  int restart_min_points = 50;             ///< a restarting frame needs this many keypoints with depth
   bool IsValid(std::string* error) const;
 };
 
@@ -81,6 +88,7 @@ struct VoFrameStats {
   bool keyframe = false;      ///< this frame became a keyframe
   bool refined = false;       ///< the reprojection refinement was applied
   bool guided_initial = false;///< step 2 used the prediction-guided matches (not full descriptor matching)
+  bool restarted = false;     ///< tracking was lost and this frame started a new segment (no relative motion)
   int reference_keyframe = -1;///< id of the keyframe matched in step 2
   int local_keyframes = 0;    ///< keyframes whose points entered the refinement
   int keyframes_in_map = 0;
@@ -117,9 +125,15 @@ class VisualOdometry {
   const CameraModel& camera() const { return camera_; }
   /// The last good pose T_w_c.
   const Pose& pose() const { return T_w_c_; }
+  /// How often tracking was lost and the VO restarted.
+  int restarts() const { return restarts_; }
 
  private:
   struct Initial;
+  /// Makes the frame the first keyframe of a (new) segment at the last good pose with covariance cov_w.
+  VoFrameResult start_segment(Timestamp t, FeatureSet features, std::vector<KeypointGeometry> geometry,
+                              const Mat6& cov_w, VoFrameStats st);
+  bool lost(Timestamp t) const;
   CameraModel camera_;
   VoOptions options_;
   std::unique_ptr<FeatureExtractor> extractor_;
@@ -130,6 +144,8 @@ class VisualOdometry {
   Pose T_w_c_prev_;            // the good pose before it (for constant-velocity prediction)
   Timestamp t_last_good_ = 0;
   int good_frames_ = 0;
+  int failures_in_a_row_ = 0;
+  int restarts_ = 0;
 };
 
 }  // namespace vinav

@@ -45,6 +45,9 @@ struct PoseMeasurement {
   enum class Status { Ok, TooFewMatches, TooFewInliers, Degenerate, NoDepth, ImageError };
   Status status = Status::Ok;
   std::string reason;  ///< empty when Ok
+  /// The first pose of a new VO segment (tracking was lost and restarted): not tied to the poses before it, so an
+  /// absolute coupling re-anchors here and no motion is taken across it.
+  bool new_segment = false;
   bool ok() const { return status == Status::Ok; }
   bool is_absolute() const { return t_ref == t_cur; }
 };

@@ -194,9 +194,17 @@ double ate_cm(const std::vector<StampedPose>& gt, const std::vector<StampedPose>
   return 100.0 * compute_ate(gt, est, AlignMode::SE3, 0.02).trans.rmse;
 }
 
+/// The IMU-rate body trajectory of a run folder as camera poses T_w_c = T_w_b · T_b_c.
+std::vector<StampedPose> fused_camera(const fs::path& run, const Pose& T_b_c) {
+  std::vector<StampedPose> out = read_tum_trajectory(run / "fused.tum").poses;
+  for (StampedPose& s : out) s = to_stamped(s.t, to_pose(s) * T_b_c);
+  return out;
+}
+
 /// One fused run through the same call `vinav run` makes.
 struct Fused {
   double ate_cm = 0, nis = 0, lambda = 1;
+  double ate_imu_rate_cm = 0;  ///< of fused.tum (every IMU sample, between the frames too) as camera poses
 };
 
 struct Variant {
@@ -246,6 +254,7 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   const FusionRunSummary s = run_fusion(cli, out, &m);
   Fused r;
   r.ate_cm = ate_cm(in.groundtruth, read_tum_trajectory(out / "fused_frames.tum").poses);
+  r.ate_imu_rate_cm = ate_cm(in.groundtruth, fused_camera(out, in.calibration.T_b_c));
   r.nis = s.nis_mean;
   r.lambda = s.lambda_mean;
   return r;
@@ -294,7 +303,8 @@ TEST(FusionVoAccuracy, Table) {
                 row.vo_ate, row.nees.absolute.mean, 100 * row.nees.absolute.inside_band, row.nees.relative.mean,
                 100 * row.nees.relative.inside_band);
     for (size_t i = 0; i < variants().size(); ++i)
-      std::printf(" %s %.2f cm NIS %.2f%s |", variants()[i].name.c_str(), row.fused[i].ate_cm, row.fused[i].nis,
+      std::printf(" %s %.2f cm (IMU rate %.2f) NIS %.2f%s |", variants()[i].name.c_str(), row.fused[i].ate_cm,
+                  row.fused[i].ate_imu_rate_cm, row.fused[i].nis,
                   variants()[i].fading == FadingOptions::Mode::Off ? "" : (" λ " + std::to_string(row.fused[i].lambda).substr(0, 4)).c_str());
     std::printf("\n");
     std::fflush(stdout);
@@ -338,6 +348,18 @@ TEST(FusionVoAccuracy, Table) {
     EXPECT_GT(rel.nis, 4.5) << r.world.name();
     EXPECT_LT(rel.nis, 12.0) << r.world.name();
   }
+  // Between the frames: the IMU-rate trajectory (fused.tum) against the camera-stamp one, EKF and AFEKF as configured
+  // (the mismatch cases left out).
+  double worst = 0;
+  std::string worst_at;
+  for (const Row& r : rows)
+    for (size_t i = 0; i < 3; ++i) {
+      const double ratio = r.fused[i].ate_imu_rate_cm / r.fused[i].ate_cm;
+      if (ratio > worst) worst = ratio, worst_at = r.world.name() + " " + variants()[i].name;
+    }
+  std::printf("CLAIM fused.tum (IMU rate) ATE within %.2fx the camera-stamp ATE in every run (worst: %s; issue 16: "
+              "<= 1.5x)\n", worst, worst_at.c_str());
+  EXPECT_LE(worst, 1.5) << worst_at;
 }
 
 /// Position error (m) of est (camera poses, aligned by `a`) at each groundtruth stamp in [t0, t1] (interpolated).
@@ -354,12 +376,6 @@ std::vector<double> errors_between(const std::vector<StampedPose>& gt, const std
 
 double max_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
-/// The IMU-rate body trajectory of a run folder as camera poses T_w_c = T_w_b · T_b_c.
-std::vector<StampedPose> fused_camera(const fs::path& run, const Pose& T_b_c) {
-  std::vector<StampedPose> out = read_tum_trajectory(run / "fused.tum").poses;
-  for (StampedPose& s : out) s = to_stamped(s.t, to_pose(s) * T_b_c);
-  return out;
-}
 
 // A visual outage (issue 16): 5 s of a polygon world without frames (RunConfig::drop_frames, as `vinav run
 // --drop-frames T0:T1`), fused with the EKF. Against the same filter given no visual measurement after the outage

@@ -270,7 +270,7 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   const std::vector<StampedPose> imu_rate = fused_camera(out, in.calibration.T_b_c);
   r.imu_rate_cm = ate_cm(in.groundtruth, imu_rate);
   const Timestamp t_late = at_frames.front().t + static_cast<Timestamp>(kStartUpS * 1e9);
-  if (at_frames.back().t > t_late + static_cast<Timestamp>(2 * kStartUpS * 1e9)) {
+  if (at_frames.back().t > t_late + static_cast<Timestamp>(3e9)) {  // fr1_xyz's 300 frames span 10 s
     r.late_imu_rate_cm = ate_cm(in.groundtruth, from(imu_rate, t_late));
     r.late_frames_cm = ate_cm(in.groundtruth, from(at_frames, t_late));
   }
@@ -375,10 +375,10 @@ TEST(FusionVoAccuracy, Table) {
     std::string worst_at;
     for (const Row& r : rows) {
       const Fused& f = r.fused[i];
+      worst_start = std::max(worst_start, f.imu_rate_cm / f.ate_cm);
       if (f.late_frames_cm <= 0) continue;
       const double ratio = f.late_imu_rate_cm / f.late_frames_cm;
       if (ratio > worst) worst = ratio, worst_at = r.world.name();
-      worst_start = std::max(worst_start, f.imu_rate_cm / f.ate_cm);
     }
     std::printf("CLAIM %s: fused.tum (IMU rate) ATE within %.2fx the camera-stamp ATE from the %.0fth second on "
                 "(worst: %s; issue 16: <= 1.5x); with the start-up %.2fx\n", variants()[i].name.c_str(), worst,

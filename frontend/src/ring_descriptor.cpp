@@ -12,6 +12,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "vinav/sensors/enum_names.h"
 
@@ -217,7 +220,7 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
 
 // The template of the default path (square grid, soft rings and angles, no harmonics) as arrays, so four
 // consecutive samples of a grid row load their radial direction, histogram offsets and ring weights at once.
-// Three zero entries pad the end: the last group of a row may read past its last sample (those lanes are dropped).
+// Seven zero entries pad the end: the last group of a row may read past its last sample (those lanes are dropped).
 struct SoftVoteTable {
   std::vector<float> cphi, sphi, w0, w1;
   std::vector<int> offset0, offset1;
@@ -226,7 +229,7 @@ struct SoftVoteTable {
       cphi.push_back(s.cphi), sphi.push_back(s.sphi), w0.push_back(s.w0), w1.push_back(s.w1);
       offset0.push_back(s.offset0), offset1.push_back(s.offset1);
     }
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 7; ++k) {
       cphi.push_back(1), sphi.push_back(0), w0.push_back(0), w1.push_back(0);
       offset0.push_back(0), offset1.push_back(0);
     }
@@ -234,12 +237,12 @@ struct SoftVoteTable {
 };
 
 // Where the four soft votes of each sample of a grid row go (histogram index) and how much each adds; room for n
-// samples and the three dropped lanes of a last group.
+// samples and the seven dropped lanes of a last group.
 struct RowVotes {
   std::vector<int> at[4];
   std::vector<float> amount[4];
   explicit RowVotes(int n) {
-    for (int k = 0; k < 4; ++k) at[k].resize(n + 3), amount[k].resize(n + 3);
+    for (int k = 0; k < 4; ++k) at[k].resize(n + 7), amount[k].resize(n + 7);
   }
 };
 
@@ -266,7 +269,7 @@ inline void soft_votes_of_sample(const SoftVoteTable& tb, int j, float gx, float
 // the horizontal bilinear blend, the rotation, magnitude, angle and bin split, four samples at a time with SSE2
 // (the same operations in the same order as soft_votes_of_sample, so the same floats). j0 = template index of a.
 // A last group of fewer than four samples repeats column b in its spare lanes and drops their votes; fx must have
-// three readable entries past b.
+// seven readable entries past b.
 // Returns how many votes (one per sample) it wrote.
 int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float* line, const int* x0s,
                       const float* fx, int bins, float bin_scale, RowVotes* v) {
@@ -332,6 +335,74 @@ int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float
   }
   return q;
 }
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define VINAV_RING_AVX2 1
+// soft_votes_of_row eight samples at a time (AVX2, chosen at run time where the CPU has it): the same operations in
+// the same order, no fused multiply-add, so the same floats as the SSE2 and scalar paths.
+__attribute__((target("avx2"))) int soft_votes_of_row_avx2(const SoftVoteTable& tb, int j0, int a, int b,
+                                                           const float* line, const int* x0s, const float* fx,
+                                                           int bins, float bin_scale, RowVotes* v) {
+  const int xa = x0s[a];
+  int q = 0;
+  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f), scale = _mm256_set1_ps(bin_scale);
+  const __m256 sign = _mm256_set1_ps(-0.0f), tiny = _mm256_set1_ps(1e-30f), zero = _mm256_setzero_ps();
+  const __m256 c0 = _mm256_set1_ps(-0.0464964749f), c1 = _mm256_set1_ps(0.15931422f), c2 = _mm256_set1_ps(0.327622764f);
+  const __m256 half_pi = _mm256_set1_ps(1.57079637f), pi = _mm256_set1_ps(kPiF), two_pi = _mm256_set1_ps(kTwoPiF);
+  const __m256i one_i = _mm256_set1_epi32(1), bins_i = _mm256_set1_epi32(bins), last_i = _mm256_set1_epi32(bins - 1);
+  const __m256i zero_i = _mm256_setzero_si256();
+  for (int ix = a; ix <= b; ix += 8) {
+    const int j = j0 + ix - a;
+    const float* lp[8];
+    for (int k = 0; k < 8; ++k) lp[k] = line + 2 * (x0s[std::min(ix + k, b)] - xa);
+    // Sample k in the low half, k + 4 in the high half: the in-lane transpose then yields samples 0 … 7 in order.
+    __m256 g0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[0])), _mm_loadu_ps(lp[4]), 1);
+    __m256 g1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[1])), _mm_loadu_ps(lp[5]), 1);
+    __m256 g2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[2])), _mm_loadu_ps(lp[6]), 1);
+    __m256 g3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[3])), _mm_loadu_ps(lp[7]), 1);
+    const __m256 t0 = _mm256_unpacklo_ps(g0, g1), t1 = _mm256_unpacklo_ps(g2, g3);
+    const __m256 t2 = _mm256_unpackhi_ps(g0, g1), t3 = _mm256_unpackhi_ps(g2, g3);
+    g0 = _mm256_shuffle_ps(t0, t1, 0x44), g1 = _mm256_shuffle_ps(t0, t1, 0xEE);  // gx, gy at x0
+    g2 = _mm256_shuffle_ps(t2, t3, 0x44), g3 = _mm256_shuffle_ps(t2, t3, 0xEE);  // gx, gy at x0 + 1
+    const __m256 f = _mm256_loadu_ps(fx + ix), f0 = _mm256_sub_ps(one, f);
+    const __m256 gx = _mm256_add_ps(_mm256_mul_ps(f0, g0), _mm256_mul_ps(f, g2));
+    const __m256 gy = _mm256_add_ps(_mm256_mul_ps(f0, g1), _mm256_mul_ps(f, g3));
+    const __m256 cp = _mm256_loadu_ps(&tb.cphi[j]), sp = _mm256_loadu_ps(&tb.sphi[j]);
+    const __m256 x = _mm256_add_ps(_mm256_mul_ps(gx, cp), _mm256_mul_ps(gy, sp));
+    const __m256 y = _mm256_sub_ps(_mm256_mul_ps(gy, cp), _mm256_mul_ps(gx, sp));
+    const __m256 m = _mm256_sqrt_ps(_mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y)));
+    const __m256 ax = _mm256_andnot_ps(sign, x), ay = _mm256_andnot_ps(sign, y);
+    const __m256 mx = _mm256_max_ps(ax, ay), mn = _mm256_min_ps(ax, ay);
+    const __m256 r0 = _mm256_div_ps(mn, _mm256_max_ps(mx, tiny)), sq = _mm256_mul_ps(r0, r0);
+    __m256 ang = _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c0, sq), c1), sq);
+    ang = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(ang, c2), sq), r0), r0);
+    ang = _mm256_blendv_ps(ang, _mm256_sub_ps(half_pi, ang), _mm256_cmp_ps(ay, ax, _CMP_GT_OQ));
+    ang = _mm256_blendv_ps(ang, _mm256_sub_ps(pi, ang), _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
+    ang = _mm256_blendv_ps(ang, _mm256_sub_ps(two_pi, ang), _mm256_cmp_ps(y, zero, _CMP_LT_OQ));
+    ang = _mm256_and_ps(_mm256_cmp_ps(ang, two_pi, _CMP_LT_OQ), ang);
+    const __m256 c = _mm256_add_ps(_mm256_mul_ps(ang, scale), half);
+    __m256i b0 = _mm256_sub_epi32(_mm256_cvttps_epi32(c), one_i);
+    const __m256 frac = _mm256_sub_ps(_mm256_sub_ps(c, one), _mm256_cvtepi32_ps(b0));
+    __m256i b1 = _mm256_add_epi32(b0, one_i);
+    b0 = _mm256_add_epi32(b0, _mm256_and_si256(_mm256_cmpgt_epi32(zero_i, b0), bins_i));
+    b1 = _mm256_sub_epi32(b1, _mm256_and_si256(_mm256_cmpgt_epi32(b1, last_i), bins_i));
+    const __m256 m1 = _mm256_mul_ps(m, frac), m0 = _mm256_sub_ps(m, m1);
+    const __m256i o0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&tb.offset0[j]));
+    const __m256i o1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&tb.offset1[j]));
+    const __m256 w0 = _mm256_loadu_ps(&tb.w0[j]), w1 = _mm256_loadu_ps(&tb.w1[j]);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[0][q]), _mm256_add_epi32(o0, b0));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[1][q]), _mm256_add_epi32(o0, b1));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[2][q]), _mm256_add_epi32(o1, b0));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[3][q]), _mm256_add_epi32(o1, b1));
+    _mm256_storeu_ps(&v->amount[0][q], _mm256_mul_ps(w0, m0));
+    _mm256_storeu_ps(&v->amount[1][q], _mm256_mul_ps(w0, m1));
+    _mm256_storeu_ps(&v->amount[2][q], _mm256_mul_ps(w1, m0));
+    _mm256_storeu_ps(&v->amount[3][q], _mm256_mul_ps(w1, m1));
+    q += std::min(8, b + 1 - ix);
+  }
+  return q;
+}
+#endif
 
 inline void prefetch(const float* p) {
 #if defined(__SSE2__)
@@ -424,6 +495,9 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   // The default (grid, soft angles, no harmonics) votes row by row from the blended gradient lines, vectorised.
   const bool row_votes = on_grid && o.harmonics == 0 && o.soft_angles && o.variant == RingVariant::kRadial;
   const SoftVoteTable table(row_votes ? tmpl : std::vector<Sample>());
+#if defined(VINAV_RING_AVX2)
+  const bool use_avx2 = __builtin_cpu_supports("avx2");
+#endif
   const int bins = o.angle_bins;
   const int base = o.rings * bins, H = o.harmonics;
   const float bin_scale = bins / kTwoPiF;
@@ -442,7 +516,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
     std::vector<float> buf_r(n_tmpl), buf_t(n_tmpl), buf_m(n_tmpl), buf_a(n_tmpl);
     std::vector<int> buf_j(n_tmpl);
     const int ns = static_cast<int>(grid_u.size());
-    std::vector<float> xs(ns), fx(ns + 3), line;
+    std::vector<float> xs(ns), fx(ns + 7), line;
     std::vector<int> x0s(ns);
     RowVotes votes(row_votes ? ns : 0);
     for (int oi = range.begin(); oi < range.end(); ++oi) {
@@ -530,8 +604,15 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
                 }
               // Neighbouring samples vote into the same bins: alternating two histograms halves the chains of
               // dependent read-modify-writes through memory, which bound this loop.
+#if defined(VINAV_RING_AVX2)
+              const int cnt = use_avx2 ? soft_votes_of_row_avx2(table, gr.j0 + a - gr.ix_lo, a, b, l, x0s.data(),
+                                                                fx.data(), bins, bin_scale, &votes)
+                                       : soft_votes_of_row(table, gr.j0 + a - gr.ix_lo, a, b, l, x0s.data(),
+                                                           fx.data(), bins, bin_scale, &votes);
+#else
               const int cnt = soft_votes_of_row(table, gr.j0 + a - gr.ix_lo, a, b, l, x0s.data(), fx.data(), bins,
                                                 bin_scale, &votes);
+#endif
               for (int q = 0; q < cnt; ++q, ++n_votes) {
                 float* h = hs[n_votes & 1];
                 h[votes.at[0][q]] += votes.amount[0][q];

@@ -16,7 +16,7 @@
 #include "vinav/eval/config/kinect_config.h"
 #include "vinav/eval/config/run_config.h"
 #include "vinav/eval/run/fusion_run.h"
-#include "vinav/eval/run/kinect_counts.h"
+#include "kinect_counts.h"
 #include "vinav/eval/run/live_run.h"
 #include "vinav/eval/run/vo_run.h"
 #include "vinav/sensors/live/imu_stream.h"

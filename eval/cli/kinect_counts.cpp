@@ -1,5 +1,5 @@
 // The Kinect driver's counts in the live run's summary.json.
-#include "vinav/eval/run/kinect_counts.h"
+#include "kinect_counts.h"
 
 namespace vinav {
 

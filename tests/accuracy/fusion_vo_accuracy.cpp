@@ -17,6 +17,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "cli_runner.h"
@@ -254,8 +255,30 @@ RunConfig fusion_config(const Inputs& in, const Variant& v) {
 Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Variant& v, const fs::path& out) {
   const RunConfig cli = fusion_config(in, v);
   std::vector<PoseMeasurement> m;
+  // VINAV_FUSION_KFREL=1 (a study, not the pipeline's coupling): the relative EKF is given each frame's motion from
+  // its reference keyframe (T_kf_c with the frame-to-keyframe covariance) instead of from the previous frame; the
+  // filter's clone at the keyframe's stamp carries it (a keyframe whose clone is gone: no update).
+  const char* kf_env = std::getenv("VINAV_FUSION_KFREL");
+  const bool keyframe_relative = kf_env && std::string(kf_env) == "1";
+  std::map<int, Timestamp> keyframe_t;
+  for (const VoFrameResult& f : frames)
+    if (f.ok() && f.link.becomes_keyframe >= 0) keyframe_t[f.link.becomes_keyframe] = f.t;
   for (const VoFrameResult& f : frames) {
-    if (v.coupling == CouplingOptions::Mode::Relative) {
+    if (v.coupling == CouplingOptions::Mode::Relative && keyframe_relative) {
+      if (!f.ok()) continue;
+      const auto k = keyframe_t.find(f.link.keyframe);
+      if (f.link.keyframe < 0 || k == keyframe_t.end()) {
+        m.push_back(f.absolute);  // the root: only a clone
+        continue;
+      }
+      PoseMeasurement r = f.relative;
+      r.t_ref = k->second;
+      r.t_cur = f.t;
+      r.q = f.link.T_kf_c.q;
+      r.p = f.link.T_kf_c.p;
+      r.cov = f.link.cov_kf_c;
+      m.push_back(r);
+    } else if (v.coupling == CouplingOptions::Mode::Relative) {
       if (f.ok() && f.has_relative) m.push_back(f.relative);
     } else {
       m.push_back(f.absolute);

@@ -136,12 +136,17 @@ VisualOdometry::VisualOdometry(const CameraModel& camera, const VoOptions& optio
   if (!extractor_) throw std::invalid_argument("vo: no feature extractor");
 }
 
-VoFrameResult VisualOdometry::report_failure(Timestamp t, PoseMeasurement::Status status, const std::string& reason) {
+VoFrameResult VisualOdometry::at_last_pose(Timestamp t) const {
   VoFrameResult r;
   r.t = t;
   r.absolute.t_ref = r.absolute.t_cur = t;
   r.absolute.q = T_w_c_.q;
   r.absolute.p = T_w_c_.p;
+  return r;
+}
+
+VoFrameResult VisualOdometry::report_failure(Timestamp t, PoseMeasurement::Status status, const std::string& reason) {
+  VoFrameResult r = at_last_pose(t);
   r.absolute.status = status;
   r.absolute.reason = reason.empty() ? std::string(to_string(status)) : reason;
   r.stats.keyframes_in_map = map_.size();
@@ -159,11 +164,7 @@ VoFrameResult VisualOdometry::start_segment(Timestamp t, FeatureSet features, st
                                             const Mat6& cov_w, VoFrameStats st) {
   // The old segment's keyframes are forgotten: its poses are not tied to the new segment's.
   map_.clear();
-  VoFrameResult res;
-  res.t = t;
-  res.absolute.t_ref = res.absolute.t_cur = t;
-  res.absolute.q = T_w_c_.q;
-  res.absolute.p = T_w_c_.p;
+  VoFrameResult res = at_last_pose(t);
   res.absolute.cov = cov_w;
   st.keyframe = true;
   res.link.becomes_keyframe = map_.add(t, T_w_c_, std::move(features), std::move(geometry), options_.rotation_weight_m_per_rad);

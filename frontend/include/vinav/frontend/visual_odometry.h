@@ -134,6 +134,8 @@ class VisualOdometry {
   VoFrameResult start_segment(Timestamp t, FeatureSet features, std::vector<KeypointGeometry> geometry,
                               const Mat6& cov_w, VoFrameStats st);
   bool lost(Timestamp t) const;
+  /// A result at t carrying the last good pose (failures and restarts report it).
+  VoFrameResult at_last_pose(Timestamp t) const;
   CameraModel camera_;
   VoOptions options_;
   std::unique_ptr<FeatureExtractor> extractor_;

@@ -9,6 +9,9 @@
 #include <tbb/global_control.h>
 
 #include <cstdio>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <memory>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
@@ -59,54 +62,45 @@ std::shared_ptr<FeatureExtractor> extractor(const std::string& method) {
 }
 const char* const kOurs[] = {"default", "fast", "q8", "fast_q8"};
 
-void run(benchmark::State& state, const std::string& method) {
-  const auto ex = extractor(method);
+// Times detect(frame) -> keypoint count over the frames in turn, on one thread (Arg 1) or all (Arg 0).
+template <typename Detect>
+void time_over_frames(benchmark::State& state, const std::vector<cv::Mat>& f, Detect&& detect) {
   const int threads = state.range(0) == 1 ? 1 : cv::getNumberOfCPUs();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   const int cv_threads = cv::getNumThreads();
   cv::setNumThreads(threads);
-  const auto& f = frames();
   if (f.empty()) {
     state.SkipWithError("no frames in ../shared/data/tum_fr1_xyz");
     return;
   }
   size_t i = 0;
   double keypoints = 0;
-  for (auto _ : state) {
-    const FeatureSet s = ex->extract(f[i++ % f.size()]);
-    keypoints += s.keypoints.size();
-    benchmark::DoNotOptimize(s.descriptors.data);
-  }
+  for (auto _ : state) keypoints += detect(f[i++ % f.size()]);
   cv::setNumThreads(cv_threads);
   state.counters["keypoints"] = keypoints / std::max<double>(1, state.iterations());
   state.counters["threads"] = threads;
+}
+
+void run(benchmark::State& state, const std::string& method) {
+  const auto ex = extractor(method);
+  time_over_frames(state, frames(), [&](const cv::Mat& frame) {
+    const FeatureSet s = ex->extract(frame);
+    benchmark::DoNotOptimize(s.descriptors.data);
+    return s.keypoints.size();
+  });
 }
 
 // The peer: cv::SIFT::create() defaults (upsampled first octave, 3 layers, contrast 0.04, edge 10, all features),
 // one detectAndCompute (one pyramid for detection and description) per grey frame.
 void BM_cv_sift(benchmark::State& state) {
   const cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
-  const int threads = state.range(0) == 1 ? 1 : cv::getNumberOfCPUs();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  const int cv_threads = cv::getNumThreads();
-  cv::setNumThreads(threads);
-  const auto& f = grey_frames();
-  if (f.empty()) {
-    state.SkipWithError("no frames in ../shared/data/tum_fr1_xyz");
-    return;
-  }
-  size_t i = 0;
-  double keypoints = 0;
-  for (auto _ : state) {
+  time_over_frames(state, grey_frames(), [&](const cv::Mat& grey) {
     std::vector<cv::KeyPoint> k;
     cv::Mat d;
-    sift->detectAndCompute(f[i++ % f.size()], cv::noArray(), k, d);
-    keypoints += k.size();
+    sift->detectAndCompute(grey, cv::noArray(), k, d);
     benchmark::DoNotOptimize(d.data);
-  }
-  cv::setNumThreads(cv_threads);
-  state.counters["keypoints"] = keypoints / std::max<double>(1, state.iterations());
-  state.counters["threads"] = threads;
+    return k.size();
+  });
 }
 
 void BM_vinav_default(benchmark::State& s) { run(s, "default"); }
@@ -124,6 +118,14 @@ BENCHMARK(BM_cv_sift)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+#if defined(__GLIBC__)
+  // cv::SIFT allocates ~60 MB of pyramid per call. With glibc's adaptive thresholds, whether those come back from the
+  // heap or as fresh mmap'd pages (a page fault per 4 KB, every call) depends on what the process allocated before:
+  // measured, SIFT alone took 90 ms per frame and 231-386 ms after vinav's benchmarks in the same process. Fixed
+  // thresholds keep every contender's buffers on the heap, so each is timed at its own steady state.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
   vinav::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   // Wall time for both thread settings; with one thread also CPU time, which a shared machine disturbs least.

@@ -93,29 +93,72 @@ inline float atan2_positive(float y, float x) {
   return r >= kTwoPiF ? 0.0f : r;
 }
 
+// The vector kernels below are written once over a lanes type: Sse2Lanes (4 floats) here, Avx2Lanes (8 floats,
+// chosen at run time) further down. Only plain IEEE operations (no fused multiply-add) in the scalar code's order,
+// so every width gives the same floats as the scalar path.
+#if defined(__SSE2__)
+struct Sse2Lanes {
+  static constexpr int kWidth = 4;
+  using F = __m128;
+  using I = __m128i;
+  static F splat(float v) { return _mm_set1_ps(v); }
+  static F load(const float* p) { return _mm_loadu_ps(p); }
+  static void store(float* p, F v) { _mm_storeu_ps(p, v); }
+  static F add(F a, F b) { return _mm_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm_mul_ps(a, b); }
+  static F div(F a, F b) { return _mm_div_ps(a, b); }
+  static F sqrt(F a) { return _mm_sqrt_ps(a); }
+  static F min(F a, F b) { return _mm_min_ps(a, b); }
+  static F max(F a, F b) { return _mm_max_ps(a, b); }
+  static F abs(F a) { return _mm_andnot_ps(_mm_set1_ps(-0.0f), a); }
+  static F less(F a, F b) { return _mm_cmplt_ps(a, b); }  // all ones where a < b
+  static F select(F mask, F a, F b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
+  static F keep(F mask, F a) { return _mm_and_ps(mask, a); }  // mask ? a : 0
+  static I splat(int v) { return _mm_set1_epi32(v); }
+  static I load(const int* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static void store(int* p, I v) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); }
+  static I add(I a, I b) { return _mm_add_epi32(a, b); }
+  static I sub(I a, I b) { return _mm_sub_epi32(a, b); }
+  static I keep(I mask, I a) { return _mm_and_si128(mask, a); }
+  static I greater(I a, I b) { return _mm_cmpgt_epi32(a, b); }
+  static I truncate(F a) { return _mm_cvttps_epi32(a); }
+  static F to_float(I a) { return _mm_cvtepi32_ps(a); }
+  // gx, gy at x0 and at x0 + 1 of four samples, from the four floats (gx0, gy0, gx1, gy1) at p[k] of sample k.
+  static void load_transposed(const float* const* p, F* gx0, F* gy0, F* gx1, F* gy1) {
+    F g0 = _mm_loadu_ps(p[0]), g1 = _mm_loadu_ps(p[1]), g2 = _mm_loadu_ps(p[2]), g3 = _mm_loadu_ps(p[3]);
+    _MM_TRANSPOSE4_PS(g0, g1, g2, g3);
+    *gx0 = g0, *gy0 = g1, *gx1 = g2, *gy1 = g3;
+  }
+};
+#endif
+
+// atan2_positive of kWidth lanes at once.
+template <class L>
+typename L::F atan2_positive_lanes(typename L::F y, typename L::F x) {
+  using F = typename L::F;
+  const F zero = L::splat(0.0f), two_pi = L::splat(kTwoPiF);
+  const F ax = L::abs(x), ay = L::abs(y);
+  const F mx = L::max(ax, ay), mn = L::min(ax, ay);
+  const F a = L::div(mn, L::max(mx, L::splat(1e-30f))), s = L::mul(a, a);
+  F r = L::mul(L::add(L::mul(L::splat(-0.0464964749f), s), L::splat(0.15931422f)), s);  // ((c0·s + c1)·s − c2)·s·a + a
+  r = L::add(L::mul(L::mul(L::sub(r, L::splat(0.327622764f)), s), a), a);
+  r = L::select(L::less(ax, ay), L::sub(L::splat(1.57079637f), r), r);
+  r = L::select(L::less(x, zero), L::sub(L::splat(kPiF), r), r);
+  r = L::select(L::less(y, zero), L::sub(two_pi, r), r);
+  return L::keep(L::less(r, two_pi), r);
+}
+
 // Magnitude and atan2_positive of n gradients (gr, gt), four at a time where SSE2 exists: GCC keeps the scalar loop
 // scalar (its selects are not if-converted without -ffinite-math-only, which would break isfinite checks elsewhere).
 void magnitude_and_angle(const float* gr, const float* gt, int n, float* mag, float* ang) {
   int j = 0;
 #if defined(__SSE2__)
-  const __m128 sign = _mm_set1_ps(-0.0f), tiny = _mm_set1_ps(1e-30f), zero = _mm_setzero_ps();
-  const __m128 c0 = _mm_set1_ps(-0.0464964749f), c1 = _mm_set1_ps(0.15931422f), c2 = _mm_set1_ps(0.327622764f);
-  const __m128 half_pi = _mm_set1_ps(1.57079637f), pi = _mm_set1_ps(kPiF), two_pi = _mm_set1_ps(kTwoPiF);
-  const auto select = [](__m128 mask, __m128 a, __m128 b) {  // mask ? a : b
-    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
-  };
-  for (; j + 4 <= n; j += 4) {
-    const __m128 x = _mm_loadu_ps(gr + j), y = _mm_loadu_ps(gt + j);
-    _mm_storeu_ps(mag + j, _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y))));
-    const __m128 ax = _mm_andnot_ps(sign, x), ay = _mm_andnot_ps(sign, y);
-    const __m128 mx = _mm_max_ps(ax, ay), mn = _mm_min_ps(ax, ay);
-    const __m128 a = _mm_div_ps(mn, _mm_max_ps(mx, tiny)), s = _mm_mul_ps(a, a);
-    __m128 r = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(c0, s), c1), s);  // ((c0·s + c1)·s − c2)·s·a + a
-    r = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(r, c2), s), a), a);
-    r = select(_mm_cmpgt_ps(ay, ax), _mm_sub_ps(half_pi, r), r);
-    r = select(_mm_cmplt_ps(x, zero), _mm_sub_ps(pi, r), r);
-    r = select(_mm_cmplt_ps(y, zero), _mm_sub_ps(two_pi, r), r);
-    _mm_storeu_ps(ang + j, _mm_and_ps(_mm_cmplt_ps(r, two_pi), r));
+  using L = Sse2Lanes;
+  for (; j + L::kWidth <= n; j += L::kWidth) {
+    const L::F x = L::load(gr + j), y = L::load(gt + j);
+    L::store(mag + j, L::sqrt(L::add(L::mul(x, x), L::mul(y, y))));
+    L::store(ang + j, atan2_positive_lanes<L>(y, x));
   }
 #endif
   for (; j < n; ++j) {
@@ -266,142 +309,126 @@ inline void soft_votes_of_sample(const SoftVoteTable& tb, int j, float gx, float
 }
 
 // The votes of grid columns a … b of one row whose gradient lines are blended into `line` (starting at column x0s[a]):
-// the horizontal bilinear blend, the rotation, magnitude, angle and bin split, four samples at a time with SSE2
-// (the same operations in the same order as soft_votes_of_sample, so the same floats). j0 = template index of a.
-// A last group of fewer than four samples repeats column b in its spare lanes and drops their votes; fx must have
-// seven readable entries past b.
-// Returns how many votes (one per sample) it wrote.
+// the horizontal bilinear blend, the rotation, magnitude, angle and bin split, kWidth samples at a time (the same
+// operations in the same order as soft_votes_of_sample, so the same floats). j0 = template index of a.
+// A last group of fewer than kWidth samples repeats column b in its spare lanes and drops their votes; fx must have
+// seven readable entries past b. Returns how many votes (one per sample) it wrote.
+template <class L>
+int soft_votes_of_row_lanes(const SoftVoteTable& tb, int j0, int a, int b, const float* line, const int* x0s,
+                            const float* fx, int bins, float bin_scale, RowVotes* v) {
+  using F = typename L::F;
+  using I = typename L::I;
+  constexpr int W = L::kWidth;
+  const int xa = x0s[a];
+  int q = 0;
+  const F one = L::splat(1.0f), half = L::splat(0.5f), scale = L::splat(bin_scale);
+  const I zero_i = L::splat(0), one_i = L::splat(1), bins_i = L::splat(bins), last_i = L::splat(bins - 1);
+  for (int ix = a; ix <= b; ix += W) {
+    const int j = j0 + ix - a;
+    const float* lp[W];
+    for (int k = 0; k < W; ++k) lp[k] = line + 2 * (x0s[std::min(ix + k, b)] - xa);
+    F g0, g1, g2, g3;
+    L::load_transposed(lp, &g0, &g1, &g2, &g3);
+    const F f = L::load(fx + ix), f0 = L::sub(one, f);
+    const F gx = L::add(L::mul(f0, g0), L::mul(f, g2));
+    const F gy = L::add(L::mul(f0, g1), L::mul(f, g3));
+    const F cp = L::load(&tb.cphi[j]), sp = L::load(&tb.sphi[j]);
+    const F x = L::add(L::mul(gx, cp), L::mul(gy, sp));
+    const F y = L::sub(L::mul(gy, cp), L::mul(gx, sp));
+    const F m = L::sqrt(L::add(L::mul(x, x), L::mul(y, y)));
+    const F c = L::add(L::mul(atan2_positive_lanes<L>(y, x), scale), half);
+    I b0 = L::sub(L::truncate(c), one_i);
+    const F frac = L::sub(L::sub(c, one), L::to_float(b0));
+    I b1 = L::add(b0, one_i);
+    b0 = L::add(b0, L::keep(L::greater(zero_i, b0), bins_i));
+    b1 = L::sub(b1, L::keep(L::greater(b1, last_i), bins_i));
+    const F m1 = L::mul(m, frac), m0 = L::sub(m, m1);
+    const I o0 = L::load(&tb.offset0[j]), o1 = L::load(&tb.offset1[j]);
+    const F w0 = L::load(&tb.w0[j]), w1 = L::load(&tb.w1[j]);
+    L::store(&v->at[0][q], L::add(o0, b0));
+    L::store(&v->at[1][q], L::add(o0, b1));
+    L::store(&v->at[2][q], L::add(o1, b0));
+    L::store(&v->at[3][q], L::add(o1, b1));
+    L::store(&v->amount[0][q], L::mul(w0, m0));
+    L::store(&v->amount[1][q], L::mul(w0, m1));
+    L::store(&v->amount[2][q], L::mul(w1, m0));
+    L::store(&v->amount[3][q], L::mul(w1, m1));
+    q += std::min(W, b + 1 - ix);
+  }
+  return q;
+}
+
+// soft_votes_of_row_lanes four samples at a time with SSE2; one at a time without it.
 int soft_votes_of_row(const SoftVoteTable& tb, int j0, int a, int b, const float* line, const int* x0s,
                       const float* fx, int bins, float bin_scale, RowVotes* v) {
-  const int xa = x0s[a];
-  int ix = a, q = 0;
 #if defined(__SSE2__)
-  const __m128 one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f), scale = _mm_set1_ps(bin_scale);
-  const __m128 sign = _mm_set1_ps(-0.0f), tiny = _mm_set1_ps(1e-30f), zero = _mm_setzero_ps();
-  const __m128 c0 = _mm_set1_ps(-0.0464964749f), c1 = _mm_set1_ps(0.15931422f), c2 = _mm_set1_ps(0.327622764f);
-  const __m128 half_pi = _mm_set1_ps(1.57079637f), pi = _mm_set1_ps(kPiF), two_pi = _mm_set1_ps(kTwoPiF);
-  const __m128i one_i = _mm_set1_epi32(1), bins_i = _mm_set1_epi32(bins), last_i = _mm_set1_epi32(bins - 1);
-  const __m128i zero_i = _mm_setzero_si128();
-  const auto select = [](__m128 mask, __m128 x, __m128 y) { return _mm_or_ps(_mm_and_ps(mask, x), _mm_andnot_ps(mask, y)); };
-  for (; ix <= b; ix += 4) {
-    const int j = j0 + ix - a;
-    const int i1 = std::min(ix + 1, b), i2 = std::min(ix + 2, b), i3 = std::min(ix + 3, b);
-    __m128 g0 = _mm_loadu_ps(line + 2 * (x0s[ix] - xa)), g1 = _mm_loadu_ps(line + 2 * (x0s[i1] - xa));
-    __m128 g2 = _mm_loadu_ps(line + 2 * (x0s[i2] - xa)), g3 = _mm_loadu_ps(line + 2 * (x0s[i3] - xa));
-    _MM_TRANSPOSE4_PS(g0, g1, g2, g3);  // gx, gy at column x0, then gx, gy at x0 + 1, of the four samples
-    const __m128 f = _mm_loadu_ps(fx + ix), f0 = _mm_sub_ps(one, f);
-    const __m128 gx = _mm_add_ps(_mm_mul_ps(f0, g0), _mm_mul_ps(f, g2));
-    const __m128 gy = _mm_add_ps(_mm_mul_ps(f0, g1), _mm_mul_ps(f, g3));
-    const __m128 cp = _mm_loadu_ps(&tb.cphi[j]), sp = _mm_loadu_ps(&tb.sphi[j]);
-    const __m128 x = _mm_add_ps(_mm_mul_ps(gx, cp), _mm_mul_ps(gy, sp));
-    const __m128 y = _mm_sub_ps(_mm_mul_ps(gy, cp), _mm_mul_ps(gx, sp));
-    const __m128 m = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)));
-    // atan2_positive(y, x), four at a time
-    const __m128 ax = _mm_andnot_ps(sign, x), ay = _mm_andnot_ps(sign, y);
-    const __m128 mx = _mm_max_ps(ax, ay), mn = _mm_min_ps(ax, ay);
-    const __m128 r0 = _mm_div_ps(mn, _mm_max_ps(mx, tiny)), s = _mm_mul_ps(r0, r0);
-    __m128 ang = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(c0, s), c1), s);
-    ang = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(ang, c2), s), r0), r0);
-    ang = select(_mm_cmpgt_ps(ay, ax), _mm_sub_ps(half_pi, ang), ang);
-    ang = select(_mm_cmplt_ps(x, zero), _mm_sub_ps(pi, ang), ang);
-    ang = select(_mm_cmplt_ps(y, zero), _mm_sub_ps(two_pi, ang), ang);
-    ang = _mm_and_ps(_mm_cmplt_ps(ang, two_pi), ang);
-    // bins
-    const __m128 c = _mm_add_ps(_mm_mul_ps(ang, scale), half);
-    __m128i b0 = _mm_sub_epi32(_mm_cvttps_epi32(c), one_i);
-    const __m128 frac = _mm_sub_ps(_mm_sub_ps(c, one), _mm_cvtepi32_ps(b0));
-    __m128i b1 = _mm_add_epi32(b0, one_i);
-    b0 = _mm_add_epi32(b0, _mm_and_si128(_mm_cmplt_epi32(b0, zero_i), bins_i));
-    b1 = _mm_sub_epi32(b1, _mm_and_si128(_mm_cmpgt_epi32(b1, last_i), bins_i));
-    const __m128 m1 = _mm_mul_ps(m, frac), m0 = _mm_sub_ps(m, m1);
-    const __m128i o0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&tb.offset0[j]));
-    const __m128i o1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&tb.offset1[j]));
-    const __m128 w0 = _mm_loadu_ps(&tb.w0[j]), w1 = _mm_loadu_ps(&tb.w1[j]);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[0][q]), _mm_add_epi32(o0, b0));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[1][q]), _mm_add_epi32(o0, b1));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[2][q]), _mm_add_epi32(o1, b0));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(&v->at[3][q]), _mm_add_epi32(o1, b1));
-    _mm_storeu_ps(&v->amount[0][q], _mm_mul_ps(w0, m0));
-    _mm_storeu_ps(&v->amount[1][q], _mm_mul_ps(w0, m1));
-    _mm_storeu_ps(&v->amount[2][q], _mm_mul_ps(w1, m0));
-    _mm_storeu_ps(&v->amount[3][q], _mm_mul_ps(w1, m1));
-    q += std::min(4, b + 1 - ix);
-  }
-#endif
-  for (; ix <= b; ++ix, ++q) {
+  return soft_votes_of_row_lanes<Sse2Lanes>(tb, j0, a, b, line, x0s, fx, bins, bin_scale, v);
+#else
+  const int xa = x0s[a];
+  int q = 0;
+  for (int ix = a; ix <= b; ++ix, ++q) {
     const float* lp = line + 2 * (x0s[ix] - xa);
     const float f = fx[ix], f0 = 1 - f;
     soft_votes_of_sample(tb, j0 + ix - a, f0 * lp[0] + f * lp[2], f0 * lp[1] + f * lp[3], bins, bin_scale, v, q);
   }
   return q;
+#endif
 }
 
-#if defined(__GNUC__) && defined(__x86_64__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define VINAV_RING_AVX2 1
-// soft_votes_of_row eight samples at a time (AVX2, chosen at run time where the CPU has it): the same operations in
-// the same order, no fused multiply-add, so the same floats as the SSE2 and scalar paths.
-__attribute__((target("avx2"))) int soft_votes_of_row_avx2(const SoftVoteTable& tb, int j0, int a, int b,
-                                                           const float* line, const int* x0s, const float* fx,
-                                                           int bins, float bin_scale, RowVotes* v) {
-  const int xa = x0s[a];
-  int q = 0;
-  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f), scale = _mm256_set1_ps(bin_scale);
-  const __m256 sign = _mm256_set1_ps(-0.0f), tiny = _mm256_set1_ps(1e-30f), zero = _mm256_setzero_ps();
-  const __m256 c0 = _mm256_set1_ps(-0.0464964749f), c1 = _mm256_set1_ps(0.15931422f), c2 = _mm256_set1_ps(0.327622764f);
-  const __m256 half_pi = _mm256_set1_ps(1.57079637f), pi = _mm256_set1_ps(kPiF), two_pi = _mm256_set1_ps(kTwoPiF);
-  const __m256i one_i = _mm256_set1_epi32(1), bins_i = _mm256_set1_epi32(bins), last_i = _mm256_set1_epi32(bins - 1);
-  const __m256i zero_i = _mm256_setzero_si256();
-  for (int ix = a; ix <= b; ix += 8) {
-    const int j = j0 + ix - a;
-    const float* lp[8];
-    for (int k = 0; k < 8; ++k) lp[k] = line + 2 * (x0s[std::min(ix + k, b)] - xa);
-    // Sample k in the low half, k + 4 in the high half: the in-lane transpose then yields samples 0 … 7 in order.
-    __m256 g0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[0])), _mm_loadu_ps(lp[4]), 1);
-    __m256 g1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[1])), _mm_loadu_ps(lp[5]), 1);
-    __m256 g2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[2])), _mm_loadu_ps(lp[6]), 1);
-    __m256 g3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lp[3])), _mm_loadu_ps(lp[7]), 1);
-    const __m256 t0 = _mm256_unpacklo_ps(g0, g1), t1 = _mm256_unpacklo_ps(g2, g3);
-    const __m256 t2 = _mm256_unpackhi_ps(g0, g1), t3 = _mm256_unpackhi_ps(g2, g3);
-    g0 = _mm256_shuffle_ps(t0, t1, 0x44), g1 = _mm256_shuffle_ps(t0, t1, 0xEE);  // gx, gy at x0
-    g2 = _mm256_shuffle_ps(t2, t3, 0x44), g3 = _mm256_shuffle_ps(t2, t3, 0xEE);  // gx, gy at x0 + 1
-    const __m256 f = _mm256_loadu_ps(fx + ix), f0 = _mm256_sub_ps(one, f);
-    const __m256 gx = _mm256_add_ps(_mm256_mul_ps(f0, g0), _mm256_mul_ps(f, g2));
-    const __m256 gy = _mm256_add_ps(_mm256_mul_ps(f0, g1), _mm256_mul_ps(f, g3));
-    const __m256 cp = _mm256_loadu_ps(&tb.cphi[j]), sp = _mm256_loadu_ps(&tb.sphi[j]);
-    const __m256 x = _mm256_add_ps(_mm256_mul_ps(gx, cp), _mm256_mul_ps(gy, sp));
-    const __m256 y = _mm256_sub_ps(_mm256_mul_ps(gy, cp), _mm256_mul_ps(gx, sp));
-    const __m256 m = _mm256_sqrt_ps(_mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y)));
-    const __m256 ax = _mm256_andnot_ps(sign, x), ay = _mm256_andnot_ps(sign, y);
-    const __m256 mx = _mm256_max_ps(ax, ay), mn = _mm256_min_ps(ax, ay);
-    const __m256 r0 = _mm256_div_ps(mn, _mm256_max_ps(mx, tiny)), sq = _mm256_mul_ps(r0, r0);
-    __m256 ang = _mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(c0, sq), c1), sq);
-    ang = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(ang, c2), sq), r0), r0);
-    ang = _mm256_blendv_ps(ang, _mm256_sub_ps(half_pi, ang), _mm256_cmp_ps(ay, ax, _CMP_GT_OQ));
-    ang = _mm256_blendv_ps(ang, _mm256_sub_ps(pi, ang), _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
-    ang = _mm256_blendv_ps(ang, _mm256_sub_ps(two_pi, ang), _mm256_cmp_ps(y, zero, _CMP_LT_OQ));
-    ang = _mm256_and_ps(_mm256_cmp_ps(ang, two_pi, _CMP_LT_OQ), ang);
-    const __m256 c = _mm256_add_ps(_mm256_mul_ps(ang, scale), half);
-    __m256i b0 = _mm256_sub_epi32(_mm256_cvttps_epi32(c), one_i);
-    const __m256 frac = _mm256_sub_ps(_mm256_sub_ps(c, one), _mm256_cvtepi32_ps(b0));
-    __m256i b1 = _mm256_add_epi32(b0, one_i);
-    b0 = _mm256_add_epi32(b0, _mm256_and_si256(_mm256_cmpgt_epi32(zero_i, b0), bins_i));
-    b1 = _mm256_sub_epi32(b1, _mm256_and_si256(_mm256_cmpgt_epi32(b1, last_i), bins_i));
-    const __m256 m1 = _mm256_mul_ps(m, frac), m0 = _mm256_sub_ps(m, m1);
-    const __m256i o0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&tb.offset0[j]));
-    const __m256i o1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&tb.offset1[j]));
-    const __m256 w0 = _mm256_loadu_ps(&tb.w0[j]), w1 = _mm256_loadu_ps(&tb.w1[j]);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[0][q]), _mm256_add_epi32(o0, b0));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[1][q]), _mm256_add_epi32(o0, b1));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[2][q]), _mm256_add_epi32(o1, b0));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(&v->at[3][q]), _mm256_add_epi32(o1, b1));
-    _mm256_storeu_ps(&v->amount[0][q], _mm256_mul_ps(w0, m0));
-    _mm256_storeu_ps(&v->amount[1][q], _mm256_mul_ps(w0, m1));
-    _mm256_storeu_ps(&v->amount[2][q], _mm256_mul_ps(w1, m0));
-    _mm256_storeu_ps(&v->amount[3][q], _mm256_mul_ps(w1, m1));
-    q += std::min(8, b + 1 - ix);
+// Eight lanes (AVX2, chosen at run time where the CPU has it). Everything defined between push_options and
+// pop_options, the two explicit instantiations included, is compiled for AVX2; the rest of the file is not, so it
+// still runs on any x86-64.
+#pragma GCC push_options
+#pragma GCC target("avx2")
+struct Avx2Lanes {
+  static constexpr int kWidth = 8;
+  using F = __m256;
+  using I = __m256i;
+  static F splat(float v) { return _mm256_set1_ps(v); }
+  static F load(const float* p) { return _mm256_loadu_ps(p); }
+  static void store(float* p, F v) { _mm256_storeu_ps(p, v); }
+  static F add(F a, F b) { return _mm256_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm256_mul_ps(a, b); }
+  static F div(F a, F b) { return _mm256_div_ps(a, b); }
+  static F sqrt(F a) { return _mm256_sqrt_ps(a); }
+  static F min(F a, F b) { return _mm256_min_ps(a, b); }
+  static F max(F a, F b) { return _mm256_max_ps(a, b); }
+  static F abs(F a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
+  static F less(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+  static F select(F mask, F a, F b) { return _mm256_blendv_ps(b, a, mask); }
+  static F keep(F mask, F a) { return _mm256_and_ps(mask, a); }
+  static I splat(int v) { return _mm256_set1_epi32(v); }
+  static I load(const int* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+  static void store(int* p, I v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v); }
+  static I add(I a, I b) { return _mm256_add_epi32(a, b); }
+  static I sub(I a, I b) { return _mm256_sub_epi32(a, b); }
+  static I keep(I mask, I a) { return _mm256_and_si256(mask, a); }
+  static I greater(I a, I b) { return _mm256_cmpgt_epi32(a, b); }
+  static I truncate(F a) { return _mm256_cvttps_epi32(a); }
+  static F to_float(I a) { return _mm256_cvtepi32_ps(a); }
+  // Sample k in the low half, k + 4 in the high half: the in-lane transpose then yields samples 0 … 7 in order.
+  static void load_transposed(const float* const* p, F* gx0, F* gy0, F* gx1, F* gy1) {
+    const auto pair = [&](int k) {
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p[k])), _mm_loadu_ps(p[k + 4]), 1);
+    };
+    const F g0 = pair(0), g1 = pair(1), g2 = pair(2), g3 = pair(3);
+    const F t0 = _mm256_unpacklo_ps(g0, g1), t1 = _mm256_unpacklo_ps(g2, g3);
+    const F t2 = _mm256_unpackhi_ps(g0, g1), t3 = _mm256_unpackhi_ps(g2, g3);
+    *gx0 = _mm256_shuffle_ps(t0, t1, 0x44), *gy0 = _mm256_shuffle_ps(t0, t1, 0xEE);
+    *gx1 = _mm256_shuffle_ps(t2, t3, 0x44), *gy1 = _mm256_shuffle_ps(t2, t3, 0xEE);
   }
-  return q;
+};
+template Avx2Lanes::F atan2_positive_lanes<Avx2Lanes>(Avx2Lanes::F, Avx2Lanes::F);
+template int soft_votes_of_row_lanes<Avx2Lanes>(const SoftVoteTable&, int, int, int, const float*, const int*,
+                                                const float*, int, float, RowVotes*);
+int soft_votes_of_row_avx2(const SoftVoteTable& tb, int j0, int a, int b, const float* line, const int* x0s,
+                           const float* fx, int bins, float bin_scale, RowVotes* v) {
+  return soft_votes_of_row_lanes<Avx2Lanes>(tb, j0, a, b, line, x0s, fx, bins, bin_scale, v);
 }
+#pragma GCC pop_options
 #endif
 
 inline void prefetch(const float* p) {

@@ -148,7 +148,9 @@ bool refine(const ScaleSpace& ss, const DogDetectorOptions& o, Candidate cand, D
     const float dxs = 0.25f * (at(next, r, c + 1) - at(next, r, c - 1) - at(prev, r, c + 1) + at(prev, r, c - 1));
     const float dys = 0.25f * (at(next, r + 1, c) - at(next, r - 1, c) - at(prev, r + 1, c) + at(prev, r - 1, c));
     H << dxx, dxy, dxs, dxy, dyy, dys, dxs, dys, dss;
-    const Eigen::Vector3f step = -H.colPivHouseholderQr().solve(g);
+    // Closed-form 3 × 3 inverse (Eigen's cofactors), in double: a QR per step cost more than the rest of the
+    // refinement. A singular H gives a non-finite step and the candidate is dropped.
+    const Eigen::Vector3f step = -(H.cast<double>().inverse() * g.cast<double>()).cast<float>();
     if (!step.allFinite()) return false;
     x = step;
     if (std::abs(x[0]) < 0.5f && std::abs(x[1]) < 0.5f && std::abs(x[2]) < 0.5f) {

@@ -104,6 +104,9 @@ struct Sse2Lanes {
   static F splat(float v) { return _mm_set1_ps(v); }
   static F load(const float* p) { return _mm_loadu_ps(p); }
   static void store(float* p, F v) { _mm_storeu_ps(p, v); }
+  static void store_interleaved(float* p, F a, F b) {  // a0 b0 a1 b1 …
+    _mm_storeu_ps(p, _mm_unpacklo_ps(a, b)), _mm_storeu_ps(p + 4, _mm_unpackhi_ps(a, b));
+  }
   static F add(F a, F b) { return _mm_add_ps(a, b); }
   static F sub(F a, F b) { return _mm_sub_ps(a, b); }
   static F mul(F a, F b) { return _mm_mul_ps(a, b); }
@@ -267,10 +270,11 @@ std::vector<Sample> make_template(const RingDescriptorOptions& o, std::vector<Ha
 struct SoftVoteTable {
   std::vector<float> cphi, sphi, w0, w1;
   std::vector<int> offset0, offset1;
-  explicit SoftVoteTable(const std::vector<Sample>& t) {
+  // offset0 / offset1: the start of the sample's two ring rows in a PairedHistogram of `bins` angle bins.
+  SoftVoteTable(const std::vector<Sample>& t, int bins) {
     for (const Sample& s : t) {
       cphi.push_back(s.cphi), sphi.push_back(s.sphi), w0.push_back(s.w0), w1.push_back(s.w1);
-      offset0.push_back(s.offset0), offset1.push_back(s.offset1);
+      offset0.push_back(s.offset0 / bins * (bins + 1)), offset1.push_back(s.offset1 / bins * (bins + 1));
     }
     for (int k = 0; k < 7; ++k) {
       cphi.push_back(1), sphi.push_back(0), w0.push_back(0), w1.push_back(0);
@@ -279,13 +283,50 @@ struct SoftVoteTable {
   }
 };
 
-// Where the four soft votes of each sample of a grid row go (histogram index) and how much each adds; room for n
+// A ring × angle histogram whose ring rows have one more column: column `bins` stands for bin 0, so the two angle
+// bins a sample votes into (b, b + 1 mod bins) are always adjacent and one 2-float add casts both votes of a ring.
+// Two of them, alternated between neighbouring samples (which vote into the same bins), halve the chains of
+// dependent read-modify-writes through memory that bound the vote loop.
+struct PairedHistogram {
+  int rings, bins;
+  std::vector<float> h[2];
+  PairedHistogram(int rings_, int bins_) : rings(rings_), bins(bins_) {
+    for (auto& x : h) x.resize(static_cast<size_t>(rings) * (bins + 1));
+  }
+  void clear() {
+    for (auto& x : h) std::fill(x.begin(), x.end(), 0.0f);
+  }
+  // The plain rings × bins histogram: both halves summed, the extra column folded back into bin 0.
+  void fold_into(float* out) const {
+    for (int r = 0; r < rings; ++r) {
+      const float* e = h[0].data() + r * (bins + 1);
+      const float* o = h[1].data() + r * (bins + 1);
+      for (int b = 0; b < bins; ++b) out[r * bins + b] = e[b] + o[b];
+      out[r * bins] += e[bins] + o[bins];
+    }
+  }
+};
+
+// p[0] += v[0], p[1] += v[1] as one 2-float load, add and store.
+inline void add_pair(float* p, const float* v) {
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 sum = _mm_add_ps(_mm_loadl_pi(zero, reinterpret_cast<const __m64*>(p)),
+                                _mm_loadl_pi(zero, reinterpret_cast<const __m64*>(v)));
+  _mm_storel_pi(reinterpret_cast<__m64*>(p), sum);
+#else
+  p[0] += v[0], p[1] += v[1];
+#endif
+}
+
+// Where the votes of each sample of a grid row go: at[k][q] = the first of the two adjacent PairedHistogram entries
+// of ring k (0: the sample's first ring, 1: its second), amount[k][2q], [2q + 1] = what each gets. Room for n
 // samples and the seven dropped lanes of a last group.
 struct RowVotes {
-  std::vector<int> at[4];
-  std::vector<float> amount[4];
+  std::vector<int> at[2];
+  std::vector<float> amount[2];
   explicit RowVotes(int n) {
-    for (int k = 0; k < 4; ++k) at[k].resize(n + 7), amount[k].resize(n + 7);
+    for (int k = 0; k < 2; ++k) at[k].resize(n + 7), amount[k].resize(2 * (n + 7));
   }
 };
 
@@ -298,14 +339,10 @@ inline void soft_votes_of_sample(const SoftVoteTable& tb, int j, float gx, float
   const float c = atan2_positive(t, r) * bin_scale + 0.5f;  // in [0.5, bins + 0.5]
   int b0 = static_cast<int>(c) - 1;                         // floor(c) − 1: bin centres at (b + 0.5)
   const float f = c - 1.0f - b0;
-  int b1 = b0 + 1;
-  b0 += b0 < 0 ? bins : 0;
-  b1 -= b1 >= bins ? bins : 0;
+  b0 += b0 < 0 ? bins : 0;  // b0 + 1 is the next bin, or the extra column (bin 0) of a PairedHistogram
   const float m1 = m * f, m0 = m - m1;
-  v->at[0][q] = tb.offset0[j] + b0, v->amount[0][q] = tb.w0[j] * m0;
-  v->at[1][q] = tb.offset0[j] + b1, v->amount[1][q] = tb.w0[j] * m1;
-  v->at[2][q] = tb.offset1[j] + b0, v->amount[2][q] = tb.w1[j] * m0;
-  v->at[3][q] = tb.offset1[j] + b1, v->amount[3][q] = tb.w1[j] * m1;
+  v->at[0][q] = tb.offset0[j] + b0, v->amount[0][2 * q] = tb.w0[j] * m0, v->amount[0][2 * q + 1] = tb.w0[j] * m1;
+  v->at[1][q] = tb.offset1[j] + b0, v->amount[1][2 * q] = tb.w1[j] * m0, v->amount[1][2 * q + 1] = tb.w1[j] * m1;
 }
 
 // The votes of grid columns a … b of one row whose gradient lines are blended into `line` (starting at column x0s[a]):
@@ -322,7 +359,7 @@ int soft_votes_of_row_lanes(const SoftVoteTable& tb, int j0, int a, int b, const
   const int xa = x0s[a];
   int q = 0;
   const F one = L::splat(1.0f), half = L::splat(0.5f), scale = L::splat(bin_scale);
-  const I zero_i = L::splat(0), one_i = L::splat(1), bins_i = L::splat(bins), last_i = L::splat(bins - 1);
+  const I zero_i = L::splat(0), one_i = L::splat(1), bins_i = L::splat(bins);
   for (int ix = a; ix <= b; ix += W) {
     const int j = j0 + ix - a;
     const float* lp[W];
@@ -339,20 +376,14 @@ int soft_votes_of_row_lanes(const SoftVoteTable& tb, int j0, int a, int b, const
     const F c = L::add(L::mul(atan2_positive_lanes<L>(y, x), scale), half);
     I b0 = L::sub(L::truncate(c), one_i);
     const F frac = L::sub(L::sub(c, one), L::to_float(b0));
-    I b1 = L::add(b0, one_i);
     b0 = L::add(b0, L::keep(L::greater(zero_i, b0), bins_i));
-    b1 = L::sub(b1, L::keep(L::greater(b1, last_i), bins_i));
     const F m1 = L::mul(m, frac), m0 = L::sub(m, m1);
     const I o0 = L::load(&tb.offset0[j]), o1 = L::load(&tb.offset1[j]);
     const F w0 = L::load(&tb.w0[j]), w1 = L::load(&tb.w1[j]);
     L::store(&v->at[0][q], L::add(o0, b0));
-    L::store(&v->at[1][q], L::add(o0, b1));
-    L::store(&v->at[2][q], L::add(o1, b0));
-    L::store(&v->at[3][q], L::add(o1, b1));
-    L::store(&v->amount[0][q], L::mul(w0, m0));
-    L::store(&v->amount[1][q], L::mul(w0, m1));
-    L::store(&v->amount[2][q], L::mul(w1, m0));
-    L::store(&v->amount[3][q], L::mul(w1, m1));
+    L::store(&v->at[1][q], L::add(o1, b0));
+    L::store_interleaved(&v->amount[0][2 * q], L::mul(w0, m0), L::mul(w0, m1));
+    L::store_interleaved(&v->amount[1][2 * q], L::mul(w1, m0), L::mul(w1, m1));
     q += std::min(W, b + 1 - ix);
   }
   return q;
@@ -389,6 +420,10 @@ struct Avx2Lanes {
   static F splat(float v) { return _mm256_set1_ps(v); }
   static F load(const float* p) { return _mm256_loadu_ps(p); }
   static void store(float* p, F v) { _mm256_storeu_ps(p, v); }
+  static void store_interleaved(float* p, F a, F b) {  // a0 b0 a1 b1 …: unpack works within 128-bit halves
+    const F lo = _mm256_unpacklo_ps(a, b), hi = _mm256_unpackhi_ps(a, b);
+    _mm256_storeu_ps(p, _mm256_permute2f128_ps(lo, hi, 0x20)), _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(lo, hi, 0x31));
+  }
   static F add(F a, F b) { return _mm256_add_ps(a, b); }
   static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
   static F mul(F a, F b) { return _mm256_mul_ps(a, b); }
@@ -521,7 +556,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   const float grid_step = 2.0f / (o.samples - 1);
   // The default (grid, soft angles, no harmonics) votes row by row from the blended gradient lines, vectorised.
   const bool row_votes = on_grid && o.harmonics == 0 && o.soft_angles && o.variant == RingVariant::kRadial;
-  const SoftVoteTable table(row_votes ? tmpl : std::vector<Sample>());
+  const SoftVoteTable table(row_votes ? tmpl : std::vector<Sample>(), o.angle_bins);
 #if defined(VINAV_RING_AVX2)
   const bool use_avx2 = __builtin_cpu_supports("avx2");
 #endif
@@ -546,6 +581,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
     std::vector<float> xs(ns), fx(ns + 7), line;
     std::vector<int> x0s(ns);
     RowVotes votes(row_votes ? ns : 0);
+    PairedHistogram paired(row_votes ? o.rings : 0, bins);
     for (int oi = range.begin(); oi < range.end(); ++oi) {
       const int i = order[oi];
       const DogKeypoint& k = kps[i];
@@ -595,8 +631,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
           // A grid row of samples shares y and a grid column shares x: the two gradient lines under a row are blended
           // vertically once (contiguous, vectorised), then each sample blends horizontally — the same bilinear
           // value as below at a fraction of the loads. Validity is separable too (x and y inside the level).
-          std::fill(hist2.begin(), hist2.end(), 0.0f);
-          float* hs[2] = {hist.data(), hist2.data()};
+          if (row_votes) paired.clear();
           int n_votes = 0;
           int vx_lo = ns, vx_hi = -1;
           for (int ix = 0; ix < ns; ++ix) {
@@ -629,8 +664,6 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
                   prefetch(g.ptr<float>(y_next) + 2 * xa + q);
                   prefetch(g.ptr<float>(y_next + 1) + 2 * xa + q);
                 }
-              // Neighbouring samples vote into the same bins: alternating two histograms halves the chains of
-              // dependent read-modify-writes through memory, which bound this loop.
 #if defined(VINAV_RING_AVX2)
               const int cnt = use_avx2 ? soft_votes_of_row_avx2(table, gr.j0 + a - gr.ix_lo, a, b, l, x0s.data(),
                                                                 fx.data(), bins, bin_scale, &votes)
@@ -641,11 +674,9 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
                                                 bin_scale, &votes);
 #endif
               for (int q = 0; q < cnt; ++q, ++n_votes) {
-                float* h = hs[n_votes & 1];
-                h[votes.at[0][q]] += votes.amount[0][q];
-                h[votes.at[1][q]] += votes.amount[1][q];
-                h[votes.at[2][q]] += votes.amount[2][q];
-                h[votes.at[3][q]] += votes.amount[3][q];
+                float* h = paired.h[n_votes & 1].data();
+                add_pair(h + votes.at[0][q], &votes.amount[0][2 * q]);
+                add_pair(h + votes.at[1][q], &votes.amount[1][2 * q]);
               }
               continue;
             }
@@ -655,8 +686,7 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
               rotate_into_radial(gr.j0 + ix - gr.ix_lo, f0 * lp[0] + f * lp[2], f0 * lp[1] + f * lp[3]);
             }
           }
-          if (row_votes)
-            for (int q = 0; q < base; ++q) hist[q] += hist2[q];
+          if (row_votes) paired.fold_into(hist.data());
         } else {
           for (int j = 0; j < n_tmpl; ++j) {
             const Sample& t = tmpl[j];

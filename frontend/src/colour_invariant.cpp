@@ -55,16 +55,25 @@ ColourInvariants colour_invariants(float r, float g, float b, float eps) {
 }
 
 cv::Mat colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& options) {
+  cv::Mat out;
+  colour_channel_image(image, options, out);
+  return out;
+}
+
+void colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& options, cv::Mat& out) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
-  if (image.empty()) return {};
+  if (image.empty()) {
+    out.release();
+    return;
+  }
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
     throw std::invalid_argument("colour_channel_image: expected CV_8UC3 (BGR) or CV_8UC1, got type " +
                                 std::to_string(image.type()));
-  cv::Mat out(image.size(), CV_32F);
+  out.create(image.size(), CV_32F);
   if (image.channels() == 1) {
     image.convertTo(out, CV_32F, 1.0 / 255.0);
-    return out;
+    return;
   }
   const ColourChannel channel = options.channel;
   const float eps = options.c_lambda_epsilon;
@@ -100,7 +109,6 @@ cv::Mat colour_channel_image(const cv::Mat& image, const ColourInvariantOptions&
       }
     }
   });
-  return out;
 }
 
 }  // namespace vinav

@@ -32,8 +32,8 @@ class RingExtractor final : public FeatureExtractor {
     if (image.empty()) return out;
     auto t0 = std::chrono::steady_clock::now();
     std::unique_ptr<Workspace> ws = take_workspace();
-    const cv::Mat f = colour_channel_image(image, channel_);
-    const std::vector<DogKeypoint> kps = detector_.detect(f, &ws->scale_space);
+    colour_channel_image(image, channel_, ws->channel);
+    const std::vector<DogKeypoint> kps = detector_.detect(ws->channel, &ws->scale_space);
     out.keypoints.reserve(kps.size());
     for (const auto& k : kps) out.keypoints.push_back(to_cv_keypoint(k));
     out.ms_detect = ms_since(t0);
@@ -46,10 +46,11 @@ class RingExtractor final : public FeatureExtractor {
   std::string name() const override { return name_; }
 
  private:
-  // The pyramid and gradient images of one extraction, reused by the next one (a frame's pyramid is ~20 MB: fresh
-  // memory each frame costs more in page faults than the blurs). One per concurrent caller, so extract stays const
-  // and thread-safe.
+  // The channel image, pyramid and gradient images of one extraction, reused by the next one (a frame's pyramid is
+  // ~20 MB: fresh memory each frame costs more in page faults than the blurs). One per concurrent caller, so extract
+  // stays const and thread-safe.
   struct Workspace {
+    cv::Mat channel;  // the grey (or invariant) image the pyramid is built from
     ScaleSpace scale_space;
     RingWorkspace ring;
   };

@@ -59,6 +59,18 @@ TEST(ColourInvariant, ChannelImagesAgreeWithThePixelFormula) {
   }
 }
 
+TEST(ColourInvariant, IntoAnImageReusesItsMemoryAndMatchesTheReturnedImage) {
+  cv::Mat bgr(3, 5, CV_8UC3);
+  cv::randu(bgr, 0, 256);  // cv::theRNG's fixed default seed
+  cv::Mat out(3, 5, CV_32F, cv::Scalar(-1));
+  const uchar* memory = out.data;
+  colour_channel_image(bgr, {}, out);
+  EXPECT_EQ(out.data, memory);
+  EXPECT_EQ(cv::norm(out, colour_channel_image(bgr), cv::NORM_INF), 0.0);
+  colour_channel_image(cv::Mat(), {}, out);  // empty in, empty out
+  EXPECT_TRUE(out.empty());
+}
+
 TEST(ColourInvariant, GreyInputEmptyInputAndBadInput) {
   cv::Mat grey(4, 4, CV_8UC1, cv::Scalar(51));
   ColourInvariantOptions o;

@@ -29,6 +29,8 @@ struct ColourInvariantOptions {
 /// Converts a CV_8UC3 BGR (or CV_8UC1 grey: returned as grey for every channel) image to the selected
 /// channel as CV_32F in one fused pass over the pixels (TBB-parallel over rows). An empty image gives an empty Mat.
 cv::Mat colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& options = {});
+/// The same into `out`, reusing its memory when it already has the size and type (no fresh pages per frame).
+void colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& options, cv::Mat& out);
 
 /// The raw invariants of one pixel (R, G, B in [0, 1]); for tests and for callers that want all of them.
 struct ColourInvariants {

@@ -474,6 +474,12 @@ inline void prefetch(const float* p) {
 #endif
 }
 
+// Central-difference gradient (gx, gy) at column x of row `mid` (up and dn: the rows above and below).
+inline void central_difference(const float* up, const float* mid, const float* dn, int x, float* g) {
+  g[0] = 0.5f * (mid[x + 1] - mid[x - 1]);
+  g[1] = 0.5f * (dn[x] - up[x]);
+}
+
 // Central-difference gradients of one pyramid level, interleaved (gx, gy) so a bilinear lookup touches 2 lines;
 // written into g's memory when it has the size already (only the one-pixel border is zeroed, not the whole image).
 void gradient_of(const cv::Mat& img, cv::Mat& g) {
@@ -488,12 +494,41 @@ void gradient_of(const cv::Mat& img, cv::Mat& g) {
       const float* dn = img.ptr<float>(y + 1);
       float* o = g.ptr<float>(y);
       o[0] = o[1] = o[2 * cols - 2] = o[2 * cols - 1] = 0.0f;
-      for (int x = 1; x < cols - 1; ++x) {
-        o[2 * x] = 0.5f * (mid[x + 1] - mid[x - 1]);
-        o[2 * x + 1] = 0.5f * (dn[x] - up[x]);
-      }
+      for (int x = 1; x < cols - 1; ++x) central_difference(up, mid, dn, x, o + 2 * x);
     }
   });
+}
+
+// The gradient lines under one grid row, blended vertically, straight from the Gaussian level img: for x = xa … xe,
+// l[2 (x − xa)], l[2 (x − xa) + 1] = (1 − fy) · (gx, gy)(y0, x) + fy · (gx, gy)(y0 + 1, x) — the same floats as
+// blending two lines of gradient_of's image, from half the bytes, and no pass over the whole level beforehand.
+// Needs 1 ≤ y0, y0 + 2 < img.rows, 1 ≤ xa, xe + 1 < img.cols.
+void blended_gradient_line(const cv::Mat& img, int y0, float fy, int xa, int xe, float* l) {
+  const float w0 = 1 - fy;
+  const float* up = img.ptr<float>(y0 - 1);
+  const float* r0 = img.ptr<float>(y0);
+  const float* r1 = img.ptr<float>(y0 + 1);
+  const float* dn = img.ptr<float>(y0 + 2);
+  int x = xa;
+#if defined(__SSE2__)
+  using L = Sse2Lanes;
+  const L::F half = L::splat(0.5f), a = L::splat(w0), b = L::splat(fy);
+  for (; x + L::kWidth <= xe + 1; x += L::kWidth) {
+    const L::F gx0 = L::mul(half, L::sub(L::load(r0 + x + 1), L::load(r0 + x - 1)));
+    const L::F gy0 = L::mul(half, L::sub(L::load(r1 + x), L::load(up + x)));
+    const L::F gx1 = L::mul(half, L::sub(L::load(r1 + x + 1), L::load(r1 + x - 1)));
+    const L::F gy1 = L::mul(half, L::sub(L::load(dn + x), L::load(r0 + x)));
+    L::store_interleaved(l + 2 * (x - xa), L::add(L::mul(a, gx0), L::mul(b, gx1)),
+                         L::add(L::mul(a, gy0), L::mul(b, gy1)));
+  }
+#endif
+  for (; x <= xe; ++x) {
+    float g0[2], g1[2];
+    central_difference(up, r0, r1, x, g0);
+    central_difference(r0, r1, dn, x, g1);
+    l[2 * (x - xa)] = w0 * g0[0] + fy * g1[0];
+    l[2 * (x - xa) + 1] = w0 * g0[1] + fy * g1[1];
+  }
 }
 
 void normalise(float* d, int n, float clamp) {
@@ -540,14 +575,6 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   std::vector<int> used(level);
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
-  RingWorkspace local;
-  std::vector<cv::Mat>& grads = (workspace ? *workspace : local).gradients;
-  grads.resize(ss.gaussian.size() * n_levels);
-  tbb::parallel_for(0, static_cast<int>(used.size()), [&](int j) {
-    const int id = used[j];
-    gradient_of(ss.gaussian[id / n_levels][id % n_levels], grads[id]);
-  });
-
   std::vector<Harmonics> tmpl_h;
   std::vector<GridRow> grid_rows;
   std::vector<float> grid_u;
@@ -557,6 +584,15 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
   // The default (grid, soft angles, no harmonics) votes row by row from the blended gradient lines, vectorised.
   const bool row_votes = on_grid && o.harmonics == 0 && o.soft_angles && o.variant == RingVariant::kRadial;
   const SoftVoteTable table(row_votes ? tmpl : std::vector<Sample>(), o.angle_bins);
+  // Gradient images of the levels used; the row votes compute their gradients from the Gaussian level instead.
+  RingWorkspace local;
+  std::vector<cv::Mat>& grads = (workspace ? *workspace : local).gradients;
+  grads.resize(ss.gaussian.size() * n_levels);
+  if (!row_votes)
+    tbb::parallel_for(0, static_cast<int>(used.size()), [&](int j) {
+      const int id = used[j];
+      gradient_of(ss.gaussian[id / n_levels][id % n_levels], grads[id]);
+    });
 #if defined(VINAV_RING_AVX2)
   const bool use_avx2 = __builtin_cpu_supports("avx2");
 #endif
@@ -588,8 +624,9 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
       const int id = level[i];
       const int oc = id / n_levels;
       const double scale = ss.octave_scale(oc);
-      const cv::Mat& g = grads[id];
-      const int rows = g.rows, cols = g.cols;
+      const cv::Mat& level_image = ss.gaussian[oc][id % n_levels];
+      const cv::Mat& g = grads[id];  // empty with row votes
+      const int rows = level_image.rows, cols = level_image.cols;
       std::fill(hist.begin(), hist.end(), 0.0f);
       std::fill(cplx.begin(), cplx.end(), 0.0f);
       if (o.variant == RingVariant::kPaper) {
@@ -651,19 +688,21 @@ cv::Mat describe_rings(const ScaleSpace& ss, const std::vector<DogKeypoint>& kps
             const float fy = y - y0, gy0 = 1 - fy;
             const int xa = x0s[a], len = 2 * (x0s[b] + 2 - xa);
             if (static_cast<int>(line.size()) < len) line.resize(len);
-            const float* p0 = g.ptr<float>(y0) + 2 * xa;
-            const float* p1 = p0 + g.step1();
             float* l = line.data();
-            for (int q = 0; q < len; ++q) l[q] = gy0 * p0[q] + fy * p1[q];
             if (row_votes) {
-              // The next row's gradient lines are fetched while this row votes (its loads would otherwise wait
-              // behind this row's arithmetic: the lines are L1 misses).
+              blended_gradient_line(level_image, y0, fy, xa, x0s[b] + 1, l);
+            } else {
+              const float* p0 = g.ptr<float>(y0) + 2 * xa;
+              const float* p1 = p0 + g.step1();
+              for (int q = 0; q < len; ++q) l[q] = gy0 * p0[q] + fy * p1[q];
+            }
+            if (row_votes) {
+              // The next row's level lines are fetched while this row votes (its loads would otherwise wait behind
+              // this row's arithmetic: the lines are L1 misses).
               const int y_next = static_cast<int>(ky + (gr.uy + grid_step) * radius);
               if (y_next >= 1 && y_next < rows - 2)
-                for (int q = 0; q < len; q += 16) {
-                  prefetch(g.ptr<float>(y_next) + 2 * xa + q);
-                  prefetch(g.ptr<float>(y_next + 1) + 2 * xa + q);
-                }
+                for (int q = 0; q < len / 2 + 2; q += 16)
+                  for (int dy = -1; dy <= 2; ++dy) prefetch(level_image.ptr<float>(y_next + dy) + xa - 1 + q);
 #if defined(VINAV_RING_AVX2)
               const int cnt = use_avx2 ? soft_votes_of_row_avx2(table, gr.j0 + a - gr.ix_lo, a, b, l, x0s.data(),
                                                                 fx.data(), bins, bin_scale, &votes)

@@ -1,6 +1,7 @@
 // `vinav compare RUN_DIR...`: every trajectory of the run folders against groundtruth (or the batch), one table
 // per folder and a study table, printed and written as compare.md.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -19,7 +20,7 @@ struct CompareCliOptions {
   std::vector<std::string> runs;
   std::string gt, out = "compare.md", align = "se3";
   double delta_s = 1.0, max_dt = 0.02;
-  bool quiet = false;
+  bool quiet = false, no_plots = false;
 };
 
 void run_compare(const CompareCliOptions& o) {
@@ -31,6 +32,11 @@ void run_compare(const CompareCliOptions& o) {
   c.align = *align;
   c.rpe_delta_s = o.delta_s;
   c.max_difference_s = o.max_dt;
+  if (!o.no_plots) {
+    const std::filesystem::path out(o.out);
+    c.plot_dir = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+    c.plot_prefix = out.stem().string();
+  }
   const std::string md = compare_markdown(compare_runs(c), c);
   std::fputs(md.c_str(), stdout);
   write_file_atomically(o.out, md);
@@ -44,7 +50,9 @@ void add_compare_command(CLI::App& app) {
       app, "compare", run_compare,
       "ATE/RPE of every trajectory in one or more run folders (vo, fused, smoothed, window, window_lag, batch) "
       "against groundtruth — --gt, else the folder's groundtruth.txt, else its batch.tum — one table per folder and "
-      "a study table; printed and written as Markdown.");
+      "a study table; with the filter and a batch (or window) solution in a folder, the filter-minus-smoother "
+      "difference over time and the filter's NEES against the batch (covariance P_filter - P_batch, chi2 bounds); "
+      "printed and written as Markdown, with PNG plots beside it.");
   cmd->add_option("RUN_DIR", o->runs, "run folders written by `vinav run`")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--gt", o->gt, "reference for every folder: TUM file, or a state CSV (EuRoC state_20hz.csv)")
       ->check(CLI::ExistingFile);
@@ -53,6 +61,9 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--delta", o->delta_s, "RPE delta in seconds")->capture_default_str();
   cmd->add_option("--max-dt", o->max_dt, "association window (s)")->capture_default_str();
   cmd->add_option("--out", o->out, "the Markdown report")->capture_default_str();
+  cmd->add_flag("--no-plots", o->no_plots,
+                "no PNGs (otherwise <out stem>_<run number>_trajectories.png, _error.png, _filter_vs_batch.png "
+                "beside --out)");
   cmd->add_flag("--quiet", o->quiet, "no notes on stderr");
 }
 

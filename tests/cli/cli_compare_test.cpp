@@ -26,7 +26,8 @@ TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
   const auto run = temp("run");
   const test::CliRun r = vinav(fixes_run(run, "--smoother both --window-size 5"));
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* f : {"batch.tum", "window.tum", "window_lag.tum", "smoothed.tum", "fused.tum"})
+  for (const char* f : {"batch.tum", "window.tum", "window_lag.tum", "smoothed.tum", "fused.tum",
+                        "filter_covariance.csv", "batch_covariance.csv"})
     EXPECT_TRUE(std::filesystem::exists(run / f)) << f;
   const auto summary = nlohmann::json::parse(slurp(run / "summary.json"));
   ASSERT_TRUE(summary["fusion"].contains("graph"));
@@ -43,17 +44,29 @@ TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
                                md.string());
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_EQ(slurp(md), c.out);
-  for (const char* f : {"| batch.tum |", "| window_lag.tum |", "| smoothed.tum |", "alignment none"})
+  for (const char* f : {"| batch.tum |", "| window_lag.tum |", "| smoothed.tum |", "alignment none",
+                        "### the filter against the smoothers", "filter NEES against batch.tum",
+                        "| pose [dp, dtheta] | 6 |"})
     EXPECT_NE(c.out.find(f), std::string::npos) << f << "\n" << c.out;
+  // The plots beside compare.md, named after it.
+  auto png = [&](const char* what) { return md.parent_path() / (md.stem().string() + "_1_" + what + ".png"); };
+  for (const char* what : {"trajectories", "error", "filter_vs_batch"}) {
+    EXPECT_TRUE(std::filesystem::exists(png(what))) << png(what);
+    EXPECT_NE(c.out.find(png(what).filename().string()), std::string::npos) << what;
+    std::filesystem::remove(png(what));
+  }
   // Without groundtruth, the folder is compared against its own batch solution.
-  const test::CliRun self = vinav("compare " + run.string() + " --out " + md.string());
+  const test::CliRun self = vinav("compare " + run.string() + " --no-plots --out " + md.string());
   ASSERT_EQ(self.status, 0) << self.err;
   EXPECT_NE(self.out.find("no groundtruth"), std::string::npos) << self.out;
-  EXPECT_EQ(self.out.find("| batch.tum |"), std::string::npos);
+  EXPECT_EQ(self.out.find("| batch.tum | body"), std::string::npos);  // no ATE row of the reference itself
   // Two folders make a study table.
-  const test::CliRun two = vinav("compare " + run.string() + " " + run.string() + " --out " + md.string());
+  const test::CliRun two =
+      vinav("compare " + run.string() + " " + run.string() + " --no-plots --out " + md.string());
   ASSERT_EQ(two.status, 0) << two.err;
   EXPECT_NE(two.out.find("## study"), std::string::npos);
+  EXPECT_NE(two.out.find("filter pose NEES vs batch"), std::string::npos) << two.out;
+  EXPECT_FALSE(std::filesystem::exists(png("trajectories")));
   std::filesystem::remove_all(run);
   std::filesystem::remove(md);
 }

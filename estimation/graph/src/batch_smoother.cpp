@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "vinav/estimation/graph/graph_trajectory.h"
+#include "vinav/estimation/graph/keyframe_covariance.h"
 
 namespace vinav {
 
@@ -62,6 +63,11 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   if (!out.ok) return out;
   for (std::int64_t id = graph.first_id(); id <= graph.last_id(); ++id) out.keyframes.push_back(graph.keyframe(id).state());
   out.gravity = graph.gravity();
+  if (o.keyframe_covariances) {
+    KeyframeCovariances c = keyframe_marginal_covariances(graph);
+    out.covariances = std::move(c.P);
+    out.covariance_message = c.message;
+  }
   out.body = imu_rate_trajectory(imu, out.keyframes, o.sins, true,
                                  o.estimate_gravity_direction ? &out.gravity : nullptr, imu.back().t);
   return out;

@@ -3,12 +3,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "vinav/eval/report/compare_plot.h"
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/state_csv.h"
+#include "vinav/sensors/time.h"
 #include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav {
@@ -76,11 +80,15 @@ TrajectoryComparison compare_one(const std::filesystem::path& file, const Refere
   const TumTrajectory est = read_tum_trajectory(file, ro);
   c.frame = est.frame;
   c.poses = static_cast<int>(est.poses.size());
+  if (!est.poses.empty()) c.first_ns = est.poses.front().t;
   try {
     const AteResult ate = compute_ate(ref.poses, est.poses, o.align, o.max_difference_s);
     c.pairs = ate.pairs();
     c.ate_rmse = ate.trans.rmse;
     c.ate_max = ate.trans.max;
+    for (const StampedPose& p : apply_alignment(ate.alignment, est.poses)) c.aligned_xy.emplace_back(p.p.x(), p.p.y());
+    for (size_t k = 0; k < ate.matches.size(); ++k)
+      c.error.emplace_back(ref.poses[ate.matches[k].first].t * 1e-9, ate.errors[k]);  // absolute s; shifted later
     const RpeResult rpe = compute_rpe(ref.poses, est.poses, o.rpe_delta_s, DeltaUnit::Seconds);
     c.rpe_pairs = rpe.pairs();
     c.rpe_trans_rmse = rpe.trans.rmse;
@@ -89,6 +97,43 @@ TrajectoryComparison compare_one(const std::filesystem::path& file, const Refere
     c.note = e.what();
   }
   return c;
+}
+
+// The filter against the smoothers: the difference table and the NEES table (empty without a smoother).
+std::string filter_markdown(const RunComparison& r) {
+  std::string md;
+  if (!r.differences.empty()) {
+    md += "### the filter against the smoothers\n\nfused.tum minus each smoother at the IMU-rate stamps both have:\n\n";
+    md += "| smoother | samples | position diff RMSE (m) | max (m) | attitude diff RMSE (deg) | max (deg) |\n";
+    md += "|---|---|---|---|---|---|\n";
+    for (const FilterDifference& d : r.differences)
+      md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.3f} | {:.3f} |\n", d.smoother, d.samples, d.pos_rmse,
+                        d.pos_max, d.att_rmse_deg, d.att_max_deg);
+    md += "\n";
+  }
+  const FilterNees& n = r.nees;
+  if (n.available) {
+    md += fmt::format(
+        "filter NEES against batch.tum at the {} epochs both tables hold ({} used), e = x_f ⊟ x_batch, covariance "
+        "P_f − P_batch (filter_covariance.csv, batch_covariance.csv: the smoother's correction is uncorrelated with "
+        "its own error, so cov(x_f − x_s) = P_f − P_s). The mean's band treats the epochs as independent.\n\n",
+        n.matched, n.used);
+    if (!n.note.empty()) md += n.note + ".\n\n";
+    md += "| block | dof | epochs | mean NEES | 95 % band of the mean | epochs inside the 95 % band | per-epoch band |\n";
+    md += "|---|---|---|---|---|---|---|\n";
+    for (const NeesBlock& b : n.blocks) {
+      if (b.used == 0) {
+        md += fmt::format("| {} | {} | 0 | – | – | – | [{:.2f}, {:.2f}] |\n", b.name, b.dof, b.lo, b.hi);
+        continue;
+      }
+      md += fmt::format("| {} | {} | {} | {:.2f} | [{:.2f}, {:.2f}] | {:.0f} % | [{:.2f}, {:.2f}] |\n", b.name,
+                        b.dof, b.used, b.mean, b.mean_lo, b.mean_hi, 100 * b.inside, b.lo, b.hi);
+    }
+    md += "\n";
+  } else if (!r.differences.empty() && !n.note.empty()) {
+    md += "filter NEES against the batch: not computed (" + n.note + ").\n\n";
+  }
+  return md;
 }
 
 }  // namespace
@@ -123,6 +168,18 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
     rc.reference = ref.name;
     for (const auto& f : files)
       if (!(reference_is_batch && f.filename() == "batch.tum")) rc.rows.push_back(compare_one(f, ref, o));
+    rc.t0_ns = std::numeric_limits<std::int64_t>::max();
+    Timestamp t1 = std::numeric_limits<Timestamp>::min();
+    for (const TrajectoryComparison& c : rc.rows) rc.t0_ns = std::min(rc.t0_ns, c.first_ns);
+    if (rc.rows.empty()) rc.t0_ns = ref.poses.front().t;
+    for (TrajectoryComparison& c : rc.rows)
+      for (Eigen::Vector2d& e : c.error) e.x() -= rc.t0_ns * 1e-9, t1 = std::max(t1, rc.t0_ns + from_seconds(e.x()));
+    for (const StampedPose& p : ref.poses)
+      if (p.t >= rc.t0_ns && p.t <= t1) rc.reference_xy.emplace_back(p.p.x(), p.p.y());
+    rc.differences = filter_differences(run, rc.t0_ns);
+    rc.nees = filter_nees_against_batch(run, rc.t0_ns);
+    if (!o.plot_dir.empty())
+      rc.plots = write_compare_plots(rc, o.plot_dir, fmt::format("{}_{}", o.plot_prefix, out.size() + 1));
     out.push_back(std::move(rc));
   }
   return out;
@@ -145,6 +202,9 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
                         c.pairs, c.ate_rmse, c.ate_max, c.rpe_trans_rmse, c.rpe_rot_rmse_deg);
     }
     md += "\n";
+    md += filter_markdown(r);
+    for (const std::string& png : r.plots) md += fmt::format("![{}]({})\n", png, png);
+    if (!r.plots.empty()) md += "\n";
   }
   if (runs.size() > 1) {
     // The study table: one row per run, one ATE RMSE column per trajectory any run has.
@@ -153,10 +213,12 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
       for (const RunComparison& r : runs)
         for (const TrajectoryComparison& c : r.rows)
           if (c.file == f && std::find(cols.begin(), cols.end(), f) == cols.end()) cols.push_back(f);
+    const bool nees = std::any_of(runs.begin(), runs.end(), [](const RunComparison& r) { return r.nees.available; });
     md += "## study: ATE RMSE (m) per run\n\n| run |";
     for (const auto& c : cols) md += " " + c + " |";
+    if (nees) md += " filter − batch position RMSE (m) | filter pose NEES vs batch: mean (% inside) |";
     md += "\n|---|";
-    for (size_t i = 0; i < cols.size(); ++i) md += "---|";
+    for (size_t i = 0; i < cols.size() + (nees ? 2 : 0); ++i) md += "---|";
     md += "\n";
     for (const RunComparison& r : runs) {
       md += "| " + r.run.string() + " |";
@@ -165,6 +227,14 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
         for (const TrajectoryComparison& c : r.rows)
           if (c.file == col && c.note.empty()) cell = fmt::format(" {:.4f} |", c.ate_rmse);
         md += cell;
+      }
+      if (nees) {
+        const auto d = std::find_if(r.differences.begin(), r.differences.end(),
+                                    [](const FilterDifference& x) { return x.smoother == "batch.tum"; });
+        md += d == r.differences.end() ? " – |" : fmt::format(" {:.4f} |", d->pos_rmse);
+        md += r.nees.available
+                  ? fmt::format(" {:.2f} ({:.0f} %) |", r.nees.blocks[0].mean, 100 * r.nees.blocks[0].inside)
+                  : std::string(" – |");
       }
       md += "\n";
     }

@@ -11,6 +11,7 @@
 
 #include "vinav/eval/config/config.h"
 #include "vinav/eval/run/graph_run.h"
+#include "vinav/eval/run/state_covariance_csv.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/imu_csv.h"
@@ -190,7 +191,16 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
     lambda_sum += r.lambdas.maxCoeff();  // the largest factor applied at the epoch
   };
+  // With the batch, the posterior covariance of every epoch too (filter_covariance.csv: NEES against the batch).
+  if (cfg.graph.batch()) fo.record_covariance = true;
   const FusionOutput out = run_loose_fusion(log.samples, to_apply, fo, x0, P0, observer);
+  if (!out.epoch_covariances.empty()) {
+    std::vector<StateWithCovariance> rows;
+    for (size_t k = 0; k < out.epoch_covariances.size() && k < out.epoch_states.size(); ++k)
+      rows.push_back({out.epoch_states[k], out.epoch_covariances[k]});
+    write_state_covariance_csv(out_dir / "filter_covariance.csv", rows,
+                               {"vinav forward filter: posterior state and covariance after each measurement epoch"});
+  }
   if (fo.smooth)
     write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
                          "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");

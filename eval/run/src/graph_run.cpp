@@ -8,10 +8,10 @@
 
 #include "vinav/estimation/graph/batch_smoother.h"
 #include "vinav/estimation/graph/sliding_window.h"
+#include "vinav/eval/run/state_covariance_csv.h"
 #include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav {
-
 
 namespace {
 
@@ -34,6 +34,7 @@ nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions
   GraphOptions g = graph_options_for(filter);
   g.estimate_td = o.estimate_td;
   g.td_sigma_s = o.td_sigma_s;
+  g.keyframe_covariances = true;  // batch_covariance.csv: the filter's NEES against the batch (vinav compare)
   if (!g.IsValid(&why)) throw std::invalid_argument("graph smoother: " + why);
   nlohmann::json j = {{"sparse_backend", sparse_backend().empty() ? "none" : sparse_backend()}};
   if (g.estimate_td)
@@ -45,7 +46,18 @@ nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions
     if (!b.ok) throw std::runtime_error("batch smoother not solved: " + b.report.message);
     write_tum_trajectory(out_dir / "batch.tum", b.body, frame,
                          "vinav Ceres full batch (IMU preintegration, " + b.report.linear_solver + "), IMU rate");
-    j["batch"] = {{"counts", counts_json(b.counts)}, {"linear_solver", b.report.linear_solver},
+    if (!b.covariances.empty()) {
+      std::vector<StateWithCovariance> rows;
+      for (size_t k = 0; k < b.keyframes.size(); ++k) rows.push_back({b.keyframes[k], b.covariances[k]});
+      write_state_covariance_csv(out_dir / "batch_covariance.csv", rows,
+                                 {"vinav Ceres full batch: solution and marginal covariance at each keyframe",
+                                  "covariance: inverse Gauss-Newton information at the solution, vinav error state"});
+    } else {
+      say("graph: no batch_covariance.csv: " + b.covariance_message);
+    }
+    j["batch"] = {{"counts", counts_json(b.counts)},
+                  {"keyframe_covariances", b.covariances.empty() ? nlohmann::json(b.covariance_message)
+                                                                 : nlohmann::json("batch_covariance.csv")}, {"linear_solver", b.report.linear_solver},
                   {"iterations", b.report.iterations}, {"initial_cost", b.report.initial_cost},
                   {"final_cost", b.report.final_cost}, {"solve_s", b.report.seconds},
                   {"message", b.report.message}};

@@ -2,6 +2,7 @@
 // factors), solved by sparse Cholesky on SuiteSparse; the filter's batch check.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "vinav/estimation/graph/keyframe_plan.h"
@@ -19,6 +20,10 @@ struct BatchOutput {
   bool ok = false;                 ///< solved and usable; otherwise `report.message` says why
   GraphSolveReport report;
   std::vector<NavState> keyframes;   ///< the solution at every keyframe
+  /// With GraphOptions::keyframe_covariances: each keyframe's marginal covariance (vinav error state), or empty and
+  /// covariance_message says why.
+  std::vector<Mat15> covariances;
+  std::string covariance_message;
   std::vector<StampedPose> body;     ///< T_w_b at the IMU rate through them (imu_rate_trajectory, blended)
   Vec3 gravity = Vec3::Zero();       ///< gravity in W (estimated with estimate_gravity_direction)
   /// td and its 1σ with estimate_td: report.td_s, report.td_sigma_s.

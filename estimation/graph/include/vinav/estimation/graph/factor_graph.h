@@ -74,6 +74,7 @@ class FactorGraph {
   /// Moves the current value of td (a start for the solver), keeping the bounds' centre.
   void set_time_offset_value(double td) { td_[0] = td; }
   bool estimates_time_offset() const { return estimate_td_; }
+  bool estimates_gravity_direction() const { return estimate_gravity_; }
   /// Adds a factor; every keyframe it reads must be in the graph.
   void add_factor(Factor f);
   GraphSolveReport solve(const GraphSolverOptions& options);

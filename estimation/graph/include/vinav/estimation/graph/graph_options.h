@@ -32,6 +32,8 @@ struct GraphOptions {
   /// bias σ (0.01 rad/s, 0.1 m/s²) the first-order correction leaves the batch over-confident in b_a
   /// (graph_nees_accuracy).
   int repreintegration_passes = 0;
+  /// Batch: also the marginal covariance of every keyframe (BatchOutput::covariances; keyframe_covariance.h).
+  bool keyframe_covariances = false;
   int min_absolute_measurements = 2;   ///< fewer (and no relative ones): reported as degenerate, not solved
   GraphSolverOptions solver;
   bool IsValid(std::string* error) const;

@@ -4,14 +4,19 @@
 // The reference of a run folder: --gt when given (a TUM file, or a state CSV such as EuRoC's state_20hz.csv), else
 // the groundtruth.txt its summary.json lists as an input (TUM RGB-D runs), else the folder's batch.tum (the filter
 // and window against the batch solution; the table says so). ATE as evaluate_ate.py (association 0.02 s, the stated
-// alignment), RPE as evaluate_rpe.py --fixed_delta with a delta in seconds.
+// alignment), RPE as evaluate_rpe.py --fixed_delta with a delta in seconds. A folder with the filter and a batch
+// (or window) solution also gets the filter-minus-smoother difference over time and the filter's NEES against the
+// batch (compare_filter.h); with a plot folder, PNGs of the trajectories (top-down), the error over time and the
+// filter against the batch (compare_plot.h).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "vinav/eval/metrics/metrics.h"
+#include "vinav/eval/report/compare_filter.h"
 
 namespace vinav {
 
@@ -21,6 +26,8 @@ struct CompareOptions {
   AlignMode align = AlignMode::SE3;    ///< ATE alignment (TUM protocol: se3)
   double rpe_delta_s = 1.0;            ///< RPE over this many seconds
   double max_difference_s = 0.02;      ///< association window
+  std::filesystem::path plot_dir;      ///< where the PNGs go (empty: none)
+  std::string plot_prefix = "compare"; ///< <prefix>_<run number>_<what>.png
   bool IsValid(std::string* error) const;
 };
 
@@ -31,16 +38,24 @@ struct TrajectoryComparison {
   std::string file;        ///< e.g. "batch.tum"
   std::string frame;       ///< its "# frame:" header
   int poses = 0, pairs = 0;
+  std::int64_t first_ns = 0;  ///< its first stamp
   double ate_rmse = 0, ate_max = 0;  ///< metres
   double rpe_trans_rmse = 0, rpe_rot_rmse_deg = 0;
   int rpe_pairs = 0;
   std::string note;        ///< why a figure is missing (empty when all are there)
+  std::vector<Eigen::Vector2d> aligned_xy;  ///< the estimate's x-y after the ATE's alignment (plots)
+  std::vector<Eigen::Vector2d> error;       ///< (reference stamp − t0 in s, ATE error in m) per pair (plots)
 };
 
 struct RunComparison {
   std::filesystem::path run;
   std::string reference;   ///< what the trajectories were compared against
   std::vector<TrajectoryComparison> rows;
+  std::int64_t t0_ns = 0;                      ///< the first stamp of any trajectory in the folder
+  std::vector<Eigen::Vector2d> reference_xy;   ///< over the span the trajectories cover (plots)
+  std::vector<FilterDifference> differences;   ///< fused.tum minus batch.tum / window_lag.tum
+  FilterNees nees;                             ///< the filter against the batch
+  std::vector<std::string> plots;              ///< file names written into plot_dir
 };
 
 /// Throws InputError for a folder that is missing or holds no trajectory, or an unreadable reference.

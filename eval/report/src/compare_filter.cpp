@@ -1,0 +1,150 @@
+// The filter against the smoothers of its run folder: differences over time and NEES (see compare_filter.h).
+#include "vinav/eval/report/compare_filter.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "vinav/estimation/chi2.h"
+#include "vinav/eval/run/state_covariance_csv.h"
+#include "vinav/sensors/tum_trajectory.h"
+
+namespace vinav {
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+constexpr Timestamp kStampTolerance = 1'000'000;  // 1 ms: the same epoch or IMU sample in both files
+
+// Index pairs (a, b) of the stamps that agree within the tolerance; both sequences sorted.
+template <class A, class B, class StampA, class StampB>
+std::vector<std::pair<size_t, size_t>> same_stamps(const A& a, const B& b, StampA ta, StampB tb) {
+  std::vector<std::pair<size_t, size_t>> out;
+  size_t j = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    while (j < b.size() && tb(b[j]) < ta(a[i]) - kStampTolerance) ++j;
+    if (j < b.size() && std::llabs(tb(b[j]) - ta(a[i])) <= kStampTolerance) out.emplace_back(i, j++);
+  }
+  return out;
+}
+
+FilterDifference difference(const std::vector<StampedPose>& filter, const std::filesystem::path& smoother,
+                            Timestamp t0) {
+  FilterDifference d;
+  d.smoother = smoother.filename().string();
+  const std::vector<StampedPose> s = read_tum_trajectory(smoother).poses;
+  const auto pairs = same_stamps(filter, s, [](const StampedPose& p) { return p.t; },
+                                 [](const StampedPose& p) { return p.t; });
+  double sp = 0, sa = 0;
+  for (const auto& [i, j] : pairs) {
+    const double dp = (filter[i].p - s[j].p).norm(), da = kDeg * rotation_angle(filter[i].q, s[j].q);
+    d.series.emplace_back((filter[i].t - t0) * 1e-9, dp, da);
+    sp += dp * dp, sa += da * da;
+    d.pos_max = std::max(d.pos_max, dp), d.att_max_deg = std::max(d.att_max_deg, da);
+  }
+  d.samples = static_cast<int>(pairs.size());
+  if (d.samples > 0) d.pos_rmse = std::sqrt(sp / d.samples), d.att_rmse_deg = std::sqrt(sa / d.samples);
+  return d;
+}
+
+// The smallest eigenvalue of P_f^-½ C P_f^-½ (C's share of the filter's variance in its weakest direction).
+double min_share(const Eigen::MatrixXd& Pf, const Eigen::MatrixXd& C) {
+  const Eigen::LLT<Eigen::MatrixXd> L(Pf);
+  if (L.info() != Eigen::Success) return -1;
+  const Eigen::MatrixXd Li = L.matrixL().solve(Eigen::MatrixXd::Identity(Pf.rows(), Pf.cols()));
+  const Eigen::MatrixXd W = Li * C * Li.transpose();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (W + W.transpose()), Eigen::EigenvaluesOnly)
+      .eigenvalues()[0];
+}
+
+double nees(const Eigen::VectorXd& e, const Eigen::MatrixXd& C) { return e.dot(C.ldlt().solve(e)); }
+
+}  // namespace
+
+std::vector<FilterDifference> filter_differences(const std::filesystem::path& run, std::int64_t t0) {
+  std::vector<FilterDifference> out;
+  if (!std::filesystem::exists(run / "fused.tum")) return out;
+  const std::vector<StampedPose> filter = read_tum_trajectory(run / "fused.tum").poses;
+  for (const char* f : {"batch.tum", "window_lag.tum"})
+    if (std::filesystem::exists(run / f)) out.push_back(difference(filter, run / f, t0));
+  return out;
+}
+
+FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int64_t t0, double min_fraction) {
+  FilterNees r;
+  r.min_fraction = min_fraction;
+  for (const char* f : {"filter_covariance.csv", "batch_covariance.csv"})
+    if (!std::filesystem::exists(run / f)) {
+      r.note = std::string("no ") + f + " in the folder (vinav run --smoother batch writes it)";
+      return r;
+    }
+  const auto filter = read_state_covariance_csv(run / "filter_covariance.csv");
+  const auto batch = read_state_covariance_csv(run / "batch_covariance.csv");
+  const auto pairs = same_stamps(filter, batch, [](const StateWithCovariance& s) { return s.x.t; },
+                                 [](const StateWithCovariance& s) { return s.x.t; });
+  r.matched = static_cast<int>(pairs.size());
+  struct Spec {
+    const char* name;
+    std::vector<int> idx;
+  };
+  const std::vector<Spec> specs = {{"pose [dp, dtheta]", {0, 1, 2, 6, 7, 8}},
+                                   {"position dp", {0, 1, 2}},
+                                   {"attitude dtheta", {6, 7, 8}},
+                                   {"full state (15)", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14}}};
+  std::vector<std::vector<double>> values(specs.size());
+  std::vector<int> left_out(specs.size(), 0);
+  for (const auto& [i, j] : pairs) {
+    const Vec15 e = filter[i].x.boxminus(batch[j].x);
+    const Mat15 C = filter[i].P - batch[j].P;
+    for (size_t s = 0; s < specs.size(); ++s) {
+      const auto& idx = specs[s].idx;
+      const int n = static_cast<int>(idx.size());
+      Eigen::VectorXd es(n);
+      Eigen::MatrixXd Cs(n, n), Pfs(n, n);
+      for (int a = 0; a < n; ++a) {
+        es[a] = e[idx[a]];
+        for (int b = 0; b < n; ++b) Cs(a, b) = C(idx[a], idx[b]), Pfs(a, b) = filter[i].P(idx[a], idx[b]);
+      }
+      if (min_share(Pfs, Cs) < min_fraction) {
+        ++left_out[s];
+        continue;
+      }
+      values[s].push_back(nees(es, Cs));
+      if (s == 0) r.pose_series.emplace_back((filter[i].x.t - t0) * 1e-9, values[0].back());
+    }
+  }
+  r.used = static_cast<int>(values[0].size());
+  if (r.matched == 0) {
+    r.note = "no filter epoch has a batch keyframe at its stamp";
+    return r;
+  }
+  if (left_out[0] > 0)
+    r.note = fmt::format("{} of {} epochs left out of the pose NEES: P_f − P_s holds less than {:.0f} % of the "
+                         "filter's variance in some direction there (the later data hardly moved the estimate, e.g. "
+                         "the last epoch)",
+                         left_out[0], r.matched, 100 * min_fraction);
+  if (r.used == 0) return r;
+  r.available = true;
+  for (size_t s = 0; s < specs.size(); ++s) {
+    NeesBlock b;
+    b.name = specs[s].name;
+    b.dof = static_cast<int>(specs[s].idx.size());
+    b.used = static_cast<int>(values[s].size());
+    b.lo = chi2_quantile(0.025, b.dof);
+    b.hi = chi2_quantile(0.975, b.dof);
+    if (b.used > 0) {
+      b.mean_lo = chi2_quantile(0.025, b.dof * b.used) / b.used;
+      b.mean_hi = chi2_quantile(0.975, b.dof * b.used) / b.used;
+      int inside = 0;
+      for (double v : values[s]) b.mean += v, inside += v >= b.lo && v <= b.hi;
+      b.mean /= b.used;
+      b.inside = static_cast<double>(inside) / b.used;
+    }
+    r.blocks.push_back(b);
+  }
+  return r;
+}
+
+}  // namespace vinav

@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -78,6 +79,10 @@ void colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& op
   const ColourChannel channel = options.channel;
   const float eps = options.c_lambda_epsilon;
   const int cols = image.cols;
+  // Grey: each weighted channel value looked up (the same float as the product), not converted and multiplied.
+  std::array<std::array<float, 256>, 3> grey_terms{};
+  if (channel == ColourChannel::kGrey)
+    for (int v = 0; v < 256; ++v) grey_terms[0][v] = kGreyB * v, grey_terms[1][v] = kGreyG * v, grey_terms[2][v] = kGreyR * v;
   tbb::parallel_for(tbb::blocked_range<int>(0, image.rows, 16), [&](const tbb::blocked_range<int>& rows) {
     constexpr float s = 1.0f / 255.0f;
     for (int y = rows.begin(); y < rows.end(); ++y) {
@@ -86,7 +91,7 @@ void colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& op
       switch (channel) {
         case ColourChannel::kGrey:
           for (int x = 0; x < cols; ++x)
-            o[x] = s * (kGreyB * in[3 * x] + kGreyG * in[3 * x + 1] + kGreyR * in[3 * x + 2]);
+            o[x] = s * (grey_terms[0][in[3 * x]] + grey_terms[1][in[3 * x + 1]] + grey_terms[2][in[3 * x + 2]]);
           break;
         case ColourChannel::kE:
           for (int x = 0; x < cols; ++x)

@@ -10,8 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "nees_sums.h"
 #include "sim_polygon_run.h"
-#include "vinav/estimation/chi2.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/sensors/sim/imu_synth.h"
 #include "vinav/sensors/sim/trajectory.h"
@@ -23,10 +23,7 @@ constexpr double kDegree = M_PI / 180.0;
 constexpr int kRuns = 25;
 constexpr double kSigmaM = 0.01, kSigmaRad = 0.5 * kDegree;  // per axis, of one 1 s camera motion
 
-struct Nees {
-  std::vector<double> full, pose;  ///< per epoch, summed over runs: 15-D state, 6-D [δp; δθ]
-  double block[5] = {0, 0, 0, 0, 0};  ///< p, v, θ, b_g, b_a: 3-D NEES of each block, summed over runs and epochs
-  int block_n = 0;
+struct Nees : test::NeesSums {
   double nis = 0;
   int nis_n = 0;
 };
@@ -75,26 +72,10 @@ void add_run(std::uint64_t seed, Nees* acc) {
   const NavState x0 = truth(0).boxplus(e0);  // the start drawn from the filter's own prior
   const FusionOutput out = run_loose_fusion(imu, meas, o, x0, P0);
   ASSERT_EQ(out.epochs.size(), meas.size());
-  if (acc->full.empty()) acc->full.assign(meas.size(), 0.0), acc->pose.assign(meas.size(), 0.0);
+  acc->start(meas.size());
   for (size_t e = 0; e < meas.size() && e < acc->full.size(); ++e) {
-    const Vec15 err = out.epoch_states[e].boxminus(truth(at[e]));
-    const Mat15& P = out.epoch_covariances[e];
-    acc->full[e] += err.dot(P.ldlt().solve(err));
-    const int idx[6] = {kDp, kDp + 1, kDp + 2, kPhi, kPhi + 1, kPhi + 2};
-    Vec6 ep;
-    Mat6 Pp;
-    for (int a = 0; a < 6; ++a) {
-      ep[a] = err[idx[a]];
-      for (int b = 0; b < 6; ++b) Pp(a, b) = P(idx[a], idx[b]);
-    }
-    acc->pose[e] += ep.dot(Pp.ldlt().solve(ep));
-    if (e > 0) {
-      for (int b = 0; b < 5; ++b) {
-        const Vec3 eb = err.segment<3>(3 * b);
-        acc->block[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
-      }
-      ++acc->block_n;
-    }
+    // Epoch 0 only starts the chain: left out of the block sums.
+    acc->add(e, out.epoch_states[e].boxminus(truth(at[e])), out.epoch_covariances[e], e > 0);
     if (out.epochs[e].dof > 0) acc->nis += out.epochs[e].nis, ++acc->nis_n;
   }
 }
@@ -104,27 +85,17 @@ TEST(FusionNees, RelativeEkfIsConsistentOverMonteCarloRuns) {
   for (int r = 0; r < kRuns; ++r) add_run(1 + r, &acc);
   ASSERT_FALSE(acc.full.empty());
   auto report = [&](const std::vector<double>& sum, int dof, const char* what) {
-    const double lo = chi2_quantile(0.025, kRuns * dof) / kRuns, hi = chi2_quantile(0.975, kRuns * dof) / kRuns;
-    int inside = 0, counted = 0;
-    double mean = 0;
-    for (size_t e = 1; e < sum.size(); ++e) {  // epoch 0 only starts the chain
-      const double a = sum[e] / kRuns;
-      inside += a >= lo && a <= hi;
-      mean += a;
-      ++counted;
-    }
-    mean /= counted;
-    const double frac = static_cast<double>(inside) / counted;
+    const test::NeesBandSummary s = test::summarise_nees(sum, kRuns, dof, 1);  // epoch 0 only starts the chain
     std::printf("CLAIM %d runs, polygon 1 Hz, relative EKF: average NEES %s %.2f (expected %d; 95 %% band [%.2f, "
                 "%.2f]), %.0f %% of %d epochs inside\n",
-                kRuns, what, mean, dof, lo, hi, 100 * frac, counted);
-    return frac;
+                kRuns, what, s.mean, dof, s.band.lo, s.band.hi, 100 * s.inside, s.epochs);
+    return s.inside;
   };
   const double full = report(acc.full, 15, "15-D state");
   const double pose = report(acc.pose, 6, "6-D pose");
-  std::printf("NIS mean %.2f (6); NEES of each 3-D block (expected 3): p %.2f, v %.2f, θ %.2f, b_g %.2f, b_a %.2f\n",
-              acc.nis / acc.nis_n, acc.block[0] / acc.block_n, acc.block[1] / acc.block_n, acc.block[2] / acc.block_n,
-              acc.block[3] / acc.block_n, acc.block[4] / acc.block_n);
+  std::printf("NIS mean %.2f (6); NEES of each 3-D block (expected 3): ", acc.nis / acc.nis_n);
+  test::print_block_nees(acc);
+  std::printf("\n");
   // Measured: pose 100 % inside; the full state 61 % (mean 17.05 against 15, at the top of the band: the bias blocks
   // come out slightly over-confident, b_g 3.39 and b_a 3.55 against 3), below issue 16's 90 %.
   EXPECT_GE(pose, 0.9);

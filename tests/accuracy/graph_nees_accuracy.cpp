@@ -13,9 +13,9 @@
 #include <random>
 #include <vector>
 
-#include "vinav/estimation/chi2.h"
 #include "vinav/estimation/coupling.h"
 #include "vinav/estimation/fusion.h"
+#include "nees_sums.h"
 #include "sim_polygon_run.h"
 #include "vinav/estimation/graph/batch_smoother.h"
 
@@ -26,13 +26,7 @@ constexpr double kDegree = M_PI / 180.0;
 constexpr int kRuns = 25;
 constexpr double kSigmaM = 0.01, kSigmaRad = 0.5 * kDegree;
 
-struct NeesSums {
-  std::vector<double> full, pose;  ///< per keyframe, summed over runs
-  double block[5] = {0, 0, 0, 0, 0};  ///< p, v, θ, b_g, b_a: 3-D NEES of each block, summed over runs and keyframes
-  int block_n = 0;
-};
-
-void add_run(std::uint64_t seed, bool small_bias_error, int passes, NeesSums* acc) {
+void add_run(std::uint64_t seed, bool small_bias_error, int passes, test::NeesSums* acc) {
   ImuNoiseParams noise = sim::xsens_mti_noise();
   noise.gyro_bias_tau = noise.accel_bias_tau = 0;  // the graph models random-walk biases
   if (small_bias_error) noise.gyro_bias_init_sigma = 0.001, noise.accel_bias_init_sigma = 0.01;
@@ -79,25 +73,10 @@ void add_run(std::uint64_t seed, bool small_bias_error, int passes, NeesSums* ac
     H += lin.J.transpose() * lin.J;
   }
   const Eigen::MatrixXd P = H.ldlt().solve(Eigen::MatrixXd::Identity(kErrorDim * n, kErrorDim * n));
-  if (acc->full.empty()) acc->full.assign(n, 0.0), acc->pose.assign(n, 0.0);
-  const int idx[6] = {kDp, kDp + 1, kDp + 2, kPhi, kPhi + 1, kPhi + 2};
-  for (int k = 0; k < n && k < static_cast<int>(acc->full.size()); ++k) {
-    const Vec15 err = graph.keyframe(ids[k]).state().boxminus(truth_at(at[k]));
-    const Mat15 Pk = P.block<kErrorDim, kErrorDim>(kErrorDim * k, kErrorDim * k);
-    acc->full[k] += err.dot(Pk.ldlt().solve(err));
-    Vec6 ep;
-    Mat6 Pp;
-    for (int a = 0; a < 6; ++a) {
-      ep[a] = err[idx[a]];
-      for (int b = 0; b < 6; ++b) Pp(a, b) = Pk(idx[a], idx[b]);
-    }
-    acc->pose[k] += ep.dot(Pp.ldlt().solve(ep));
-    for (int b = 0; b < 5; ++b) {
-      const Vec3 eb = err.segment<3>(3 * b);
-      acc->block[b] += eb.dot(Pk.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
-    }
-    ++acc->block_n;
-  }
+  acc->start(n);
+  for (int k = 0; k < n && k < static_cast<int>(acc->full.size()); ++k)
+    acc->add(k, graph.keyframe(ids[k]).state().boxminus(truth_at(at[k])),
+             P.block<kErrorDim, kErrorDim>(kErrorDim * k, kErrorDim * k));
 }
 
 struct Summary {
@@ -105,32 +84,18 @@ struct Summary {
 };
 
 Summary run_study(const char* name, bool small_bias_error, int passes) {
-  NeesSums acc;
+  test::NeesSums acc;
   for (int r = 0; r < kRuns; ++r) add_run(1 + r, small_bias_error, passes, &acc);
   EXPECT_FALSE(acc.full.empty());
-  auto band = [&](const std::vector<double>& sum, int dof, double* mean) {
-    const double lo = chi2_quantile(0.025, kRuns * dof) / kRuns, hi = chi2_quantile(0.975, kRuns * dof) / kRuns;
-    int inside = 0;
-    *mean = 0;
-    for (double s : sum) {
-      inside += s / kRuns >= lo && s / kRuns <= hi;
-      *mean += s / kRuns;
-    }
-    *mean /= sum.size();
-    return static_cast<double>(inside) / sum.size();
-  };
-  Summary out{};
-  out.frac_full = band(acc.full, 15, &out.mean_full);
-  out.frac_pose = band(acc.pose, 6, &out.mean_pose);
-  out.ba = acc.block[4] / acc.block_n;
+  const test::NeesBandSummary full = test::summarise_nees(acc.full, kRuns, 15),
+                              pose = test::summarise_nees(acc.pose, kRuns, 6);
   std::printf("%s (%d runs, %zu keyframes): average NEES 15-D %.2f (band [%.2f, %.2f]; %.0f %% of keyframes inside), "
-              "6-D pose %.2f ([%.2f, %.2f]; %.0f %%); 3-D blocks p %.2f v %.2f θ %.2f b_g %.2f b_a %.2f\n",
-              name, kRuns, acc.full.size(), out.mean_full, chi2_quantile(0.025, kRuns * 15) / kRuns,
-              chi2_quantile(0.975, kRuns * 15) / kRuns, 100 * out.frac_full, out.mean_pose,
-              chi2_quantile(0.025, kRuns * 6) / kRuns, chi2_quantile(0.975, kRuns * 6) / kRuns, 100 * out.frac_pose,
-              acc.block[0] / acc.block_n, acc.block[1] / acc.block_n, acc.block[2] / acc.block_n,
-              acc.block[3] / acc.block_n, out.ba);
-  return out;
+              "6-D pose %.2f ([%.2f, %.2f]; %.0f %%); 3-D blocks ",
+              name, kRuns, acc.full.size(), full.mean, full.band.lo, full.band.hi, 100 * full.inside, pose.mean,
+              pose.band.lo, pose.band.hi, 100 * pose.inside);
+  test::print_block_nees(acc);
+  std::printf("\n");
+  return {full.inside, full.mean, pose.inside, pose.mean, acc.block_mean(4)};
 }
 
 TEST(GraphNees, BatchIsConsistentOverMonteCarloRuns) {

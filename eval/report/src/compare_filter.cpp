@@ -7,7 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "vinav/estimation/chi2.h"
+#include "vinav/estimation/nees.h"
 #include "vinav/eval/run/state_covariance_csv.h"
 #include "vinav/sensors/tum_trajectory.h"
 
@@ -59,8 +59,6 @@ double min_share(const Eigen::MatrixXd& Pf, const Eigen::MatrixXd& C) {
       .eigenvalues()[0];
 }
 
-double nees(const Eigen::VectorXd& e, const Eigen::MatrixXd& C) { return e.dot(C.ldlt().solve(e)); }
-
 }  // namespace
 
 std::vector<FilterDifference> filter_differences(const std::filesystem::path& run, std::int64_t t0) {
@@ -89,9 +87,9 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
     const char* name;
     std::vector<int> idx;
   };
-  const std::vector<Spec> specs = {{"pose [dp, dtheta]", {0, 1, 2, 6, 7, 8}},
-                                   {"position dp", {0, 1, 2}},
-                                   {"attitude dtheta", {6, 7, 8}},
+  const std::vector<Spec> specs = {{"pose [dp, dtheta]", pose_error_indices()},
+                                   {"position dp", {kDp, kDp + 1, kDp + 2}},
+                                   {"attitude dtheta", {kPhi, kPhi + 1, kPhi + 2}},
                                    {"full state (15)", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14}}};
   std::vector<std::vector<double>> values(specs.size());
   std::vector<int> left_out(specs.size(), 0);
@@ -99,19 +97,12 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
     const Vec15 e = filter[i].x.boxminus(batch[j].x);
     const Mat15 C = filter[i].P - batch[j].P;
     for (size_t s = 0; s < specs.size(); ++s) {
-      const auto& idx = specs[s].idx;
-      const int n = static_cast<int>(idx.size());
-      Eigen::VectorXd es(n);
-      Eigen::MatrixXd Cs(n, n), Pfs(n, n);
-      for (int a = 0; a < n; ++a) {
-        es[a] = e[idx[a]];
-        for (int b = 0; b < n; ++b) Cs(a, b) = C(idx[a], idx[b]), Pfs(a, b) = filter[i].P(idx[a], idx[b]);
-      }
-      if (min_share(Pfs, Cs) < min_fraction) {
+      const std::vector<int>& idx = specs[s].idx;
+      if (min_share(filter[i].P(idx, idx), C(idx, idx)) < min_fraction) {
         ++left_out[s];
         continue;
       }
-      values[s].push_back(nees(es, Cs));
+      values[s].push_back(nees(e, C, idx));
       if (s == 0) r.pose_series.emplace_back((filter[i].x.t - t0) * 1e-9, values[0].back());
     }
   }
@@ -132,13 +123,13 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
     b.name = specs[s].name;
     b.dof = static_cast<int>(specs[s].idx.size());
     b.used = static_cast<int>(values[s].size());
-    b.lo = chi2_quantile(0.025, b.dof);
-    b.hi = chi2_quantile(0.975, b.dof);
+    const Chi2Band one = chi2_band_of_mean(b.dof);
+    b.lo = one.lo, b.hi = one.hi;
     if (b.used > 0) {
-      b.mean_lo = chi2_quantile(0.025, b.dof * b.used) / b.used;
-      b.mean_hi = chi2_quantile(0.975, b.dof * b.used) / b.used;
+      const Chi2Band mean = chi2_band_of_mean(b.dof, b.used);
+      b.mean_lo = mean.lo, b.mean_hi = mean.hi;
       int inside = 0;
-      for (double v : values[s]) b.mean += v, inside += v >= b.lo && v <= b.hi;
+      for (double v : values[s]) b.mean += v, inside += one.contains(v);
       b.mean /= b.used;
       b.inside = static_cast<double>(inside) / b.used;
     }

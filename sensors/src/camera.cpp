@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav {
 
 CameraModel tum_fr1_camera(const std::string& name) {
@@ -52,18 +54,22 @@ Eigen::Vector2d CameraModel::undistort(const Eigen::Vector2d& uv) const {
 }
 
 bool CameraModel::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (width <= 0 || height <= 0) return fail("width and height must be positive");
-  if (!(fx > 0 && fy > 0)) return fail("fx and fy must be positive");
-  if (!(cx >= 0 && cx < width && cy >= 0 && cy < height)) return fail("cx, cy must lie inside the image");
-  if (!(depth_scale > 0)) return fail("depth_scale must be positive");
-  if (!(depth_min >= 0 && depth_max > depth_min)) return fail("need 0 <= depth_min < depth_max");
-  for (double d : distortion)
-    if (!std::isfinite(d)) return fail("distortion coefficients must be finite");
-  return true;
+  // The one place of the camera's ranges: the config loader reports a broken one at its key's line.
+  bool finite_distortion = true;
+  for (double d : distortion) finite_distortion = finite_distortion && std::isfinite(d);
+  return FieldCheck(error)
+      .integer("width", width, 1, 100000)
+      .integer("height", height, 1, 100000)
+      .number("fx", fx, Bounds::positive())
+      .number("fy", fy, Bounds::positive())
+      .number("cx", cx, Bounds::closed_open(0.0, width), "inside the image")
+      .number("cy", cy, Bounds::closed_open(0.0, height), "inside the image")
+      .rule("distortion", finite_distortion, "expected finite coefficients")
+      .number("depth_scale", depth_scale, Bounds::positive())
+      .number("depth_min", depth_min, Bounds::non_negative())
+      .number("depth_max", depth_max, Bounds::greater_than(depth_min), "above depth_min")
+      .number("depth_sigma_coeff", depth_sigma_coeff, Bounds::non_negative())
+      .ok();
 }
 
 }  // namespace vinav

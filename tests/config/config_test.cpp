@@ -97,7 +97,7 @@ TEST(LoadCamera, MissingWrongOrUnknownKeysAreErrors) {
   EXPECT_EQ(e.detail(), "missing required key 'fy'");
   e = catch_input_error([] { load_camera(write_temp("c.yaml", kCamera + "depth_scale: -1\n")); });
   EXPECT_EQ(e.line(), 8);
-  EXPECT_EQ(e.detail(), "key 'depth_scale': expected a number > 0, got '-1'");
+  EXPECT_EQ(e.detail(), "key 'depth_scale': expected a number > 0, got -1");
   e = catch_input_error([] { load_camera(write_temp("c.yaml", kCamera + "depth_sclae: 1000\n")); });
   EXPECT_EQ(e.line(), 8);
   EXPECT_EQ(e.detail(), "unknown key 'depth_sclae' (did you mean 'depth_scale'?)");
@@ -108,19 +108,28 @@ TEST(LoadCamera, MissingWrongOrUnknownKeysAreErrors) {
   EXPECT_EQ(e.line(), 7);
   EXPECT_EQ(e.detail(), "key 'distortion': expected a list of 5 numbers, got a list of 2");
   e = catch_input_error([] { load_camera(write_temp("c.yaml", "width: 640.5\n")); });
-  EXPECT_EQ(e.detail(), "key 'width': expected an integer in [1, 100000], got '640.5'");
+  EXPECT_EQ(e.detail(), "key 'width': expected an integer, got '640.5'");
+  e = catch_input_error([] { load_camera(write_temp("c.yaml", "width: 0\n" + kCamera.substr(kCamera.find('\n') + 1))); });
+  EXPECT_EQ(e.line(), 1);
+  EXPECT_EQ(e.detail(), "key 'width': expected an integer in [1, 100000], got 0");
 }
 
-TEST(LoadCamera, ChecksCameraModelIsValid) {
-  // cx outside the image passes the per-key checks but not CameraModel::IsValid.
+TEST(LoadCamera, ChecksCameraModelIsValidAtTheKeyThatBreaksIt) {
+  // The ranges are CameraModel::IsValid's, rules across keys too: reported at the key IsValid names.
   const InputError e = catch_input_error([] {
     load_camera(write_temp("c.yaml", "width: 640\nheight: 480\nfx: 500\nfy: 500\ncx: 700\ncy: 240\n"
                                      "distortion: [0, 0, 0, 0, 0]\n"));
   });
-  EXPECT_EQ(e.detail(), "invalid camera: cx, cy must lie inside the image");
+  EXPECT_EQ(e.line(), 5);
+  EXPECT_EQ(e.detail(), "key 'cx': expected a number in [0, 640) (inside the image), got 700");
   const InputError depth = catch_input_error(
       [] { load_camera(write_temp("c.yaml", kCamera + "depth_min: 5\ndepth_max: 4\n")); });
-  EXPECT_EQ(depth.detail(), "invalid camera: need 0 <= depth_min < depth_max");
+  EXPECT_EQ(depth.line(), 9);
+  EXPECT_EQ(depth.detail(), "key 'depth_max': expected a number > 5 (above depth_min), got 4");
+  EXPECT_EQ(std::string(depth.what()).find(depth.file().string() + ":9: key 'depth_max': "), 0u) << depth.what();
+  // A rule broken by a key the file does not give is reported at the map, with the struct's reason.
+  const InputError fx = catch_input_error([] { load_camera(write_temp("c.yaml", kCamera + "depth_min: 5\n")); });
+  EXPECT_EQ(fx.detail(), "invalid camera: depth_max: expected a number > 5 (above depth_min), got 4.5");
 }
 
 TEST(LoadImu, EurocFileHoldsSensorYamlValues) {
@@ -170,7 +179,7 @@ TEST(LoadImu, RequiresTheDensitiesAndRejectsBadValues) {
   EXPECT_EQ(e.line(), 1);
   EXPECT_EQ(e.detail(), "key 'rate_hz': expected a number in (0, 10000], got 0");
   e = catch_input_error([&] { load_imu(write_temp("imu.yaml", ok + "accel_bias_init_sigma: -0.5\n")); });
-  EXPECT_EQ(e.detail(), "key 'accel_bias_init_sigma': expected a finite number >= 0, got -0.5");
+  EXPECT_EQ(e.detail(), "key 'accel_bias_init_sigma': expected a number >= 0, got -0.5");
   e = catch_input_error([] { load_imu(write_temp("imu.yaml", "rate_hz: x\n")); });
   EXPECT_NE(e.detail().find("key 'rate_hz': expected a number"), std::string::npos) << e.detail();
   e = catch_input_error([&] { load_imu(write_temp("imu.yaml", ok + "accel_noise_density2: 1\n")); });
@@ -293,7 +302,7 @@ TEST(LoadPipeline, ErrorsNameTheFileThatHoldsTheMistake) {
                                               "  accel_noise_density: 1e-3\n  accel_random_walk: 1e-4\n");
   e = catch_input_error([&] { load_pipeline(p5); });
   EXPECT_EQ(e.line(), 3);
-  EXPECT_EQ(e.detail(), "key 'imu.gyro_noise_density': expected a finite number >= 0, got -1");
+  EXPECT_EQ(e.detail(), "key 'imu.gyro_noise_density': expected a number >= 0, got -1");
   const std::filesystem::path p6 = write_temp("p6.yaml", "camra: x.yaml\n");
   EXPECT_EQ(catch_input_error([&] { load_pipeline(p6); }).detail(), "unknown key 'camra' (did you mean 'camera'?)");
 }

@@ -14,18 +14,9 @@
 namespace vinav {
 namespace {
 
-/// Throws at the map's line with the struct's own reason. A reason "<field>: ..." whose field is a key of the map (a
-/// struct whose field names are its keys, as ImuNoiseParams) is reported at that key's line as "key '<key>': ...",
-/// so the struct's IsValid is the one place its ranges are written.
-template <typename T>
-void check_valid(const ConfigReader& reader, const T& value, const std::string& what) {
-  std::string why;
-  if (value.IsValid(&why)) return;
-  const size_t colon = why.find(": ");
-  if (colon != std::string::npos && reader.has(why.substr(0, colon)))
-    reader.fail(why.substr(0, colon), why.substr(colon + 2));
-  const std::string where = reader.prefix().empty() ? std::string() : " (section '" + reader.prefix() + "')";
-  throw InputError(reader.file(), reader.line(""), "invalid " + what + where + ": " + why);
+/// A sensor section's name in messages: "camera", or "camera (section 'camera')" inline in a pipeline file.
+std::string sensor_what(const ConfigReader& r, const std::string& what) {
+  return r.prefix().empty() ? what : what + " (section '" + r.prefix() + "')";
 }
 
 /// Default name of a camera or IMU: the file's stem for a file of its own, "<pipeline stem>.<section>" inline.
@@ -102,18 +93,19 @@ void read_file_or_inline(ConfigReader& r, const std::string& key, T& out, std::v
 
 void read_camera(ConfigReader& r, CameraModel& cam) {
   if (!r.get("name", cam.name)) cam.name = default_name(r);
-  r.require("width", cam.width, 1, 100000);
-  r.require("height", cam.height, 1, 100000);
-  r.require("fx", cam.fx, Bounds::positive());
-  r.require("fy", cam.fy, Bounds::positive());
-  r.require("cx", cam.cx, Bounds::any());
-  r.require("cy", cam.cy, Bounds::any());
+  // The ranges are CameraModel::IsValid's: check_valid names the key that breaks one.
+  r.require("width", cam.width);
+  r.require("height", cam.height);
+  r.require("fx", cam.fx);
+  r.require("fy", cam.fy);
+  r.require("cx", cam.cx);
+  r.require("cy", cam.cy);
   r.require_array("distortion", cam.distortion);
-  r.get("depth_scale", cam.depth_scale, Bounds::positive());
-  r.get("depth_min", cam.depth_min, Bounds::non_negative());
-  r.get("depth_max", cam.depth_max, Bounds::positive());
-  r.get("depth_sigma_coeff", cam.depth_sigma_coeff, Bounds::non_negative());
-  check_valid(r, cam, "camera");
+  r.get("depth_scale", cam.depth_scale);
+  r.get("depth_min", cam.depth_min);
+  r.get("depth_max", cam.depth_max);
+  r.get("depth_sigma_coeff", cam.depth_sigma_coeff);
+  check_valid(r, cam, sensor_what(r, "camera"));
 }
 
 void read_imu(ConfigReader& r, ImuNoiseParams& imu) {
@@ -128,7 +120,7 @@ void read_imu(ConfigReader& r, ImuNoiseParams& imu) {
   r.get("accel_bias_tau", imu.accel_bias_tau);
   r.get("gyro_bias_init_sigma", imu.gyro_bias_init_sigma);
   r.get("accel_bias_init_sigma", imu.accel_bias_init_sigma);
-  check_valid(r, imu, "IMU");
+  check_valid(r, imu, sensor_what(r, "IMU"));
 }
 
 void read_calibration(ConfigReader& r, CameraImuCalibration& calib) {
@@ -176,8 +168,8 @@ void read_pipeline(ConfigReader& r, PipelineConfig& config) {
   fusion.coupling.td_s = config.calibration.td_s;
   std::string why;
   if (!fusion.coupling.IsValid(&why)) throw InputError(r.file(), r.line("calibration"), "invalid calibration: " + why);
-  if (!fusion.filter.IsValid(&why)) throw InputError(r.file(), r.line("filter"), "invalid section 'filter': " + why);
-  check_valid(fusion_section, fusion, "fusion options");
+  check_valid(r.section("filter"), fusion.filter, "section 'filter'");
+  check_valid(fusion_section, fusion, sensor_what(fusion_section, "fusion options"));
 }
 
 void read_kinect_overrides(ConfigReader& r, KinectOverrides& out) {

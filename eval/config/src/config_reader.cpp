@@ -10,13 +10,6 @@
 namespace vinav {
 namespace {
 
-std::string number_text(double v) {
-  std::ostringstream s;
-  s.precision(15);
-  s << v;
-  return s.str();
-}
-
 /// 1-based line of a node, or -1 when yaml-cpp has no mark for it (e.g. an implicit null).
 int mark_line(const YAML::Node& node) {
   const YAML::Mark m = node.Mark();
@@ -98,21 +91,6 @@ std::string join_quoted(const std::vector<std::string>& v) {
 }
 
 }  // namespace
-
-bool Bounds::contains(double v) const {
-  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
-  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
-  return true;
-}
-
-std::string Bounds::describe() const {
-  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-  if (has_lo && has_hi)
-    return "in " + std::string(lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + (hi_open ? ")" : "]");
-  if (has_lo) return (lo_open ? "> " : ">= ") + number_text(lo);
-  if (has_hi) return (hi_open ? "< " : "<= ") + number_text(hi);
-  return "";
-}
 
 struct ConfigReader::Entry {
   std::string key;
@@ -446,6 +424,28 @@ std::vector<std::string> ConfigReader::absent_keys() const {
   std::vector<std::string> out;
   collect_absent(&out);
   return out;
+}
+
+void ConfigReader::reject(const std::string& what, const std::string& reason) const {
+  const std::size_t colon = reason.find(": ");
+  if (colon != std::string::npos) {
+    // Walk the dotted path down the sections read so far; report at the key when it is present.
+    std::string path = reason.substr(0, colon);
+    const ConfigReader* map = this;
+    for (std::size_t dot = path.find('.'); map && dot != std::string::npos; dot = path.find('.')) {
+      const std::string head = path.substr(0, dot);
+      const ConfigReader* next = nullptr;
+      for (const auto& s : map->sections_)
+        if (s.first == head) next = s.second.get();
+      map = next;
+      path.erase(0, dot + 1);
+    }
+    if (map && map->has(path)) map->fail(path, reason.substr(colon + 2));
+    // The key is absent (a rule across keys, broken by a default): at the deepest section of the path given.
+    if (map && map != this && map->map_.IsMap())
+      throw InputError(file_, map->line_, "invalid section '" + map->prefix_ + "': " + path + ": " + reason.substr(colon + 2));
+  }
+  throw InputError(file_, line(""), "invalid " + what + ": " + reason);
 }
 
 }  // namespace vinav

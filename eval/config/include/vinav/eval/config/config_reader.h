@@ -15,28 +15,9 @@
 #include <vector>
 
 #include "vinav/sensors/errors.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
-
-/// The interval a number must lie in, each end open or closed; describe() words it for error messages.
-struct Bounds {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  bool lo_open = false, hi_open = false;
-
-  static Bounds any() { return {}; }
-  static Bounds closed(double lo, double hi) { return {lo, hi, false, false}; }
-  static Bounds at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
-  static Bounds greater_than(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false}; }
-  static Bounds positive() { return greater_than(0.0); }
-  static Bounds non_negative() { return at_least(0.0); }
-  /// (lo, hi]: e.g. a ratio that must be > 0 and may be 1.
-  static Bounds open_closed(double lo, double hi) { return {lo, hi, true, false}; }
-
-  bool contains(double v) const;
-  /// "in [0, 1]", "> 0", ">= 0.5", "in (0, 1]", "" for any().
-  std::string describe() const;
-};
 
 /// One YAML map of a config file, read key by key with validation.
 ///
@@ -147,6 +128,11 @@ class ConfigReader {
 
   /// Throws InputError at the key's line: "key 'a.b': <what>".
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  /// Throws for a struct's IsValid reason. A reason "<key>: <what>" (FieldCheck's form; the key may be a dotted
+  /// path through sections already read from this map) whose key is present is reported at that key's line as
+  /// fail(key, what); an absent key under a section present at that section's line ("invalid section 'a.b': key:
+  /// ..."); any other reason at this map's line as "invalid <what>: <reason>".
+  [[noreturn]] void reject(const std::string& what, const std::string& reason) const;
 
  private:
   struct Entry;
@@ -179,6 +165,13 @@ class ConfigReader {
   std::vector<std::string> absent_;
   std::vector<std::pair<std::string, std::unique_ptr<ConfigReader>>> sections_;
 };
+
+/// The struct's IsValid, reported through reader.reject(what, reason): the range rules live in IsValid only.
+template <typename T>
+void check_valid(const ConfigReader& reader, const T& value, const std::string& what) {
+  std::string why;
+  if (!value.IsValid(&why)) reader.reject(what, why);
+}
 
 template <typename T, typename>
 bool ConfigReader::get(const std::string& key, T& out, long long min, long long max) {

@@ -4,28 +4,32 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav {
 
 bool StandstillOptions::IsValid(std::string* error) const {
-  if (!(window_s > 0 && gyro_std_max > 0 && accel_std_max > 0 && gravity_tolerance > 0 && gravity_mps2 > 0)) {
-    if (error) *error = "standstill thresholds and window must be > 0";
-    return false;
-  }
-  return true;
+  return FieldCheck(error)
+      .number("window_s", window_s, Bounds::positive())
+      .number("gyro_std_max", gyro_std_max, Bounds::positive())
+      .number("accel_std_max", accel_std_max, Bounds::positive())
+      .number("gravity_tolerance", gravity_tolerance, Bounds::positive())
+      .number("gravity_mps2", gravity_mps2, Bounds::positive())
+      .ok();
 }
 
 bool AlignmentOptions::IsValid(std::string* error) const {
-  if (!standstill.IsValid(error)) return false;
-  if (!(min_static_s >= standstill.window_s && search_s > 0 && std::isfinite(yaw_rad))) {
-    if (error) *error = "alignment: min_static_s must be >= the standstill window, search_s > 0";
-    return false;
-  }
-  return true;
+  return FieldCheck(error)
+      .member("standstill", standstill)
+      .number("min_static_s", min_static_s, Bounds::at_least(standstill.window_s), "at least the standstill window")
+      .number("search_s", search_s, Bounds::positive())
+      .number("yaw_rad", yaw_rad, Bounds::closed(-7.0, 7.0))
+      .ok();
 }
 
 StandstillDetector::StandstillDetector(StandstillOptions options, double rate_hz) : options_(options) {
   std::string error;
-  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options_.IsValid(&error)) throw std::invalid_argument("StandstillOptions: " + error);
   const int n = std::max(2, static_cast<int>(std::lround(options_.window_s * rate_hz)));
   ring_.resize(n);
 }
@@ -81,7 +85,7 @@ AlignmentResult static_coarse_alignment(const std::vector<ImuSample>& imu, const
                                         double rate_hz) {
   AlignmentResult res;
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw std::invalid_argument("AlignmentOptions: " + error);
   if (imu.empty()) {
     res.reason = "no IMU samples";
     return res;

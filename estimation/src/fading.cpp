@@ -6,19 +6,17 @@
 #include <cmath>
 #include <stdexcept>
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
 bool FadingOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(rho > 0.0 && rho < 1.0)) return fail("fading rho must be in (0, 1)");
-  if (!(beta >= 0.0 && std::isfinite(beta))) return fail("fading beta must be finite and >= 0");
-  if (!(lambda_max >= 1.0 && std::isfinite(lambda_max))) return fail("fading lambda_max must be finite and >= 1");
-  if (mode != Mode::Off && mode != Mode::Single && mode != Mode::PerGroup) return fail("unknown fading mode");
-  return true;
+  return FieldCheck(error)
+      .rule("mode", mode == Mode::Off || mode == Mode::Single || mode == Mode::PerGroup, "unknown fading mode")
+      .number("rho", rho, Bounds::open(0.0, 1.0))
+      .number("beta", beta, Bounds::non_negative())
+      .number("lambda_max", lambda_max, Bounds::at_least(1.0))
+      .ok();
 }
 
 namespace {

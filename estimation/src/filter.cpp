@@ -7,32 +7,31 @@
 #include <stdexcept>
 
 #include "vinav/estimation/chi2.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/interpolation.h"
 
 namespace vinav {
 
 bool RobustOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(huber_probability > 0.5 && huber_probability < 1.0)) return fail("robust huber_probability must be in (0.5, 1)");
-  if (!(reject_probability > huber_probability && reject_probability < 1.0))
-    return fail("robust reject_probability must be in (huber_probability, 1)");
-  return true;
+  return FieldCheck(error)
+      .number("huber_probability", huber_probability, Bounds::open(0.5, 1.0))
+      .number("reject_probability", reject_probability, Bounds::open(huber_probability, 1.0),
+              "above huber_probability")
+      .ok();
 }
 
 bool FilterOptions::IsValid(std::string* error) const {
-  if (!imu.IsValid(error) || !sins.IsValid(error) || !fading.IsValid(error) || !robust.IsValid(error)) return false;
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(gyro_noise_scale > 0 && accel_noise_scale > 0 && q_scale > 0 && std::isfinite(q_scale) &&
-        std::isfinite(gyro_noise_scale) && std::isfinite(accel_noise_scale)))
-    return fail("noise scales must be finite and > 0");
-  if (max_clones < 1 || max_clones > 50) return fail("max_clones must be in [1, 50]");
-  return true;
+  // Members' reasons come under their keys ("fading.rho: ..."): the config loader reports them at that key.
+  return FieldCheck(error)
+      .member("imu", imu)
+      .member("sins", sins)
+      .member("fading", fading)
+      .member("robust", robust)
+      .number("gyro_noise_scale", gyro_noise_scale, Bounds::positive())
+      .number("accel_noise_scale", accel_noise_scale, Bounds::positive())
+      .number("q_scale", q_scale, Bounds::positive())
+      .integer("max_clones", max_clones, 1, 50)
+      .ok();
 }
 
 const char* to_string(EpochReport::Outcome o) {

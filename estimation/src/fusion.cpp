@@ -4,22 +4,22 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
 
 bool FusionOptions::IsValid(std::string* error) const {
-  if (!filter.IsValid(error) || !coupling.IsValid(error) || !standstill.IsValid(error)) return false;
-  if (!(zupt_sigma_mps > 0 && zupt_period_s >= 0)) {
-    if (error) *error = "zupt_sigma_mps must be > 0 and zupt_period_s >= 0";
-    return false;
-  }
-  if (smooth && coupling.mode == CouplingOptions::Mode::Relative) {
-    if (error) *error = "smooth needs absolute coupling (the smoother does not carry stochastic clones)";
-    return false;
-  }
-  return true;
+  return FieldCheck(error)
+      .member("filter", filter)
+      .member("coupling", coupling)
+      .member("standstill", standstill)
+      .number("zupt_sigma_mps", zupt_sigma_mps, Bounds::positive())
+      .number("zupt_period_s", zupt_period_s, Bounds::non_negative())
+      .rule("smooth", !smooth || coupling.mode != CouplingOptions::Mode::Relative,
+            "needs absolute coupling (the smoother does not carry stochastic clones)")
+      .ok();
 }
 
 Mat15 initial_covariance(double sp, double sv, double sa, const ImuNoiseParams& imu) {

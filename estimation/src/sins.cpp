@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav {
 
 NavState NavState::boxplus(const Vec15& x) const {
@@ -26,16 +28,15 @@ Vec15 NavState::boxminus(const NavState& o) const {
 }
 
 bool SinsOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(gravity_mps2 > 9.7 && gravity_mps2 < 9.9)) return fail("sins gravity_mps2 must be in (9.7, 9.9)");
-  if (!(std::abs(latitude_deg) <= 90.0)) return fail("sins latitude_deg must be in [-90, 90]");
-  if (!(std::abs(height_m) < 1e5)) return fail("sins height_m must be within ±100 km");
-  if (!std::isfinite(heading_deg)) return fail("sins heading_deg must be finite");
-  if (!(gyro_bias_tau_s >= 0.0 && accel_bias_tau_s >= 0.0)) return fail("bias time constants must be >= 0");
-  return true;
+  return FieldCheck(error)
+      .number("gravity_mps2", gravity_mps2, Bounds::open(9.7, 9.9))
+      .number("latitude_deg", latitude_deg, Bounds::closed(-90.0, 90.0))
+      .number("height_m", height_m, Bounds::open(-1e5, 1e5))
+      .number("heading_deg", heading_deg, Bounds::closed(-360.0, 360.0))
+      // Not config keys: the filter takes them from the IMU model (gyro_bias_tau, accel_bias_tau).
+      .number("gyro_bias_tau_s", gyro_bias_tau_s, Bounds::non_negative())
+      .number("accel_bias_tau_s", accel_bias_tau_s, Bounds::non_negative())
+      .ok();
 }
 
 double normal_gravity(double latitude_deg, double height_m) {

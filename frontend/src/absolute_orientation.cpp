@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
@@ -25,15 +26,12 @@ bool parse_absolute_orientation_method(const std::string& name, AbsoluteOrientat
 const char* to_string(AbsoluteOrientationMethod method) { return enum_to_name(kMethodNames, method); }
 
 bool AbsoluteOrientationOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (max_iterations < 1) return fail("absolute orientation: max_iterations must be >= 1");
-  if (!(tolerance > 0)) return fail("absolute orientation: tolerance must be > 0");
-  if (neighbourhood < 0) return fail("absolute orientation: neighbourhood must be >= 0");
-  if (!(degenerate_ratio > 0 && degenerate_ratio < 1)) return fail("absolute orientation: degenerate_ratio must be in (0, 1)");
-  return true;
+  return FieldCheck(error)
+      .integer("max_iterations", max_iterations, 1, 10000)
+      .number("tolerance", tolerance, Bounds::positive())
+      .integer("neighbourhood", neighbourhood, 0, 1000)
+      .number("degenerate_ratio", degenerate_ratio, Bounds::open(0.0, 1.0))
+      .ok();
 }
 
 namespace {

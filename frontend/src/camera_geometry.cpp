@@ -3,14 +3,12 @@
 
 #include <cmath>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav {
 
 bool DepthSamplingOptions::IsValid(std::string* error) const {
-  if (!(max_relative_jump > 0.0 && max_relative_jump < 1.0)) {
-    if (error) *error = "depth sampling: max_relative_jump must be in (0, 1)";
-    return false;
-  }
-  return true;
+  return FieldCheck(error).number("max_relative_jump", max_relative_jump, Bounds::open(0.0, 1.0)).ok();
 }
 
 namespace {

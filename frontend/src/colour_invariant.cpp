@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 namespace {
@@ -38,11 +39,7 @@ bool parse_colour_channel(const std::string& name, ColourChannel* out) {
 std::string to_string(ColourChannel channel) { return enum_to_name(kColourChannelNames, channel); }
 
 bool ColourInvariantOptions::IsValid(std::string* error) const {
-  if (!(c_lambda_epsilon > 0.0f) || !std::isfinite(c_lambda_epsilon)) {
-    if (error) *error = "colour invariant: c_lambda_epsilon must be finite and > 0";
-    return false;
-  }
-  return true;
+  return FieldCheck(error).number("c_lambda_epsilon", c_lambda_epsilon, Bounds::positive()).ok();
 }
 
 ColourInvariants colour_invariants(float r, float g, float b, float eps) {
@@ -63,7 +60,7 @@ cv::Mat colour_channel_image(const cv::Mat& image, const ColourInvariantOptions&
 
 void colour_channel_image(const cv::Mat& image, const ColourInvariantOptions& options, cv::Mat& out) {
   std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  if (!options.IsValid(&why)) throw std::invalid_argument("ColourInvariantOptions: " + why);
   if (image.empty()) {
     out.release();
     return;

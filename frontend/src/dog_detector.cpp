@@ -14,25 +14,27 @@
 #include <emmintrin.h>
 #endif
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav {
 
 bool DogDetectorOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* what) {
-    if (error) *error = std::string("DoG detector: ") + what;
-    return false;
-  };
-  if (octaves < 0 || octaves > 12) return fail("octaves must be in [0, 12] (0 = automatic)");
-  if (layers_per_octave < 1 || layers_per_octave > 10) return fail("layers_per_octave must be in [1, 10]");
-  if (!(sigma > 0.0) || !(sigma < 20.0)) return fail("sigma must be in (0, 20)");
-  if (!(assumed_blur >= 0.0) || !(assumed_blur < sigma)) return fail("assumed_blur must be in [0, sigma)");
-  if (!(contrast_threshold >= 0.0) || !std::isfinite(contrast_threshold)) return fail("contrast_threshold must be >= 0");
-  if (!(edge_threshold >= 1.0) || !std::isfinite(edge_threshold)) return fail("edge_threshold must be >= 1");
-  if (refine_iterations < 1 || refine_iterations > 20) return fail("refine_iterations must be in [1, 20]");
-  if (border < 1 || border > 100) return fail("border must be in [1, 100]");
-  if (max_keypoints < 0) return fail("max_keypoints must be >= 0");
-  if (grid_cols < 0 || grid_rows < 0 || (grid_cols == 0) != (grid_rows == 0))
-    return fail("grid_cols and grid_rows must both be 0 (no bucketing) or both > 0");
-  return true;
+  // The one place of the detector's ranges: the config loader reports a broken one at its key's line.
+  return FieldCheck(error)
+      .integer("octaves", octaves, 0, 12)
+      .integer("layers_per_octave", layers_per_octave, 1, 10)
+      .number("sigma", sigma, Bounds::open(0.0, 20.0))
+      .number("assumed_blur", assumed_blur, Bounds::closed_open(0.0, sigma), "below sigma")
+      .number("contrast_threshold", contrast_threshold, Bounds::non_negative())
+      .number("edge_threshold", edge_threshold, Bounds::at_least(1.0))
+      .integer("refine_iterations", refine_iterations, 1, 20)
+      .integer("border", border, 1, 100)
+      .integer("max_keypoints", max_keypoints, 0, 1000000)
+      .integer("grid_cols", grid_cols, 0, 1000)
+      .integer("grid_rows", grid_rows, 0, 1000)
+      .rule("grid_rows", (grid_cols == 0) == (grid_rows == 0),
+            "grid_cols and grid_rows must both be 0 (no bucketing) or both > 0")
+      .ok();
 }
 
 namespace {
@@ -249,7 +251,7 @@ void scan_row(const float* cur, const float* prv, const float* nxt, ptrdiff_t st
 
 DogDetector::DogDetector(const DogDetectorOptions& options) : options_(options) {
   std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  if (!options_.IsValid(&why)) throw std::invalid_argument("DogDetectorOptions: " + why);
 }
 
 std::vector<DogKeypoint> DogDetector::detect(const cv::Mat& image, ScaleSpace* scale_space) const {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
@@ -80,28 +81,26 @@ RingDescriptorOptions default_ring() { return radial_ring_options(); }
 }  // namespace
 
 bool FeatureOptions::IsValid(std::string* error) const {
-  if (!known_method(method)) {
-    if (error) *error = "features: unknown method '" + method + "' (default, paper, radial, sift, orb)";
-    return false;
-  }
+  // The one place of these ranges; members' reasons come under their keys ("detector.sigma: ...").
   ColourChannel c;
-  if (preprocessing != "auto" && !parse_colour_channel(preprocessing, &c)) {
-    if (error) *error = "features: unknown preprocessing '" + preprocessing + "' (auto, grey, E, H, C_lambda)";
-    return false;
-  }
-  ColourInvariantOptions ci;
-  ci.c_lambda_epsilon = c_lambda_epsilon;
-  if (!ci.IsValid(error) || !detector.IsValid(error) || !ring.IsValid(error)) return false;
-  if (opencv.max_features < 0) {
-    if (error) *error = "features: opencv.max_features must be >= 0";
-    return false;
-  }
-  return true;
+  ColourInvariantOptions colour;
+  colour.c_lambda_epsilon = c_lambda_epsilon;
+  return FieldCheck(error)
+      .rule("method", known_method(method), "unknown method '" + method + "' (default, paper, radial, sift, orb)")
+      .rule("preprocessing", preprocessing == "auto" || parse_colour_channel(preprocessing, &c),
+            "unknown preprocessing '" + preprocessing + "' (auto, grey, E, H, C_lambda)")
+      .member("", colour)  // c_lambda_epsilon is a key of the features themselves
+      .member("detector", detector)
+      .member("ring", ring)
+      .integer("opencv.max_features", opencv.max_features, 0, 1000000)
+      .number("opencv.sift_contrast_threshold", opencv.sift_contrast_threshold, Bounds::non_negative())
+      .number("opencv.sift_edge_threshold", opencv.sift_edge_threshold, Bounds::positive())
+      .ok();
 }
 
 std::unique_ptr<FeatureExtractor> make_feature_extractor(const FeatureOptions& o) {
   std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  if (!o.IsValid(&why)) throw std::invalid_argument("FeatureOptions: " + why);
   if (o.method == "sift") return make_opencv_sift(o.opencv);
   if (o.method == "orb") return make_opencv_orb(o.opencv);
   ColourInvariantOptions ci;

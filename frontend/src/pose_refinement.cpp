@@ -5,20 +5,21 @@
 #include <cmath>
 
 #include "vinav/frontend/pose_covariance.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
 bool PoseRefinementOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (max_iterations < 1 || rounds < 1) return fail("refinement: max_iterations and rounds must be >= 1");
-  if (!(huber_px > 0) || !(outlier_px > 0)) return fail("refinement: huber_px and outlier_px must be > 0");
-  if (!(min_depth_m > 0)) return fail("refinement: min_depth_m must be > 0");
-  if (min_observations < 4) return fail("refinement: min_observations must be >= 4");
-  if (!(max_correction_m > 0) || !(max_correction_rad > 0)) return fail("refinement: max corrections must be > 0");
-  return true;
+  return FieldCheck(error)
+      .integer("max_iterations", max_iterations, 1, 1000)
+      .integer("rounds", rounds, 1, 100)
+      .number("huber_px", huber_px, Bounds::positive())
+      .number("outlier_px", outlier_px, Bounds::positive())
+      .number("min_depth_m", min_depth_m, Bounds::positive())
+      .integer("min_observations", min_observations, 4, 1000000)
+      .number("max_correction_m", max_correction_m, Bounds::positive())
+      .number("max_correction_rad", max_correction_rad, Bounds::positive())
+      .ok();
 }
 
 namespace {

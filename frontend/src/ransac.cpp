@@ -6,24 +6,25 @@
 #include <random>
 
 #include "vinav/frontend/pose_covariance.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
 bool RansacOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(confidence > 0 && confidence < 1)) return fail("ransac: confidence must be in (0, 1)");
-  if (min_iterations < 1 || max_iterations < min_iterations) return fail("ransac: need 1 <= min_iterations <= max_iterations");
-  if (!(inlier_sigmas > 0)) return fail("ransac: inlier_sigmas must be > 0");
-  if (!(min_threshold_m >= 0)) return fail("ransac: min_threshold_m must be >= 0");
-  if (min_matches < 3) return fail("ransac: min_matches must be >= 3");
-  if (min_inliers < 3) return fail("ransac: min_inliers must be >= 3");
-  if (!(min_sample_spread >= 0)) return fail("ransac: min_sample_spread must be >= 0");
-  if (refit_rounds < 1) return fail("ransac: refit_rounds must be >= 1");
-  if (refit.estimate_scale) return fail("ransac: the camera motion is rigid, refit.estimate_scale must be false");
-  return refit.IsValid(error);
+  return FieldCheck(error)
+      .number("confidence", confidence, Bounds::open(0.0, 1.0))
+      .integer("min_iterations", min_iterations, 1, 10000000)
+      .integer("max_iterations", max_iterations, 1, 10000000)
+      .rule("max_iterations", max_iterations >= min_iterations, "need min_iterations <= max_iterations")
+      .number("inlier_sigmas", inlier_sigmas, Bounds::positive())
+      .number("min_threshold_m", min_threshold_m, Bounds::non_negative())
+      .integer("min_matches", min_matches, 3, 1000000)
+      .integer("min_inliers", min_inliers, 3, 1000000)
+      .number("min_sample_spread", min_sample_spread, Bounds::non_negative())
+      .integer("refit_rounds", refit_rounds, 1, 100)
+      .rule("refit.estimate_scale", !refit.estimate_scale, "the camera motion is rigid: must be false")
+      .member("refit", refit)
+      .ok();
 }
 
 namespace {

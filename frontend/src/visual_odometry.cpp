@@ -8,6 +8,7 @@
 
 #include "vinav/frontend/pose_covariance.h"
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
@@ -22,31 +23,30 @@ bool parse_vo_mode(const std::string& name, VoMode* mode) { return parse_enum_na
 const char* to_string(VoMode mode) { return enum_to_name(kVoModeNames, mode); }
 
 bool VoOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(matching.ratio > 0 && matching.ratio <= 1)) return fail("vo: matching.ratio must be in (0, 1]");
-  if (!depth.IsValid(error) || !ransac.IsValid(error) || !refinement.IsValid(error)) return false;
-  if (!(pixel_sigma > 0)) return fail("vo: pixel_sigma must be > 0");
-  if (local_keyframes < 1) return fail("vo: local_keyframes must be >= 1");
-  if (!(guided_radius_px > 0)) return fail("vo: guided_radius_px must be > 0");
-  if (!(guided_initial_radius_px >= 0)) return fail("vo: guided_initial_radius_px must be >= 0 (0 = off)");
-  if (guided_initial_min_inliers < 3) return fail("vo: guided_initial_min_inliers must be >= 3");
-  if (!(guided_ratio > 0 && guided_ratio <= 1)) return fail("vo: guided_ratio must be in (0, 1]");
-  if (!(guided_distance_factor > 0)) return fail("vo: guided_distance_factor must be > 0");
-  if (!(rotation_weight_m_per_rad >= 0)) return fail("vo: rotation_weight_m_per_rad must be >= 0");
-  if (!(keyframe_translation_m > 0) || !(keyframe_rotation_rad > 0))
-    return fail("vo: keyframe_translation_m and keyframe_rotation_rad must be > 0");
-  if (keyframe_min_inliers < 0) return fail("vo: keyframe_min_inliers must be >= 0");
-  if (!(keyframe_min_inlier_ratio >= 0 && keyframe_min_inlier_ratio < 1))
-    return fail("vo: keyframe_min_inlier_ratio must be in [0, 1)");
-  if (max_keyframes < 0) return fail("vo: max_keyframes must be >= 0 (0 = unlimited)");
-  if (restart_after_failures < 0) return fail("vo: restart_after_failures must be >= 0 (0 = never)");
-  if (!(restart_after_s >= 0)) return fail("vo: restart_after_s must be >= 0 (0 = never)");
-  if (restart_min_points < 3) return fail("vo: restart_min_points must be >= 3");
-  if (!(covariance_scale > 0) || !std::isfinite(covariance_scale)) return fail("vo: covariance_scale must be > 0");
-  return true;
+  // The one place of the VO's ranges; members' reasons come under their keys ("ransac.confidence: ...").
+  return FieldCheck(error)
+      .number("matching.ratio", matching.ratio, Bounds::open_closed(0.0, 1.0))
+      .member("depth", depth)
+      .member("ransac", ransac)
+      .number("pixel_sigma", pixel_sigma, Bounds::positive())
+      .number("covariance_scale", covariance_scale, Bounds::positive())
+      .member("refinement", refinement)
+      .integer("local_keyframes", local_keyframes, 1, 1000)
+      .number("guided_initial_radius_px", guided_initial_radius_px, Bounds::non_negative(), "0 = off")
+      .integer("guided_initial_min_inliers", guided_initial_min_inliers, 3, 1000000)
+      .number("guided_radius_px", guided_radius_px, Bounds::positive())
+      .number("guided_ratio", guided_ratio, Bounds::open_closed(0.0, 1.0))
+      .number("guided_distance_factor", guided_distance_factor, Bounds::positive())
+      .number("rotation_weight_m_per_rad", rotation_weight_m_per_rad, Bounds::non_negative())
+      .number("keyframe_translation_m", keyframe_translation_m, Bounds::positive())
+      .number("keyframe_rotation_rad", keyframe_rotation_rad, Bounds::positive())
+      .integer("keyframe_min_inliers", keyframe_min_inliers, 0, 1000000)
+      .number("keyframe_min_inlier_ratio", keyframe_min_inlier_ratio, Bounds::closed_open(0.0, 1.0))
+      .integer("max_keyframes", max_keyframes, 0, 100000000)
+      .integer("restart_after_failures", restart_after_failures, 0, 1000000)
+      .number("restart_after_s", restart_after_s, Bounds::non_negative(), "0 = never")
+      .integer("restart_min_points", restart_min_points, 3, 1000000)
+      .ok();
 }
 
 namespace {
@@ -132,7 +132,7 @@ VisualOdometry::VisualOdometry(const CameraModel& camera, const VoOptions& optio
       T_w_c_prev_(T_w_c0) {
   std::string error;
   if (!camera_.IsValid(&error)) throw std::invalid_argument("camera: " + error);
-  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options_.IsValid(&error)) throw std::invalid_argument("VoOptions: " + error);
   if (!extractor_) throw std::invalid_argument("vo: no feature extractor");
 }
 

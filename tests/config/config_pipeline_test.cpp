@@ -148,9 +148,9 @@ TEST(PipelineConfig, OptionErrorsNameFileLineAndDottedKey) {
   EXPECT_EQ(e.detail(), "unknown key 'vo.ransac.refit.methd' (did you mean 'vo.ransac.refit.method'?)");
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "filter:\n  fading:\n    rho: 1.0\n")); });
   EXPECT_EQ(e.line(), 3);
-  EXPECT_EQ(e.detail(), "key 'filter.fading.rho': expected a number in (0, 1), got '1.0'");
+  EXPECT_EQ(e.detail(), "key 'filter.fading.rho': expected a number in (0, 1), got 1");
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "features:\n  detector:\n    octaves: 2.5\n")); });
-  EXPECT_EQ(e.detail(), "key 'features.detector.octaves': expected an integer in [0, 12], got '2.5'");
+  EXPECT_EQ(e.detail(), "key 'features.detector.octaves': expected an integer, got '2.5'");
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "coupling:\n  mode: tight\n")); });
   EXPECT_EQ(e.detail(), "key 'coupling.mode': expected one of 'auto', 'absolute', 'relative', got 'tight'");
   // The imu model and the extrinsic are written once: not keys of filter / coupling.
@@ -165,16 +165,73 @@ TEST(PipelineConfig, CrossFieldChecksUseTheStructsIsValid) {
   InputError e = catch_input_error([] {
     load_pipeline(write_temp("p.yaml", "# x\nvo:\n  ransac:\n    min_iterations: 50\n    max_iterations: 10\n"));
   });
-  EXPECT_EQ(e.line(), 2);
-  EXPECT_EQ(e.detail(), "invalid section 'vo': ransac: need 1 <= min_iterations <= max_iterations");
+  EXPECT_EQ(e.line(), 5);
+  EXPECT_EQ(e.detail(), "key 'vo.ransac.max_iterations': need min_iterations <= max_iterations");
   e = catch_input_error([] {
     load_pipeline(write_temp("p.yaml", "alignment:\n  min_static_s: 0.1\n"));
   });
-  EXPECT_NE(e.detail().find("invalid section 'alignment'"), std::string::npos) << e.what();
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.detail(), "key 'alignment.min_static_s': expected a number >= 0.5 (at least the standstill window), got 0.1");
   e = catch_input_error([] {
     load_pipeline(write_temp("p.yaml", "features:\n  detector:\n    grid_cols: 0\n"));
   });
   EXPECT_NE(e.detail().find("grid_cols and grid_rows"), std::string::npos) << e.what();
+  // A rule whose key the file does not give is reported at the deepest section of its path the file gives.
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.detail(), "invalid section 'features.detector': grid_rows: grid_cols and grid_rows must both be 0 "
+                        "(no bucketing) or both > 0");
+}
+
+// The ranges are written once, in each options struct's IsValid (FieldCheck); a broken one is reported at its key's
+// line as file:line key 'section.member.key': reason. One bad value per struct family.
+TEST(PipelineConfig, RangesAreTheStructsIsValidReportedAtTheKeysLine) {
+  struct Case {
+    std::string yaml;
+    int line;
+    std::string detail;
+  };
+  const std::vector<Case> cases = {
+      // frontend: detector, descriptor matching, RANSAC and its refit, refinement, VO
+      {"features:\n  detector:\n    octaves: 13\n", 3,
+       "key 'features.detector.octaves': expected an integer in [0, 12], got 13"},
+      {"features:\n  detector:\n    sigma: 0.8\n    assumed_blur: 0.9\n", 4,
+       "key 'features.detector.assumed_blur': expected a number in [0, 0.8) (below sigma), got 0.9"},
+      {"features:\n  c_lambda_epsilon: 0\n", 2, "key 'features.c_lambda_epsilon': expected a number > 0, got 0"},
+      {"features:\n  opencv:\n    max_features: -1\n", 3,
+       "key 'features.opencv.max_features': expected an integer in [0, 1000000], got -1"},
+      {"vo:\n  matching:\n    ratio: 1.5\n", 3, "key 'vo.matching.ratio': expected a number in (0, 1], got 1.5"},
+      {"vo:\n  depth:\n    max_relative_jump: 1\n", 3,
+       "key 'vo.depth.max_relative_jump': expected a number in (0, 1), got 1"},
+      {"vo:\n  ransac:\n    confidence: 1\n", 3, "key 'vo.ransac.confidence': expected a number in (0, 1), got 1"},
+      {"vo:\n  ransac:\n    refit:\n      degenerate_ratio: 0\n", 4,
+       "key 'vo.ransac.refit.degenerate_ratio': expected a number in (0, 1), got 0"},
+      {"vo:\n  refinement:\n    min_observations: 3\n", 3,
+       "key 'vo.refinement.min_observations': expected an integer in [4, 1000000], got 3"},
+      {"vo:\n  keyframe_min_inlier_ratio: 1\n", 2,
+       "key 'vo.keyframe_min_inlier_ratio': expected a number in [0, 1), got 1"},
+      // estimation: filter, SINS, fading, robust update, fusion driver, standstill, alignment
+      {"filter:\n  q_scale: 0\n", 2, "key 'filter.q_scale': expected a number > 0, got 0"},
+      {"filter:\n  max_clones: 51\n", 2, "key 'filter.max_clones': expected an integer in [1, 50], got 51"},
+      {"filter:\n  sins:\n    heading_deg: 400\n", 3,
+       "key 'filter.sins.heading_deg': expected a number in [-360, 360], got 400"},
+      {"filter:\n  fading:\n    lambda_max: 0.5\n", 3, "key 'filter.fading.lambda_max': expected a number >= 1, got 0.5"},
+      {"filter:\n  robust:\n    huber_probability: 0.9\n    reject_probability: 0.8\n", 4,
+       "key 'filter.robust.reject_probability': expected a number in (0.9, 1) (above huber_probability), got 0.8"},
+      {"fusion:\n  zupt_sigma_mps: 0\n", 2, "key 'fusion.zupt_sigma_mps': expected a number > 0, got 0"},
+      {"fusion:\n  standstill:\n    window_s: -1\n", 3,
+       "key 'fusion.standstill.window_s': expected a number > 0, got -1"},
+      {"alignment:\n  yaw_rad: 8\n", 2, "key 'alignment.yaw_rad': expected a number in [-7, 7], got 8"},
+      // sensors: an inline camera and IMU
+      {"camera:\n  width: 640\n  height: 480\n  fx: -500\n  fy: 500\n  cx: 320\n  cy: 240\n"
+       "  distortion: [0, 0, 0, 0, 0]\n", 4, "key 'camera.fx': expected a number > 0, got -500"},
+  };
+  for (const Case& c : cases) {
+    const std::filesystem::path file = write_temp("p.yaml", c.yaml);
+    const InputError e = catch_input_error([&] { load_pipeline(file); });
+    EXPECT_EQ(e.line(), c.line) << c.yaml;
+    EXPECT_EQ(e.detail(), c.detail) << c.yaml;
+    EXPECT_EQ(std::string(e.what()), file.string() + ":" + std::to_string(c.line) + ": " + c.detail) << c.yaml;
+  }
 }
 
 TEST(PipelineConfig, ComposesWithAPresetAppliedBeforeTheKeys) {

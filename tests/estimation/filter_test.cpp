@@ -286,7 +286,7 @@ TEST(Filter, CoastingReportsAndGrowsUncertainty) {
 
 TEST(Filter, OptionsValidation) {
   test::expect_options_validation<FilterOptions>(
-      {{"noise scales", [](FilterOptions& o) { o.q_scale = 0; }},
+      {{"q_scale", [](FilterOptions& o) { o.q_scale = 0; }},
        {"reject_probability", [](FilterOptions& o) { o.robust.reject_probability = 0.5; }}});
   FilterOptions o;
   o.robust.reject_probability = 0.5;

@@ -1,10 +1,12 @@
-// The pipeline sections (features, vo, filter, coupling, alignment): each options field listed once, with its key,
-// its range and a comment, and visited both to read a pipeline file and to write one (to_yaml).
+// The pipeline sections (features, vo, filter, coupling, alignment): each options field listed once, with its key
+// and a comment, and visited both to read a pipeline file and to write one (to_yaml). The ranges are the structs'
+// IsValid (FieldCheck), which the reader reports at the key that breaks one; only the ring descriptor's stay here.
 #include <cctype>
 #include <charconv>
 #include <cstdint>
 #include <initializer_list>
 #include <sstream>
+#include <type_traits>
 
 #include "vinav/eval/config/config.h"
 #include "vinav/eval/config/config_reader.h"
@@ -31,30 +33,31 @@ EnumNames<E> named(std::initializer_list<E> values) {
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// The field lists. A visitor V provides value(key, field, constraint, comment) and section(key, comment, body).
+// The field lists. A visitor V provides value(key, field, comment) for numbers and booleans (ranges: IsValid),
+// value(key, field, constraint, comment) for names and the ring descriptor's ranges, and section(key, comment, body).
 
 template <typename V>
 void visit(V& v, OpenCvFeatureOptions& o) {
-  v.value("max_features", o.max_features, IntRange{0, 1000000}, "sift/orb: keypoints kept, 0 = unlimited (ORB: 2000)");
-  v.value("sift_contrast_threshold", o.sift_contrast_threshold, Bounds::non_negative(), "cv::SIFT contrastThreshold");
-  v.value("sift_edge_threshold", o.sift_edge_threshold, Bounds::positive(), "cv::SIFT edgeThreshold");
+  v.value("max_features", o.max_features, "sift/orb: keypoints kept, 0 = unlimited (ORB: 2000)");
+  v.value("sift_contrast_threshold", o.sift_contrast_threshold, "cv::SIFT contrastThreshold");
+  v.value("sift_edge_threshold", o.sift_edge_threshold, "cv::SIFT edgeThreshold");
 }
 
 template <typename V>
 void visit(V& v, DogDetectorOptions& o) {
-  v.value("octaves", o.octaves, IntRange{0, 12}, "0 = as many as fit");
-  v.value("layers_per_octave", o.layers_per_octave, IntRange{1, 10}, "DoG layers searched per octave (SIFT's s)");
-  v.value("sigma", o.sigma, Bounds{0.0, 20.0, true, true}, "blur of each octave's first Gaussian, octave px");
-  v.value("assumed_blur", o.assumed_blur, Bounds::non_negative(), "blur already in the input image, px (< sigma)");
+  v.value("octaves", o.octaves, "0 = as many as fit");
+  v.value("layers_per_octave", o.layers_per_octave, "DoG layers searched per octave (SIFT's s)");
+  v.value("sigma", o.sigma, "blur of each octave's first Gaussian, octave px");
+  v.value("assumed_blur", o.assumed_blur, "blur already in the input image, px (< sigma)");
   v.value("upsample", o.upsample, "add an octave at twice the resolution (slower)");
-  v.value("contrast_threshold", o.contrast_threshold, Bounds::non_negative(),
+  v.value("contrast_threshold", o.contrast_threshold,
           "|D| >= this / layers_per_octave (image in [0, 1])");
-  v.value("edge_threshold", o.edge_threshold, Bounds::at_least(1.0), "principal-curvature ratio r");
-  v.value("refine_iterations", o.refine_iterations, IntRange{1, 20}, "quadratic (x, y, scale) refinement steps");
-  v.value("border", o.border, IntRange{1, 100}, "no extrema closer to an octave's border, octave px");
-  v.value("max_keypoints", o.max_keypoints, IntRange{0, 1000000}, "strongest kept after bucketing, 0 = unlimited");
-  v.value("grid_cols", o.grid_cols, IntRange{0, 1000}, "bucketing grid columns (0 with grid_rows 0: none)");
-  v.value("grid_rows", o.grid_rows, IntRange{0, 1000}, "bucketing grid rows");
+  v.value("edge_threshold", o.edge_threshold, "principal-curvature ratio r");
+  v.value("refine_iterations", o.refine_iterations, "quadratic (x, y, scale) refinement steps");
+  v.value("border", o.border, "no extrema closer to an octave's border, octave px");
+  v.value("max_keypoints", o.max_keypoints, "strongest kept after bucketing, 0 = unlimited");
+  v.value("grid_cols", o.grid_cols, "bucketing grid columns (0 with grid_rows 0: none)");
+  v.value("grid_rows", o.grid_rows, "bucketing grid rows");
 }
 
 template <typename V>
@@ -86,20 +89,20 @@ void visit(V& v, FeatureOptions& o) {
           "input channel: auto | grey | E | H | C_lambda");
   v.section("detector", "our DoG detector (default, paper, radial)", [&](auto& s) { visit(s, o.detector); });
   v.section("ring", "ring descriptor (radial only)", [&](auto& s) { visit(s, o.ring); });
-  v.value("c_lambda_epsilon", o.c_lambda_epsilon, Bounds::positive(), "epsilon of C_lambda = E_lambda/(E + eps)");
+  v.value("c_lambda_epsilon", o.c_lambda_epsilon, "epsilon of C_lambda = E_lambda/(E + eps)");
   v.section("opencv", "cv::SIFT / cv::ORB", [&](auto& s) { visit(s, o.opencv); });
 }
 
 template <typename V>
 void visit(V& v, MatchOptions& o) {
-  v.value("ratio", o.ratio, Bounds::open_closed(0.0, 1.0), "Lowe's ratio best/second best; 1 disables it");
+  v.value("ratio", o.ratio, "Lowe's ratio best/second best; 1 disables it");
   v.value("mutual_check", o.mutual_check, "keep a match only if it is also best the other way");
 }
 
 template <typename V>
 void visit(V& v, DepthSamplingOptions& o) {
   v.value("bilinear", o.bilinear, "bilinear depth (4 valid, agreeing neighbours) instead of nearest");
-  v.value("max_relative_jump", o.max_relative_jump, Bounds{0.0, 1.0, true, true},
+  v.value("max_relative_jump", o.max_relative_jump,
           "|z_i - z_j| / z allowed among the bilinear neighbours");
 }
 
@@ -110,38 +113,38 @@ void visit(V& v, AbsoluteOrientationOptions& o) {
           named({M::ClosedForm, M::PaperAdjustment, M::FourPoint}),
           "closed_form (Umeyama) | paper (angle adjustment) | four_point");
   v.value("estimate_scale", o.estimate_scale, "similarity instead of rigid (must be false for RANSAC)");
-  v.value("max_iterations", o.max_iterations, IntRange{1, 10000}, "paper: Gauss-Newton iterations at most");
-  v.value("tolerance", o.tolerance, Bounds::positive(), "paper: stop below this correction");
-  v.value("neighbourhood", o.neighbourhood, IntRange{0, 1000}, "four_point: neighbours averaged per point");
-  v.value("degenerate_ratio", o.degenerate_ratio, Bounds{0.0, 1.0, true, true},
+  v.value("max_iterations", o.max_iterations, "paper: Gauss-Newton iterations at most");
+  v.value("tolerance", o.tolerance, "paper: stop below this correction");
+  v.value("neighbourhood", o.neighbourhood, "four_point: neighbours averaged per point");
+  v.value("degenerate_ratio", o.degenerate_ratio,
           "collinear when 2nd spread < this x 1st");
 }
 
 template <typename V>
 void visit(V& v, RansacOptions& o) {
-  v.value("confidence", o.confidence, Bounds{0.0, 1.0, true, true}, "probability of one all-inlier sample");
-  v.value("min_iterations", o.min_iterations, IntRange{1, 10000000}, "samples drawn at least");
-  v.value("max_iterations", o.max_iterations, IntRange{1, 10000000}, "samples drawn at most");
-  v.value("inlier_sigmas", o.inlier_sigmas, Bounds::positive(), "inlier below this many point sigmas ...");
-  v.value("min_threshold_m", o.min_threshold_m, Bounds::non_negative(), "... or below this floor, m");
-  v.value("min_matches", o.min_matches, IntRange{3, 1000000}, "fewer pairs: TooFewMatches");
-  v.value("min_inliers", o.min_inliers, IntRange{3, 1000000}, "fewer inliers: TooFewInliers");
-  v.value("min_sample_spread", o.min_sample_spread, Bounds::non_negative(), "m; thinner samples are skipped");
-  v.value("refit_rounds", o.refit_rounds, IntRange{1, 100}, "refit on inliers, re-select, refit ...");
+  v.value("confidence", o.confidence, "probability of one all-inlier sample");
+  v.value("min_iterations", o.min_iterations, "samples drawn at least");
+  v.value("max_iterations", o.max_iterations, "samples drawn at most");
+  v.value("inlier_sigmas", o.inlier_sigmas, "inlier below this many point sigmas ...");
+  v.value("min_threshold_m", o.min_threshold_m, "... or below this floor, m");
+  v.value("min_matches", o.min_matches, "fewer pairs: TooFewMatches");
+  v.value("min_inliers", o.min_inliers, "fewer inliers: TooFewInliers");
+  v.value("min_sample_spread", o.min_sample_spread, "m; thinner samples are skipped");
+  v.value("refit_rounds", o.refit_rounds, "refit on inliers, re-select, refit ...");
   v.section("refit", "absolute orientation of the refit", [&](auto& s) { visit(s, o.refit); });
-  v.value("seed", o.seed, IntRange{0, std::numeric_limits<long long>::max()}, "fixed seed: runs repeat exactly");
+  v.value("seed", o.seed, "fixed seed: runs repeat exactly");
 }
 
 template <typename V>
 void visit(V& v, PoseRefinementOptions& o) {
-  v.value("max_iterations", o.max_iterations, IntRange{1, 1000}, "Gauss-Newton iterations per round");
-  v.value("rounds", o.rounds, IntRange{1, 100}, "solve, drop outliers, solve again ...");
-  v.value("huber_px", o.huber_px, Bounds::positive(), "Huber threshold, px");
-  v.value("outlier_px", o.outlier_px, Bounds::positive(), "dropped beyond this after a round, px");
-  v.value("min_depth_m", o.min_depth_m, Bounds::positive(), "closer points are skipped, m");
-  v.value("min_observations", o.min_observations, IntRange{4, 1000000}, "fewer inliers: refinement fails");
-  v.value("max_correction_m", o.max_correction_m, Bounds::positive(), "refused beyond this from the initial pose, m");
-  v.value("max_correction_rad", o.max_correction_rad, Bounds::positive(), "... or rotated more than this, rad");
+  v.value("max_iterations", o.max_iterations, "Gauss-Newton iterations per round");
+  v.value("rounds", o.rounds, "solve, drop outliers, solve again ...");
+  v.value("huber_px", o.huber_px, "Huber threshold, px");
+  v.value("outlier_px", o.outlier_px, "dropped beyond this after a round, px");
+  v.value("min_depth_m", o.min_depth_m, "closer points are skipped, m");
+  v.value("min_observations", o.min_observations, "fewer inliers: refinement fails");
+  v.value("max_correction_m", o.max_correction_m, "refused beyond this from the initial pose, m");
+  v.value("max_correction_rad", o.max_correction_rad, "... or rotated more than this, rad");
 }
 
 template <typename V>
@@ -152,36 +155,36 @@ void visit(V& v, VoOptions& o) {
   v.section("matching", "descriptor matching for the initial guess", [&](auto& s) { visit(s, o.matching); });
   v.section("depth", "how depth is read at a keypoint", [&](auto& s) { visit(s, o.depth); });
   v.section("ransac", "3-point RANSAC + refit", [&](auto& s) { visit(s, o.ransac); });
-  v.value("pixel_sigma", o.pixel_sigma, Bounds::positive(), "keypoint noise entering the 3-D point sigma, px");
-  v.value("covariance_scale", o.covariance_scale, Bounds::positive(),
+  v.value("pixel_sigma", o.pixel_sigma, "keypoint noise entering the 3-D point sigma, px");
+  v.value("covariance_scale", o.covariance_scale,
           "variance factor on each frame-to-keyframe covariance (NEES-calibrated)");
   v.value("refine", o.refine, "reprojection refinement (frame_to_keyframe only)");
   v.section("refinement", "motion-only reprojection refinement", [&](auto& s) { visit(s, o.refinement); });
-  v.value("local_keyframes", o.local_keyframes, IntRange{1, 1000}, "keyframes nearest in pose used to refine");
-  v.value("guided_initial_radius_px", o.guided_initial_radius_px, Bounds::non_negative(),
+  v.value("local_keyframes", o.local_keyframes, "keyframes nearest in pose used to refine");
+  v.value("guided_initial_radius_px", o.guided_initial_radius_px,
           "initial match within this of the predicted projection, px (0 = full)");
-  v.value("guided_initial_min_inliers", o.guided_initial_min_inliers, IntRange{3, 1000000},
+  v.value("guided_initial_min_inliers", o.guided_initial_min_inliers,
           "... full matching below this many RANSAC inliers");
-  v.value("guided_radius_px", o.guided_radius_px, Bounds::positive(), "search radius around a projected point, px");
-  v.value("guided_ratio", o.guided_ratio, Bounds::open_closed(0.0, 1.0), "ratio test among those candidates");
-  v.value("guided_distance_factor", o.guided_distance_factor, Bounds::positive(),
+  v.value("guided_radius_px", o.guided_radius_px, "search radius around a projected point, px");
+  v.value("guided_ratio", o.guided_ratio, "ratio test among those candidates");
+  v.value("guided_distance_factor", o.guided_distance_factor,
           "and distance <= this x median inlier distance");
-  v.value("rotation_weight_m_per_rad", o.rotation_weight_m_per_rad, Bounds::non_negative(),
+  v.value("rotation_weight_m_per_rad", o.rotation_weight_m_per_rad,
           "pose distance = |dp| + w * angle");
-  v.value("keyframe_translation_m", o.keyframe_translation_m, Bounds::positive(),
+  v.value("keyframe_translation_m", o.keyframe_translation_m,
           "new keyframe when the nearest is farther, m ...");
-  v.value("keyframe_rotation_rad", o.keyframe_rotation_rad, Bounds::positive(), "... or rotated more, rad ...");
-  v.value("keyframe_min_inliers", o.keyframe_min_inliers, IntRange{0, 1000000}, "... or fewer inliers ...");
-  v.value("keyframe_min_inlier_ratio", o.keyframe_min_inlier_ratio, Bounds{0.0, 1.0, false, true},
+  v.value("keyframe_rotation_rad", o.keyframe_rotation_rad, "... or rotated more, rad ...");
+  v.value("keyframe_min_inliers", o.keyframe_min_inliers, "... or fewer inliers ...");
+  v.value("keyframe_min_inlier_ratio", o.keyframe_min_inlier_ratio,
           "... or inliers / its points below this");
-  v.value("max_keyframes", o.max_keyframes, IntRange{0, 100000000}, "0 = keep all");
+  v.value("max_keyframes", o.max_keyframes, "0 = keep all");
   v.value("constant_velocity_prediction", o.constant_velocity_prediction,
           "predict with the last motion to pick the keyframe");
-  v.value("restart_after_failures", o.restart_after_failures, IntRange{0, 1000000},
+  v.value("restart_after_failures", o.restart_after_failures,
           "lost: restart after this many failed frames in a row (0 = never) ...");
-  v.value("restart_after_s", o.restart_after_s, Bounds::non_negative(),
+  v.value("restart_after_s", o.restart_after_s,
           "... or a frame this long after the last good one, s (0 = never)");
-  v.value("restart_min_points", o.restart_min_points, IntRange{3, 1000000},
+  v.value("restart_min_points", o.restart_min_points,
           "a restarting frame needs this many points with depth");
 }
 
@@ -190,11 +193,11 @@ void visit(V& v, SinsOptions& o) {
   using G = SinsOptions::Gravity;
   v.value("gravity", o.gravity, EnumNames<G>{{{"constant", G::Constant}, {"normal", G::Normal}}},
           "constant | normal (Somigliana at latitude, height)");
-  v.value("gravity_mps2", o.gravity_mps2, Bounds{9.7, 9.9, true, true}, "|g| of the constant model, m/s^2");
+  v.value("gravity_mps2", o.gravity_mps2, "|g| of the constant model, m/s^2");
   v.value("earth_rate", o.earth_rate, "include Earth rotation (needs latitude, heading)");
-  v.value("latitude_deg", o.latitude_deg, Bounds::closed(-90.0, 90.0), "geodetic latitude, deg");
-  v.value("height_m", o.height_m, Bounds{-1e5, 1e5, true, true}, "ellipsoidal height of the world origin, m");
-  v.value("heading_deg", o.heading_deg, Bounds::closed(-360.0, 360.0), "true heading of world x, deg from north");
+  v.value("latitude_deg", o.latitude_deg, "geodetic latitude, deg");
+  v.value("height_m", o.height_m, "ellipsoidal height of the world origin, m");
+  v.value("heading_deg", o.heading_deg, "true heading of world x, deg from north");
   v.value("coning_sculling", o.coning_sculling, "false = first-order increments (comparison only)");
   // gyro_bias_tau_s / accel_bias_tau_s: not keys; the filter takes them from the imu section.
 }
@@ -205,9 +208,9 @@ void visit(V& v, FadingOptions& o) {
   v.value("mode", o.mode,
           named({M::Off, M::Single, M::PerGroup}),
           "off = plain EKF (same code) | single | group");
-  v.value("rho", o.rho, Bounds{0.0, 1.0, true, true}, "forgetting factor of V (0.95: ~20 epochs)");
-  v.value("beta", o.beta, Bounds::non_negative(), "softening factor on R in N = V - HQH' - beta R");
-  v.value("lambda_max", o.lambda_max, Bounds::at_least(1.0), "lambda clamped to [1, lambda_max]");
+  v.value("rho", o.rho, "forgetting factor of V (0.95: ~20 epochs)");
+  v.value("beta", o.beta, "softening factor on R in N = V - HQH' - beta R");
+  v.value("lambda_max", o.lambda_max, "lambda clamped to [1, lambda_max]");
   v.value("strong_tracking_memory", o.strong_tracking_memory, "classic (rho V + nu nu')/(1 + rho) (literature)");
 }
 
@@ -219,9 +222,9 @@ void visit(V& v, RobustOptions& o) {
   using W = RobustOptions::Weight;
   v.value("weight", o.weight, EnumNames<W>{{{"huber", W::Huber}, {"redescending", W::Redescending}}},
           "huber: R x sqrt(NIS / c) | redescending: R x NIS / c");
-  v.value("huber_probability", o.huber_probability, Bounds{0.5, 1.0, true, true},
+  v.value("huber_probability", o.huber_probability,
           "c = chi2(dof, p): above it R is down-weighted");
-  v.value("reject_probability", o.reject_probability, Bounds{0.5, 1.0, true, true},
+  v.value("reject_probability", o.reject_probability,
           "gross-outlier threshold chi2(dof, p)");
   v.value("allow_consecutive_rejections", o.allow_consecutive_rejections,
           "false: never reject two epochs in a row");
@@ -232,13 +235,13 @@ void visit(V& v, RobustOptions& o) {
 template <typename V>
 void visit(V& v, FilterOptions& o) {
   // imu: not a key here; the filter takes the pipeline's imu section.
-  v.value("gyro_noise_scale", o.gyro_noise_scale, Bounds::positive(), "x gyro white-noise density in Q");
-  v.value("accel_noise_scale", o.accel_noise_scale, Bounds::positive(), "x accel white-noise density in Q");
-  v.value("q_scale", o.q_scale, Bounds::positive(), "x the whole Q");
+  v.value("gyro_noise_scale", o.gyro_noise_scale, "x gyro white-noise density in Q");
+  v.value("accel_noise_scale", o.accel_noise_scale, "x accel white-noise density in Q");
+  v.value("q_scale", o.q_scale, "x the whole Q");
   v.section("sins", "strapdown mechanisation", [&](auto& s) { visit(s, o.sins); });
   v.section("fading", "adaptive fading factor", [&](auto& s) { visit(s, o.fading); });
   v.section("robust", "treatment of large-NIS epochs", [&](auto& s) { visit(s, o.robust); });
-  v.value("max_clones", o.max_clones, IntRange{1, 50}, "stochastic clones kept (relative coupling)");
+  v.value("max_clones", o.max_clones, "stochastic clones kept (relative coupling)");
 }
 
 template <typename V>
@@ -253,19 +256,19 @@ void visit(V& v, CouplingOptions& o) {
 
 template <typename V>
 void visit(V& v, StandstillOptions& o) {
-  v.value("window_s", o.window_s, Bounds::positive(), "sliding window, s");
-  v.value("gyro_std_max", o.gyro_std_max, Bounds::positive(), "rad/s, per-axis std over the window");
-  v.value("accel_std_max", o.accel_std_max, Bounds::positive(), "m/s^2, per-axis std over the window");
-  v.value("gravity_tolerance", o.gravity_tolerance, Bounds::positive(), "m/s^2, | |mean f| - g | below this");
-  v.value("gravity_mps2", o.gravity_mps2, Bounds::positive(), "m/s^2");
+  v.value("window_s", o.window_s, "sliding window, s");
+  v.value("gyro_std_max", o.gyro_std_max, "rad/s, per-axis std over the window");
+  v.value("accel_std_max", o.accel_std_max, "m/s^2, per-axis std over the window");
+  v.value("gravity_tolerance", o.gravity_tolerance, "m/s^2, | |mean f| - g | below this");
+  v.value("gravity_mps2", o.gravity_mps2, "m/s^2");
 }
 
 /// FusionOptions without filter and coupling, which are sections of their own.
 template <typename V>
 void visit_fusion_rest(V& v, FusionOptions& o) {
   v.value("zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");
-  v.value("zupt_sigma_mps", o.zupt_sigma_mps, Bounds::positive(), "sigma of the zero-velocity update per axis, m/s");
-  v.value("zupt_period_s", o.zupt_period_s, Bounds::non_negative(), "at most one zero-velocity update per period, s");
+  v.value("zupt_sigma_mps", o.zupt_sigma_mps, "sigma of the zero-velocity update per axis, m/s");
+  v.value("zupt_period_s", o.zupt_period_s, "at most one zero-velocity update per period, s");
   v.section("standstill", "the zero-velocity updates' standstill detector", [&](auto& s) { visit(s, o.standstill); });
   v.value("record_imu_rate", o.record_imu_rate, "keep the body pose after every IMU sample (fused.tum)");
   v.value("record_covariance", o.record_covariance, "keep the 15x15 posterior of every epoch (NEES studies)");
@@ -274,9 +277,9 @@ void visit_fusion_rest(V& v, FusionOptions& o) {
 template <typename V>
 void visit(V& v, AlignmentOptions& o) {
   v.section("standstill", "standstill detector", [&](auto& s) { visit(s, o.standstill); });
-  v.value("min_static_s", o.min_static_s, Bounds::positive(), "static window at least this long, s");
-  v.value("search_s", o.search_s, Bounds::positive(), "looked for within this span from the start, s");
-  v.value("yaw_rad", o.yaw_rad, Bounds::closed(-7.0, 7.0), "initial heading (unobservable when static), rad");
+  v.value("min_static_s", o.min_static_s, "static window at least this long, s");
+  v.value("search_s", o.search_s, "looked for within this span from the start, s");
+  v.value("yaw_rad", o.yaw_rad, "initial heading (unobservable when static), rad");
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -287,7 +290,11 @@ class Reader {
   explicit Reader(ConfigReader& r) : r_(r) {}
   void value(const char* key, double& x, const Bounds& b, const char*) { r_.get(key, x, b); }
   void value(const char* key, float& x, const Bounds& b, const char*) { r_.get(key, x, b); }
-  void value(const char* key, bool& x, const char*) { r_.get(key, x); }
+  /// A bool or a number of its type; the range is the struct's IsValid.
+  template <typename T>
+  void value(const char* key, T& x, const char*) {
+    r_.get(key, x);
+  }
   template <typename T>
   void value(const char* key, T& x, const IntRange& range, const char*) {
     r_.get(key, x, range.min, range.max);
@@ -311,11 +318,7 @@ template <typename T>
 void read_options(ConfigReader& r, T& options, const char* what) {
   Reader reader(r);
   visit(reader, options);
-  std::string why;
-  if (!options.IsValid(&why)) {
-    const std::string where = r.prefix().empty() ? std::string(what) : "section '" + r.prefix() + "'";
-    throw InputError(r.file(), r.line(""), "invalid " + where + ": " + why);
-  }
+  check_valid(r, options, r.prefix().empty() ? std::string(what) : "section '" + r.prefix() + "'");
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -358,6 +361,13 @@ class Writer {
   void value(const char* key, double x, const Bounds&, const char* c) { line(key, format_number(x), c); }
   void value(const char* key, float x, const Bounds&, const char* c) { line(key, format_number(x), c); }
   void value(const char* key, bool x, const char* c) { line(key, x ? "true" : "false", c); }
+  void value(const char* key, double x, const char* c) { line(key, format_number(x), c); }
+  void value(const char* key, float x, const char* c) { line(key, format_number(x), c); }
+  template <typename T>
+  void value(const char* key, T x, const char* c) {
+    static_assert(std::is_integral_v<T>, "numbers, bools and integers only");
+    line(key, std::to_string(x), c);
+  }
   template <typename T>
   void value(const char* key, T x, const IntRange&, const char* c) {
     line(key, std::to_string(x), c);

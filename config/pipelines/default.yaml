@@ -116,6 +116,8 @@ vo:                                           # visual odometry (frontend/visual
   restart_after_failures: 3                   # lost: restart after this many failed frames in a row (0 = never) ...
   restart_after_s: 2.0                        # ... or a frame this long after the last good one, s (0 = never)
   restart_min_points: 50                      # a restarting frame needs this many points with depth
+  relative_interval_s: 0.33                   # a relative motion for the filter once this long after the last one, s
+                                              # (30 Hz: every 10th frame; 0 = every frame)
 
 filter:                                       # error-state AFEKF (estimation/filter.h)
   gyro_noise_scale: 1.0                       # x gyro white-noise density in Q

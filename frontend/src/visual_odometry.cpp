@@ -46,6 +46,7 @@ bool VoOptions::IsValid(std::string* error) const {
       .integer("restart_after_failures", restart_after_failures, 0, 1000000)
       .number("restart_after_s", restart_after_s, Bounds::non_negative(), "0 = never")
       .integer("restart_min_points", restart_min_points, 3, 1000000)
+      .number("relative_interval_s", relative_interval_s, Bounds::non_negative(), "0 = every frame")
       .ok();
 }
 
@@ -171,6 +172,7 @@ VoFrameResult VisualOdometry::start_segment(Timestamp t, FeatureSet features, st
   res.link.cov_kf_c = cov_w;
   chain_.add(res.link, T_w_c_, cov_w);
   last_link_ = res.link;
+  relative_ref_ = {res.link, T_w_c_, t};
   st.keyframes_in_map = map_.size();
   res.stats = st;
   t_last_good_ = t;
@@ -391,15 +393,17 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   res.absolute.cov = cov;
   res.absolute.matches = st.matches;
   res.absolute.inliers = inliers;
-  res.has_relative = true;
-  res.relative.t_ref = t_last_good_;
-  res.relative.t_cur = t;
-  const Pose T_prev_cur = T_w_c_.inverse() * T_w_c;
-  res.relative.q = T_prev_cur.q;
-  res.relative.p = T_prev_cur.p;
-  res.relative.cov = chain_.relative_covariance(last_link_, res.link);
-  res.relative.matches = st.matches;
-  res.relative.inliers = inliers;
+  res.has_relative = (t - relative_ref_.t) * 1e-9 >= o.relative_interval_s - 1e-3;
+  if (res.has_relative) {
+    res.relative.t_ref = relative_ref_.t;
+    res.relative.t_cur = t;
+    const Pose T_ref_cur = relative_ref_.T_w_c.inverse() * T_w_c;
+    res.relative.q = T_ref_cur.q;
+    res.relative.p = T_ref_cur.p;
+    res.relative.cov = chain_.relative_covariance(relative_ref_.link, res.link);
+    res.relative.matches = st.matches;
+    res.relative.inliers = inliers;
+  }
 
   if (new_keyframe) {
     st.keyframe = true;
@@ -407,6 +411,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     chain_.add(res.link, T_w_c);
   }
   last_link_ = res.link;
+  if (res.has_relative) relative_ref_ = {res.link, T_w_c, t};
   T_w_c_prev_ = T_w_c_;
   T_w_c_ = T_w_c;
   t_last_good_ = t;

@@ -28,6 +28,7 @@
 #include "vinav/eval/run/fusion_run.h"
 #include "vinav/eval/run/vo_consistency.h"
 #include "vinav/eval/run/vo_run.h"
+#include "vinav/frontend/pose_chain.h"
 #include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/tum_trajectory.h"
 
@@ -263,8 +264,35 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   std::map<int, Timestamp> keyframe_t;
   for (const VoFrameResult& f : frames)
     if (f.ok() && f.link.becomes_keyframe >= 0) keyframe_t[f.link.becomes_keyframe] = f.t;
+  // VINAV_FUSION_REL_INTERVAL=T (a study of vo.relative_interval_s on cached VO runs, VINAV_FUSION_CACHE=1): the
+  // relative EKF is given the motion from the last frame it was given to the first good frame at least T s later
+  // (T_a⁻¹ T_b with the keyframe chain's covariance of that motion), rebuilt from each frame's chain link.
+  const char* interval_env = std::getenv("VINAV_FUSION_REL_INTERVAL");
+  const double interval_s = interval_env ? std::atof(interval_env) : 0.0;
+  KeyframeChain chain;
+  const VoFrameResult* ref = nullptr;
   for (const VoFrameResult& f : frames) {
-    if (v.coupling == CouplingOptions::Mode::Relative && keyframe_relative) {
+    if (v.coupling == CouplingOptions::Mode::Relative && interval_s > 0) {
+      if (!f.ok()) continue;
+      const Pose T_w_c(f.absolute.q, f.absolute.p);
+      if (f.link.becomes_keyframe >= 0) chain.add(f.link, T_w_c, f.absolute.cov);
+      if (!ref) {
+        m.push_back(f.absolute);  // the first frame: only a clone
+        ref = &f;
+      } else if (static_cast<double>(f.t - ref->t) >= (interval_s - 1e-3) * 1e9) {  // as the VO: 1 ms early counts
+        PoseMeasurement r = f.relative;
+        r.t_ref = ref->t;
+        r.t_cur = f.t;
+        const Pose T_ab = Pose(ref->absolute.q, ref->absolute.p).inverse() * T_w_c;
+        r.q = T_ab.q;
+        r.p = T_ab.p;
+        r.cov = chain.relative_covariance(ref->link, f.link);
+        m.push_back(r);
+        ref = &f;
+      } else {
+        continue;
+      }
+    } else if (v.coupling == CouplingOptions::Mode::Relative && keyframe_relative) {
       if (!f.ok()) continue;
       const auto k = keyframe_t.find(f.link.keyframe);
       if (f.link.keyframe < 0 || k == keyframe_t.end()) {

@@ -61,7 +61,9 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
   EXPECT_EQ(pairs, 20);
   EXPECT_LT(ate, 0.010) << "ATE " << ate;
   std::cout << "default VO on tum_fr1_xyz_20: ATE RMSE " << ate * 100 << " cm over " << pairs << " pairs\n";
-  // Per-frame contract: absolute stamps, relative motion consistent with consecutive absolute poses, finite PD cov.
+  // Per-frame contract: absolute stamps, finite PD cov; a relative motion from the last frame that emitted one, once
+  // relative_interval_s (0.33 s: every 10th frame at 30 Hz) has passed, consistent with the two absolute poses.
+  size_t ref = 0, emitted = 0, last_emitting = 0;
   for (size_t i = 0; i < r.results.size(); ++i) {
     const VoFrameResult& f = r.results[i];
     EXPECT_TRUE(f.absolute.is_absolute());
@@ -74,11 +76,18 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
       EXPECT_TRUE(f.stats.keyframe);
       continue;
     }
-    ASSERT_TRUE(f.has_relative);
-    EXPECT_EQ(f.relative.t_ref, r.results[i - 1].t);
-    const Pose prev(r.results[i - 1].absolute.q, r.results[i - 1].absolute.p), cur(f.absolute.q, f.absolute.p);
-    const Pose rel = prev.inverse() * cur;
-    EXPECT_LT((rel.p - f.relative.p).norm(), 1e-9);
+    const double since_ref_s = (f.t - r.results[ref].t) * 1e-9;
+    EXPECT_EQ(f.has_relative, since_ref_s >= 0.329) << "frame " << i << ", " << since_ref_s << " s after the last";
+    if (f.has_relative) {
+      EXPECT_EQ(f.relative.t_ref, r.results[ref].t);
+      const Pose prev(r.results[ref].absolute.q, r.results[ref].absolute.p), cur(f.absolute.q, f.absolute.p);
+      const Pose rel = prev.inverse() * cur;
+      EXPECT_LT((rel.p - f.relative.p).norm(), 1e-9);
+      EXPECT_TRUE(f.relative.cov.allFinite());
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(f.relative.cov).eigenvalues().minCoeff(), 0.0);
+      ref = last_emitting = i;
+      ++emitted;
+    }
     EXPECT_GT(f.stats.inliers, 30);
     EXPECT_TRUE(f.stats.refined);
     EXPECT_LT(f.stats.rmse_px, 2.5);
@@ -86,14 +95,13 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
     // never smaller than the keyframe's; the relative motion's covariance is not the absolute one re-expressed.
     ASSERT_GE(f.link.keyframe, 0);
     EXPECT_GE(f.absolute.cov.trace(), 0.999 * r.results[0].absolute.cov.trace());
-    EXPECT_TRUE(f.relative.cov.allFinite());
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(f.relative.cov).eigenvalues().minCoeff(), 0.0);
   }
+  EXPECT_EQ(emitted, 2u) << "the 20 frames span 0.74 s: motions 0 -> 9 (0.34 s) and 9 -> 17 (0.33 s)";
   // Uncertainty accumulates along the chain: the last frame is less certain than the second.
   auto position_variance = [](const Mat6& c) { return c.topLeftCorner<3, 3>().trace(); };
   const double last_abs = position_variance(r.results.back().absolute.cov);
   EXPECT_GT(last_abs, position_variance(r.results[1].absolute.cov));
-  EXPECT_LT(position_variance(r.results.back().relative.cov), last_abs);
+  EXPECT_LT(position_variance(r.results[last_emitting].relative.cov), last_abs);
 }
 
 TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {
@@ -108,7 +116,9 @@ TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {
 
 TEST_F(VoOnExcerpt, BlankImageAndMissingDepthFailWithReasonAndTheRunGoesOn) {
   FeatureOptions f;
-  VisualOdometry vo(fr1(), VoOptions{}, make_feature_extractor(f));
+  VoOptions every_frame;
+  every_frame.relative_interval_s = 0;  // a relative motion from every good frame: the one across the failures
+  VisualOdometry vo(fr1(), every_frame, make_feature_extractor(f));
   const auto& fr = ds_->frames;
   ASSERT_TRUE(vo.process(fr[0].t_rgb, load_rgb(fr[0]), load_depth(fr[0])).ok());
   const Pose after_first = vo.pose();
@@ -145,7 +155,9 @@ cv::Mat unrelated_image(int seed) {
 }
 
 TEST_F(VoOnExcerpt, LostTrackingAfterAGapRestartsANewSegmentAtTheLastPose) {
-  VisualOdometry vo(fr1(), VoOptions{}, make_feature_extractor(FeatureOptions{}));
+  VoOptions o;
+  o.relative_interval_s = 0;  // the first motion of the new segment comes 0.1 s after it
+  VisualOdometry vo(fr1(), o, make_feature_extractor(FeatureOptions{}));
   const auto& fr = ds_->frames;
   ASSERT_TRUE(vo.process(fr[0].t_rgb, load_rgb(fr[0]), load_depth(fr[0])).ok());
   ASSERT_TRUE(vo.process(fr[1].t_rgb, load_rgb(fr[1]), load_depth(fr[1])).ok());

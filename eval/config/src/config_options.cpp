@@ -186,6 +186,8 @@ void visit(V& v, VoOptions& o) {
           "... or a frame this long after the last good one, s (0 = never)");
   v.value("restart_min_points", o.restart_min_points,
           "a restarting frame needs this many points with depth");
+  v.value("relative_interval_s", o.relative_interval_s,
+          "a relative motion for the filter once this long after the last one, s (0 = every frame)");
 }
 
 template <typename V>

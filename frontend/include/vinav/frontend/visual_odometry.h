@@ -72,6 +72,11 @@ struct VoOptions {
   int restart_after_failures = 3;          ///< restart when this many frames in a row failed (0 = never) ...
   double restart_after_s = 2.0;            ///< ... or the frame comes this long after the last good one (0 = never)
   int restart_min_points = 50;             ///< a restarting frame needs this many keypoints with depth
+  /// A relative motion is emitted from the last frame that emitted one (or a segment's first frame) once this long
+  /// has passed (1 ms early counts: stamp jitter), so a 30 Hz camera gives one every 10th frame and 3 Hz or slower
+  /// every frame. Why: consecutive motions share a frame's error, which the filter takes as white; at 30 Hz that
+  /// error dwarfs the motion (README "Visual odometry fused with the IMU", the thinning table). 0 = every frame.
+  double relative_interval_s = 0.33;
   bool IsValid(std::string* error) const;
 };
 
@@ -97,8 +102,8 @@ struct VoFrameStats {
 struct VoFrameResult {
   Timestamp t = 0;
   PoseMeasurement absolute;   ///< T_w_c (t_ref == t_cur); when not Ok: the last good pose, with status/reason
-  bool has_relative = false;  ///< false for the first frame and for failed frames
-  PoseMeasurement relative;   ///< T_prev_cur from the previous good frame (t_ref) to this one
+  bool has_relative = false;  ///< false for a segment's first frame, failed frames and frames inside relative_interval_s
+  PoseMeasurement relative;   ///< T_ref_cur from the last frame that emitted one (t_ref; see relative_interval_s)
   VoFrameStats stats;
   ChainLink link;             ///< how the pose was measured (keyframe, T_kf_c and its covariance); see pose_chain.h
   bool ok() const { return absolute.ok(); }
@@ -145,6 +150,11 @@ class VisualOdometry {
   Pose T_w_c_;                 // last good pose
   Pose T_w_c_prev_;            // the good pose before it (for constant-velocity prediction)
   Timestamp t_last_good_ = 0;
+  struct RelativeReference {   // where the next relative motion starts (see VoOptions::relative_interval_s)
+    ChainLink link;
+    Pose T_w_c;
+    Timestamp t = 0;
+  } relative_ref_;
   int good_frames_ = 0;
   int failures_in_a_row_ = 0;
   int restarts_ = 0;

@@ -277,8 +277,8 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
       const Pose T_w_c(f.absolute.q, f.absolute.p);
       if (f.link.becomes_keyframe >= 0) chain.add(f.link, T_w_c, f.absolute.cov);
       if (!ref) {
-        m.push_back(f.absolute);  // the first frame: only a clone
-        ref = &f;
+        ref = &f;  // as the VO: the first frame gives no motion (and the filter no clone)
+        continue;
       } else if (static_cast<double>(f.t - ref->t) >= (interval_s - 1e-3) * 1e9) {  // as the VO: 1 ms early counts
         PoseMeasurement r = f.relative;
         r.t_ref = ref->t;

@@ -495,7 +495,10 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
     return o;
   }
   const RunConfig cfg = fusion_config(in, v);
-  const std::vector<PoseMeasurement> all = vo.relative_measurements();
+  // What `vinav run` gives the filter: the absolute poses to an absolute coupling, the relative motions otherwise.
+  const std::vector<PoseMeasurement> all = v.coupling == CouplingOptions::Mode::Absolute
+                                               ? vo.absolute_measurements()
+                                               : vo.relative_measurements();
   std::vector<PoseMeasurement> before;
   for (const PoseMeasurement& m : all)
     if (m.t_cur < t0) before.push_back(m);
@@ -552,10 +555,14 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   // 1 Hz (the paper's rate): 5 s of the polygon, default coupling (auto: relative).
   const OutageResult slow =
       outage_case({"polygon", 1, 1}, {20.0, 25.0}, {"EKF auto", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off});
-  // 30 Hz: 5 s of the 15 s polygon, absolute coupling (README: the better one at 30 Hz).
+  // 30 Hz: 5 s of the 15 s polygon, default coupling (auto: relative, one motion per 0.33 s) and absolute.
   const OutageResult fast = outage_case({"polygon", 30, 1}, {5.0, 10.0},
-                                        {"EKF abs", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off});
-  for (const auto& [name, o] : {std::pair<const char*, OutageResult>{"1 Hz", slow}, {"30 Hz", fast}}) {
+                                        {"EKF auto", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off});
+  const OutageResult fast_abs = outage_case({"polygon", 30, 1}, {5.0, 10.0},
+                                            {"EKF abs", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off});
+  for (const auto& [name, o] : {std::pair<const char*, OutageResult>{"1 Hz", slow},
+                                {"30 Hz", fast},
+                                {"30 Hz absolute", fast_abs}}) {
     std::printf("CLAIM outage %s: after it the VO %s and tracks %d of %d frames; the filter bridges 5 s on the "
                 "IMU with a max error of %.1f cm; at the first frame after it %.1f cm (target <= 5 cm %s); from there "
                 "to the end the fused error stays at most %.1f cm against %.1f cm on the IMU alone\n",
@@ -568,12 +575,14 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   // 1 Hz: the camera is far from every keyframe after 6 s, the VO restarts (without the restart it tracked 0 of 22
   // frames and the estimate coasted on the IMU to the end). 30 Hz: the 15 s polygon stays in view of its keyframes,
   // the VO re-localises. Bounds at the measured figures (1 Hz: 32.6 cm in the outage, 46.6 cm at the first frame
-  // after it; 30 Hz: 36.8 and 23.4 cm).
+  // after it; 30 Hz default: 27.9 and 28.3 cm; 30 Hz absolute: 19.2 and 13.3 cm).
   EXPECT_GE(slow.restarts, 1);
   EXPECT_LT(slow.during_max, 0.40);
   EXPECT_LT(slow.fused_first, 0.55);
-  EXPECT_LT(fast.during_max, 0.45);
-  EXPECT_LT(fast.fused_first, 0.30);
+  EXPECT_LT(fast.during_max, 0.33);
+  EXPECT_LT(fast.fused_first, 0.34);
+  EXPECT_LT(fast_abs.during_max, 0.23);
+  EXPECT_LT(fast_abs.fused_first, 0.16);
 }
 
 }  // namespace

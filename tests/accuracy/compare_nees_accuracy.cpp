@@ -71,14 +71,15 @@ TEST(CompareNees, EurocFilterAgainstTheBatch) {
               e[0].pose, e[1].pose, e[2].pose, e[0].position, e[1].position, e[2].position, e[0].attitude,
               e[1].attitude, e[2].attitude, e[0].full, e[1].full, e[2].full, d[0].pose, d[1].pose, d[2].pose);
   for (int s = 0; s < 3; ++s) {
-    // Measured 6.78 / 7.89 / 7.47 (89-95 % inside); position 2.55-2.88; attitude 4.26-5.03; 15-D 37.2-37.8.
+    // Measured 6.89 / 8.01 / 7.52 (87-93 % inside); position 2.55-2.87; attitude 4.38-5.17; 15-D 20.2-21.7 (37.2-37.8
+    // with the batch's first-order bias correction only, repreintegration_passes = 0).
     EXPECT_GT(e[s].pose, 6.0);
     EXPECT_LT(e[s].pose, 8.5);
     EXPECT_GT(e[s].pose_inside, 0.85);
     EXPECT_LT(e[s].position, 3.5);
     EXPECT_GT(e[s].attitude, 3.9);
-    EXPECT_GT(e[s].full, 25.0);
-    // Measured 21.9 / 23.1 / 23.5: over-confident, as the NIS of 12.6.
+    EXPECT_GT(e[s].full, 17.5);
+    // Measured 22.2 / 23.3 / 23.6: over-confident, as the NIS of 12.6.
     EXPECT_GT(d[s].pose, 15.0);
     EXPECT_GT(d[s].pose, 2 * e[s].pose);
   }

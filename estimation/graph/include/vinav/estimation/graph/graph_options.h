@@ -28,10 +28,10 @@ struct GraphOptions {
   double td_sigma_s = 0.02;
   double td_bound_s = 0.1;
   /// Batch: after the solve, rebuild every IMU factor preintegrated at the solved biases and solve again, this many
-  /// times (0: the first-order bias correction only). For starts far from the true biases: with the Xsens initial
-  /// bias σ (0.01 rad/s, 0.1 m/s²) the first-order correction leaves the batch over-confident in b_a
-  /// (graph_nees_accuracy).
-  int repreintegration_passes = 0;
+  /// times (0: the first-order bias correction only). Why 1: with the Xsens initial bias σ (0.01 rad/s, 0.1 m/s²)
+  /// the first-order correction leaves the batch over-confident in b_a (15-D NEES 117.7 against 16.4 with one pass,
+  /// graph_nees_accuracy); accuracy does not move (graph_accuracy), the second solve takes 2-3 iterations.
+  int repreintegration_passes = 1;
   /// Batch: also the marginal covariance of every keyframe (BatchOutput::covariances; keyframe_covariance.h).
   bool keyframe_covariances = false;
   int min_absolute_measurements = 2;   ///< fewer (and no relative ones): reported as degenerate, not solved

@@ -393,7 +393,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   res.absolute.cov = cov;
   res.absolute.matches = st.matches;
   res.absolute.inliers = inliers;
-  res.has_relative = (t - relative_ref_.t) * 1e-9 >= o.relative_interval_s - 1e-3;
+  res.has_relative = relative_motion_due(relative_ref_.t, t, o.relative_interval_s);
   if (res.has_relative) {
     res.relative.t_ref = relative_ref_.t;
     res.relative.t_cur = t;

@@ -279,7 +279,7 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
       if (!ref) {
         ref = &f;  // as the VO: the first frame gives no motion (and the filter no clone)
         continue;
-      } else if (static_cast<double>(f.t - ref->t) >= (interval_s - 1e-3) * 1e9) {  // as the VO: 1 ms early counts
+      } else if (relative_motion_due(ref->t, f.t, interval_s)) {  // the VO's own rule
         PoseMeasurement r = f.relative;
         r.t_ref = ref->t;
         r.t_cur = f.t;

@@ -80,6 +80,12 @@ struct VoOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// Whether a relative motion is due at t after the last one at t_ref (VoOptions::relative_interval_s; 1 ms early
+/// counts, so that a rate dividing the interval is not pushed a frame further by stamp jitter).
+inline bool relative_motion_due(Timestamp t_ref, Timestamp t, double relative_interval_s) {
+  return (t - t_ref) * 1e-9 >= relative_interval_s - 1e-3;
+}
+
 /// What one frame cost and produced (frames.csv, summary.json).
 struct VoFrameStats {
   int keypoints = 0, keypoints_with_depth = 0;

@@ -10,7 +10,7 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "vinav/estimation/chi2.h"
+#include "vinav/estimation/nees.h"
 
 namespace vinav::slam2d {
 
@@ -249,8 +249,9 @@ MonteCarloResult run_monte_carlo(const World& world, const SimOptions& sim, cons
     }
     out.landmark_rmse = lm_n > 0 ? std::sqrt(lm_sq / lm_n) : 0.0;
     out.mean_nis_per_dof = nis_dof > 0 ? nis / nis_dof : 0.0;
-    out.nees_lower = chi2_quantile(0.025, 3.0 * ok) / ok;
-    out.nees_upper = chi2_quantile(0.975, 3.0 * ok) / ok;
+    const Chi2Band band = chi2_band_of_mean(3, ok);
+    out.nees_lower = band.lo;
+    out.nees_upper = band.hi;
 
     // Consistency overall and per pass.
     auto summarise = [&](int pass) {

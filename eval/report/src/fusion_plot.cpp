@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vinav/eval/report/plot_canvas.h"
-#include "vinav/estimation/chi2.h"
+#include "vinav/estimation/nees.h"
 #include "vinav/eval/report/fusion_plot.h"
 
 namespace vinav {
@@ -30,7 +30,8 @@ void plot_filter_epochs(const std::filesystem::path& png, const std::vector<Epoc
   cv::Mat img(40 + 3 * panel_h + 2 * gap + 90, width, CV_8UC3, cv::Scalar(255, 255, 255));
 
   // 1. NIS, log scale, with the 95 % band of χ²(dof).
-  const double lo = chi2_quantile(0.025, dof), hi = chi2_quantile(0.975, dof);
+  const Chi2Band band = chi2_band_of_mean(dof);
+  const double lo = band.lo, hi = band.hi;
   double nis_min = lo, nis_max = hi;
   for (const EpochReport& r : epochs)
     if (r.dof > 0 && std::isfinite(r.nis) && r.nis > 0) nis_min = std::min(nis_min, r.nis), nis_max = std::max(nis_max, r.nis);

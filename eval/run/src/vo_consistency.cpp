@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "vinav/estimation/chi2.h"
+#include "vinav/estimation/nees.h"
 #include "vinav/sensors/interpolation.h"
 
 namespace vinav {
@@ -14,11 +14,11 @@ NeesStats nees_stats(std::vector<double> nees, int dof) {
   NeesStats s;
   s.samples = static_cast<int>(nees.size());
   if (nees.empty()) return s;
-  const double lo = chi2_quantile(0.025, dof), hi = chi2_quantile(0.975, dof);
+  const Chi2Band band = chi2_band_of_mean(dof);
   for (double v : nees) {
     s.mean += v;
-    s.inside_band += (v >= lo && v <= hi) ? 1 : 0;
-    s.above_band += v > hi ? 1 : 0;
+    s.inside_band += band.contains(v) ? 1 : 0;
+    s.above_band += v > band.hi ? 1 : 0;
   }
   s.mean /= s.samples;
   s.inside_band /= s.samples;

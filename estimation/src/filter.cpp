@@ -121,12 +121,6 @@ EpochReport::CovarianceStatus StateCovariance::symmetrize_and_check() {
 // ErrorStateFilter
 
 namespace {
-SinsOptions with_bias_model(SinsOptions s, const ImuNoiseParams& imu) {
-  s.gyro_bias_tau_s = imu.gyro_bias_tau;
-  s.accel_bias_tau_s = imu.accel_bias_tau;
-  return s;
-}
-
 // The down-weighting of an epoch with NIS above c (1 below it); see RobustOptions.
 double robust_weight(const RobustOptions& o, double nis, double c) {
   if (!(nis > c)) return 1.0;

@@ -55,6 +55,12 @@ Vec3 earth_rate_in_world(const SinsOptions& o) {
               kOmega * std::sin(lat));
 }
 
+SinsOptions with_bias_model(SinsOptions s, const ImuNoiseParams& imu) {
+  s.gyro_bias_tau_s = imu.gyro_bias_tau;
+  s.accel_bias_tau_s = imu.accel_bias_tau;
+  return s;
+}
+
 Sins::Sins(SinsOptions options) : options_(options), omega_ie_(earth_rate_in_world(options)) {}
 
 Vec3 Sins::gravity(const Vec3& p) const {
@@ -107,8 +113,8 @@ void Sins::step(NavState& x, const ImuSample& a, const ImuSample& b, PhiStep* ph
     F.pphi = 0.5 * h * F.vphi;
     F.pbg = 0.5 * h * F.vbg;
     F.pba = 0.5 * h * F.vba;
-    F.fg = options_.gyro_bias_tau_s > 0 ? std::exp(-h / options_.gyro_bias_tau_s) : 1.0;
-    F.fa = options_.accel_bias_tau_s > 0 ? std::exp(-h / options_.accel_bias_tau_s) : 1.0;
+    F.fg = ProcessNoise::bias_decay(options_.gyro_bias_tau_s, h);
+    F.fa = ProcessNoise::bias_decay(options_.accel_bias_tau_s, h);
   }
 
   const Vec3 v_new = x.v + Ra * dv + (g - 2.0 * omega_ie_.cross(x.v)) * h;
@@ -118,8 +124,8 @@ void Sins::step(NavState& x, const ImuSample& a, const ImuSample& b, PhiStep* ph
     x.q = (so3_exp(-omega_ie_ * h) * x.q * q_step).normalized();
   else
     x.q = (x.q * q_step).normalized();
-  if (options_.gyro_bias_tau_s > 0) x.bg *= std::exp(-h / options_.gyro_bias_tau_s);
-  if (options_.accel_bias_tau_s > 0) x.ba *= std::exp(-h / options_.accel_bias_tau_s);
+  if (options_.gyro_bias_tau_s > 0) x.bg *= ProcessNoise::bias_decay(options_.gyro_bias_tau_s, h);
+  if (options_.accel_bias_tau_s > 0) x.ba *= ProcessNoise::bias_decay(options_.accel_bias_tau_s, h);
   x.t = b.t;
 }
 
@@ -171,10 +177,8 @@ void ProcessNoise::add_step(double h, Mat15& Q) const {
     Q(kDv + i, kDp + i) += 0.5 * h * qv;
     Q(kDp + i, kDp + i) += 0.25 * h * h * qv;
     Q(kPhi + i, kPhi + i) += gyro_var_rate * h;
-    Q(kBg + i, kBg + i) += bg_tau > 0 ? 0.5 * bg_var_rate * bg_tau * (1.0 - std::exp(-2.0 * h / bg_tau))
-                                      : bg_var_rate * h;
-    Q(kBa + i, kBa + i) += ba_tau > 0 ? 0.5 * ba_var_rate * ba_tau * (1.0 - std::exp(-2.0 * h / ba_tau))
-                                      : ba_var_rate * h;
+    Q(kBg + i, kBg + i) += bias_variance(bg_var_rate, bg_tau, h);
+    Q(kBa + i, kBa + i) += bias_variance(ba_var_rate, ba_tau, h);
   }
 }
 

@@ -42,7 +42,7 @@ TEST(Factors, JacobiansInTheVinavErrorStateMatchNumericOnes) {
   const std::vector<Factor> factors = {
       imu_factor(0, 1, pre, ImuJacobians::Analytic),
       imu_factor(0, 1, pre, ImuJacobians::Autodiff),
-      bias_walk_factor(0, 1, pre.dt(), noise),
+      bias_factor(0, 1, pre.dt(), noise),
       linear_prior_factor(1, w.truth[100], A, Eigen::VectorXd::Random(9)),
       gaussian_prior_factor(0, w.truth[0], start_cov()),
       absolute_pose_factor(1, w.truth[100].pose().boxplus(Vec6::Constant(0.01)), cov, 0.0),
@@ -68,7 +68,7 @@ TEST(Factors, RejectCovariancesThatAreNotPositiveDefinite) {
   Mat6 nan = Mat6::Identity();
   nan(1, 1) = NAN;
   EXPECT_THROW(relative_pose_factor(0, 1, Pose(), nan, 0.0), std::invalid_argument);
-  EXPECT_THROW(bias_walk_factor(0, 1, 0.0, test::test_noise()), std::invalid_argument);
+  EXPECT_THROW(bias_factor(0, 1, 0.0, test::test_noise()), std::invalid_argument);
 }
 
 TEST(BatchSmoother, NoiseFreeRecoversTheTruthFromAPerturbedStart) {
@@ -257,7 +257,7 @@ TEST(GraphOptions, ValidationNamesTheKey) {
   EXPECT_TRUE(ok.IsValid(&why)) << why;
   test::expect_options_validation<GraphOptions>({
       {"earth_rate", [](GraphOptions& o) { o.sins.earth_rate = true; }},
-      {"tau", [](GraphOptions& o) { o.imu.gyro_bias_tau = 10; }},
+      {"tau", [](GraphOptions& o) { o.sins.gyro_bias_tau_s = 10; }},
       {"keyframe_period_s", [](GraphOptions& o) { o.keyframe_period_s = 0.001; }},
       {"huber_probability", [](GraphOptions& o) { o.huber_probability = 1.5; }},
       {"gyro_noise_scale", [](GraphOptions& o) { o.gyro_noise_scale = 0; }},

@@ -75,9 +75,9 @@ struct World {
   }
 };
 
-/// The SINS from x over every sample: the state after each (the truth of an exact log).
-inline std::vector<NavState> sins_truth(const std::vector<ImuSample>& imu, NavState x) {
-  const Sins sins;
+/// The SINS from x over every sample: the state after each (the truth of an exact log); `sins` sets the bias model.
+inline std::vector<NavState> sins_truth(const std::vector<ImuSample>& imu, NavState x, const SinsOptions& options = {}) {
+  const Sins sins(options);
   std::vector<NavState> truth = {x};
   for (size_t k = 1; k < imu.size(); ++k) {
     sins.step(x, imu[k - 1], imu[k]);
@@ -86,11 +86,11 @@ inline std::vector<NavState> sins_truth(const std::vector<ImuSample>& imu, NavSt
   return truth;
 }
 
-inline World make_world(double seconds) {
+inline World make_world(double seconds, const SinsOptions& sins = {}) {
   World w;
   w.imu = smooth_imu(static_cast<int>(seconds * 200));
   NavState x = some_state(w.imu.front().t);
-  w.truth = sins_truth(w.imu, x);
+  w.truth = sins_truth(w.imu, x, sins);
   return w;
 }
 

@@ -132,9 +132,8 @@ TEST(Preintegration, RejectsUncoveredIntervalsAndUnsupportedModels) {
   EXPECT_FALSE(ImuPreintegration::IsSupported(earth, q, &why));
   EXPECT_NE(why.find("earth_rate"), std::string::npos);
   ProcessNoise gm = q;
-  gm.bg_tau = 100;
-  EXPECT_FALSE(ImuPreintegration::IsSupported(o, gm, &why));
-  EXPECT_NE(why.find("tau"), std::string::npos);
+  gm.bg_tau = 100;  // Gauss-Markov biases are modelled (bias_model_test.cpp)
+  EXPECT_TRUE(ImuPreintegration::IsSupported(o, gm, &why)) << why;
 }
 
 }  // namespace

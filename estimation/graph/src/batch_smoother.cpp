@@ -68,7 +68,7 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
     out.covariances = std::move(c.P);
     out.covariance_message = c.message;
   }
-  out.body = imu_rate_trajectory(imu, out.keyframes, o.sins, true,
+  out.body = imu_rate_trajectory(imu, out.keyframes, o.bias_sins(), true,
                                  o.estimate_gravity_direction ? &out.gravity : nullptr, imu.back().t);
   return out;
 }

@@ -17,13 +17,14 @@ using graph_detail::quat_log;
 using graph_detail::V3;
 using graph_detail::vec3;
 
-struct BiasWalkCost {
-  double wg, wa;  // 1/σ over the interval
+// r = [w_g (b_g,j − f_g b_g,i); w_a (b_a,j − f_a b_a,i)]: f the bias decay over the interval (1: random walk), w 1/σ.
+struct BiasCost {
+  double wg, wa, fg, fa;
   template <typename X>
   bool operator()(const X* bg_i, const X* ba_i, const X* bg_j, const X* ba_j, X* r) const {
     for (int n = 0; n < 3; ++n) {
-      r[n] = X(wg) * (bg_j[n] - bg_i[n]);
-      r[3 + n] = X(wa) * (ba_j[n] - ba_i[n]);
+      r[n] = X(wg) * (bg_j[n] - X(fg) * bg_i[n]);
+      r[3 + n] = X(wa) * (ba_j[n] - X(fa) * ba_i[n]);
     }
     return true;
   }
@@ -204,13 +205,16 @@ Eigen::MatrixXd sqrt_information(const Eigen::MatrixXd& covariance) {
   return llt.matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
 }
 
-Factor bias_walk_factor(std::int64_t i, std::int64_t j, double dt_s, const ProcessNoise& noise) {
-  if (!(dt_s > 0) || !(noise.bg_var_rate > 0) || !(noise.ba_var_rate > 0))
-    throw std::invalid_argument("bias walk factor needs dt > 0 and positive bias random walks");
-  auto* c = new BiasWalkCost{1.0 / std::sqrt(noise.bg_var_rate * dt_s), 1.0 / std::sqrt(noise.ba_var_rate * dt_s)};
+Factor bias_factor(std::int64_t i, std::int64_t j, double dt_s, const ProcessNoise& noise) {
+  if (!(dt_s > 0) || !(noise.bg_var_rate > 0) || !(noise.ba_var_rate > 0) || !(noise.bg_tau >= 0) ||
+      !(noise.ba_tau >= 0))
+    throw std::invalid_argument("bias factor needs dt > 0, positive bias densities and bias tau >= 0");
+  auto* c = new BiasCost{1.0 / std::sqrt(ProcessNoise::bias_variance(noise.bg_var_rate, noise.bg_tau, dt_s)),
+                         1.0 / std::sqrt(ProcessNoise::bias_variance(noise.ba_var_rate, noise.ba_tau, dt_s)),
+                         ProcessNoise::bias_decay(noise.bg_tau, dt_s), ProcessNoise::bias_decay(noise.ba_tau, dt_s)};
   Factor f;
-  f.kind = Factor::Kind::BiasWalk;
-  f.cost.reset(new ceres::AutoDiffCostFunction<BiasWalkCost, 6, 3, 3, 3, 3>(c));
+  f.kind = Factor::Kind::Bias;
+  f.cost.reset(new ceres::AutoDiffCostFunction<BiasCost, 6, 3, 3, 3, 3>(c));
   f.blocks = {{i, KeyframeBlock::GyroBias}, {i, KeyframeBlock::AccelBias}, {j, KeyframeBlock::GyroBias},
               {j, KeyframeBlock::AccelBias}};
   return f;

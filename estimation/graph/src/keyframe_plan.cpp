@@ -23,7 +23,7 @@ bool GraphOptions::IsValid(std::string* error) const {
     return false;
   }
   if (!(imu.gyro_random_walk > 0) || !(imu.accel_random_walk > 0))
-    return fail("graph needs imu gyro_random_walk and accel_random_walk > 0 (the bias-walk factors)");
+    return fail("graph needs imu gyro_random_walk and accel_random_walk > 0 (the bias factors)");
   if (!(keyframe_period_s >= 0)) return fail("graph keyframe_period_s must be >= 0");
   if (!(min_keyframe_gap_s > 0)) return fail("graph min_keyframe_gap_s must be > 0");
   if (keyframe_period_s > 0 && keyframe_period_s < 2 * min_keyframe_gap_s)
@@ -149,7 +149,7 @@ std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, 
   const std::int64_t i = graph.last_id();
   const NavState xi = graph.keyframe(i).state();
   const ProcessNoise noise = o.noise();
-  const ImuPreintegration pre = preintegrate(imu, xi.t, pk.t, o.sins, noise, xi.bg, xi.ba);
+  const ImuPreintegration pre = preintegrate(imu, xi.t, pk.t, o.bias_sins(), noise, xi.bg, xi.ba);
   NavState xj = pre.predict(xi);
   for (const BodyPoseMeasurement& m : pk.measurements)
     if (pose_from_fix && m.absolute()) {
@@ -159,7 +159,7 @@ std::int64_t add_planned_keyframe(FactorGraph& graph, const KeyframePlan& plan, 
   xj.t = pk.t;
   const std::int64_t j = graph.add_keyframe(xj);
   graph.add_factor(imu_factor(i, j, pre, o.imu_jacobians));
-  graph.add_factor(bias_walk_factor(i, j, pre.dt(), noise));
+  graph.add_factor(bias_factor(i, j, pre.dt(), noise));
   const double huber = o.huber_sigma();
   const Timestamp gap = static_cast<Timestamp>(std::llround(o.min_keyframe_gap_s * 1e9));
   for (const BodyPoseMeasurement& m : pk.measurements) {

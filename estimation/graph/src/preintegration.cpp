@@ -9,10 +9,13 @@
 namespace vinav {
 namespace {
 
-// The integrator of the deltas: the user's discretisation, constant gravity (removed afterwards), no Earth rate.
-SinsOptions delta_options(SinsOptions o) {
+// The integrator of the deltas: the user's discretisation, constant gravity (removed afterwards), no Earth rate, and
+// the noise model's bias correlation times, so that the deltas see the bias decay within the interval as the SINS does.
+SinsOptions delta_options(SinsOptions o, const ProcessNoise& noise) {
   o.gravity = SinsOptions::Gravity::Constant;
   o.earth_rate = false;
+  o.gyro_bias_tau_s = noise.bg_tau;
+  o.accel_bias_tau_s = noise.ba_tau;
   return o;
 }
 
@@ -24,15 +27,17 @@ bool ImuPreintegration::IsSupported(const SinsOptions& sins, const ProcessNoise&
     return false;
   };
   if (sins.earth_rate) return fail("preintegration does not model the Earth rate (sins earth_rate must be off)");
-  if (sins.gyro_bias_tau_s > 0 || sins.accel_bias_tau_s > 0 || noise.bg_tau > 0 || noise.ba_tau > 0)
-    return fail("preintegration needs random-walk biases (bias tau must be 0)");
+  // The SINS' own τ is 0 unless a caller set the IMU model's (with_bias_model); any other value is a second model.
+  if ((sins.gyro_bias_tau_s > 0 && sins.gyro_bias_tau_s != noise.bg_tau) ||
+      (sins.accel_bias_tau_s > 0 && sins.accel_bias_tau_s != noise.ba_tau))
+    return fail("the SINS bias tau differs from the IMU noise model's gyro_bias_tau / accel_bias_tau");
   return true;
 }
 
 ImuPreintegration::ImuPreintegration(const SinsOptions& sins, const ProcessNoise& noise, const ImuSample& first,
                                      const Vec3& bg, const Vec3& ba)
-    : sins_(delta_options(sins)), noise_(noise), t_start_(first.t), last_(first), bg_(bg), ba_(ba) {
-  noise_.bg_var_rate = 0.0;  // the bias random walk is the BiasWalk factor's
+    : sins_(delta_options(sins, noise)), noise_(noise), t_start_(first.t), last_(first), bg_(bg), ba_(ba) {
+  noise_.bg_var_rate = 0.0;  // the bias process noise is the bias factor's
   noise_.ba_var_rate = 0.0;
   g0_ = sins_.gravity(Vec3::Zero());
   delta_.t = first.t;
@@ -72,6 +77,8 @@ NavState ImuPreintegration::predict(const NavState& x_i) const {
   x.q = (x_i.q * dq).normalized();
   x.v = x_i.v + g * dt_ + x_i.q * dv;
   x.p = x_i.p + x_i.v * dt_ + 0.5 * g * dt_ * dt_ + x_i.q * dp;
+  x.bg = ProcessNoise::bias_decay(noise_.bg_tau, dt_) * x_i.bg;  // the bias factor's mean (1 for a random walk)
+  x.ba = ProcessNoise::bias_decay(noise_.ba_tau, dt_) * x_i.ba;
   return x;
 }
 

@@ -65,8 +65,8 @@ WindowOutput run_window(const std::vector<ImuSample>& imu, const std::vector<Pos
   out.td_sigma_s = window.last_report().td_sigma_s;
   window.flush();
   out.lag = window.left();
-  out.body = imu_rate_trajectory(imu, out.newest, o.sins, false, nullptr, imu.back().t);
-  out.body_lag = imu_rate_trajectory(imu, out.lag, o.sins, true, nullptr, imu.back().t);
+  out.body = imu_rate_trajectory(imu, out.newest, o.bias_sins(), false, nullptr, imu.back().t);
+  out.body_lag = imu_rate_trajectory(imu, out.lag, o.bias_sins(), true, nullptr, imu.back().t);
   out.ok = true;
   return out;
 }

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 #include "vinav/sensors/geometry.h"
@@ -62,6 +63,9 @@ struct SinsOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// The SINS options with the IMU model's bias correlation times (the filter's and the graph's one bias model).
+SinsOptions with_bias_model(SinsOptions sins, const ImuNoiseParams& imu);
+
 /// Somigliana normal gravity (m/s², positive) at geodetic latitude and ellipsoidal height (free-air correction).
 double normal_gravity(double latitude_deg, double height_m);
 /// Earth rate ω_ie in W (x = heading_deg from north, clockwise; z up) for the options (zero unless earth_rate).
@@ -86,6 +90,13 @@ struct ProcessNoise {
   double bg_var_rate = 0, ba_var_rate = 0;       ///< random-walk density²
   double bg_tau = 0, ba_tau = 0;                 ///< 0 = random walk
   static ProcessNoise from(const ImuNoiseParams& imu, double gyro_scale = 1.0, double accel_scale = 1.0);
+  /// The bias model over an interval h: b(t+h) = decay·b(t) + w, w ~ N(0, variance) per axis. Random walk (τ = 0):
+  /// decay 1, variance q·h. First-order Gauss-Markov: decay e^{−h/τ}, variance σ_ss²(1 − e^{−2h/τ}) with the
+  /// steady-state σ_ss² = q·τ/2 (q: the driving density², *_var_rate); τ → ∞ tends to the random walk.
+  static double bias_decay(double tau, double h) { return tau > 0 ? std::exp(-h / tau) : 1.0; }
+  static double bias_variance(double var_rate, double tau, double h) {
+    return tau > 0 ? 0.5 * var_rate * tau * -std::expm1(-2.0 * h / tau) : var_rate * h;
+  }
   /// Q_acc ← Q_acc + Q_i(h) (added after Φ_i Q_acc Φ_iᵀ).
   void add_step(double h, Mat15& Q) const;
 };

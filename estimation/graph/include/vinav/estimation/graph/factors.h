@@ -3,7 +3,9 @@
 // Residuals, in the vinav convention (z = h(x) ⊞ n, n ~ N(0, Σ); r = S·n with SᵀS = Σ⁻¹):
 //   IMU (i, j, g):     [R_iᵀ(p_j − p_i − v_i T − ½gT²) − Δp(b_i);  R_iᵀ(v_j − v_i − gT) − Δv(b_i);
 //                       Log(ΔR(b_i)ᵀ R_iᵀ R_j)],   Σ = the preintegration's 9×9 covariance
-//   bias walk (i, j):  [b_g,j − b_g,i;  b_a,j − b_a,i],   Σ = diag(σ_gw², σ_aw²)·T
+//   bias (i, j):       [b_g,j − f_g b_g,i;  b_a,j − f_a b_a,i]: random walk f = 1, Σ = diag(σ_gw², σ_aw²)·T;
+//                      first-order Gauss-Markov (the IMU config's τ > 0, the filter's model) f = e^{−T/τ},
+//                      Σ = σ_ss²(1 − e^{−2T/τ}) per axis, σ_ss² = σ_w² τ/2 (ProcessNoise::bias_decay, bias_variance)
 //   linear prior (k):  A·(x̄ ⊟ x) + b  (15; x̄ ⊟ x = NavState::boxminus; A = Σ^{-½} for a Gaussian prior)
 //   absolute pose (k): [p_z − p;  Log(Rᵀ R_z)]  for a measured T_w_b (fixes, or VO in the paper's absolute mode)
 //   relative pose:     [p_z − R_iᵀ(p_j − p_i);  Log((R_iᵀR_j)ᵀ R_z)]  for a measured T_bi_bj (VO between keyframes)
@@ -38,7 +40,7 @@ struct FactorBlock {
 };
 
 struct Factor {
-  enum class Kind { Imu, BiasWalk, Prior, AbsolutePose, RelativePose, TimeOffsetPrior };
+  enum class Kind { Imu, Bias, Prior, AbsolutePose, RelativePose, TimeOffsetPrior };
   Kind kind = Kind::Prior;
   std::shared_ptr<ceres::CostFunction> cost;
   std::shared_ptr<ceres::LossFunction> loss;  ///< null: plain squared loss
@@ -59,7 +61,8 @@ enum class ImuJacobians { Analytic, Autodiff };
 /// Reads the graph's gravity vector as its last block (constant unless the graph estimates it).
 Factor imu_factor(std::int64_t i, std::int64_t j, const ImuPreintegration& pre,
                   ImuJacobians jacobians = ImuJacobians::Analytic);
-Factor bias_walk_factor(std::int64_t i, std::int64_t j, double dt_s, const ProcessNoise& noise);
+/// The bias process between keyframes i and j, dt_s apart, with the noise model's densities and τ (0: random walk).
+Factor bias_factor(std::int64_t i, std::int64_t j, double dt_s, const ProcessNoise& noise);
 /// r = A (x̄ ⊟ x) + b; A is m × 15 (m ≤ 15); or, with td_bar, m × 16 over [x ⊟, td − td_bar] and the graph's td
 /// block read last (a marginalisation prior of a window that estimates td).
 Factor linear_prior_factor(std::int64_t k, const NavState& x_bar, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,

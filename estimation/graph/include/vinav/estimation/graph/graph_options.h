@@ -10,7 +10,7 @@
 namespace vinav {
 
 struct GraphOptions {
-  ImuNoiseParams imu;                  ///< densities and bias random walks (τ must be 0)
+  ImuNoiseParams imu;                  ///< densities and bias model (τ = 0: random walk, > 0: Gauss-Markov)
   double gyro_noise_scale = 1.0;       ///< × gyro white-noise density, as FilterOptions (EuRoC: 3)
   double accel_noise_scale = 1.0;      ///< × accel white-noise density, as FilterOptions (EuRoC: 10)
   SinsOptions sins;                    ///< discretisation and gravity: the same as the filter's
@@ -40,6 +40,8 @@ struct GraphOptions {
   bool IsValid(std::string* error) const;
   /// The process noise of the filter with the same scales (ProcessNoise::from).
   ProcessNoise noise() const { return ProcessNoise::from(imu, gyro_noise_scale, accel_noise_scale); }
+  /// The SINS with the IMU model's bias τ, as the filter integrates (with_bias_model).
+  SinsOptions bias_sins() const { return with_bias_model(sins, imu); }
   /// The Huber threshold in σ of the whitened 6-D residual (0 when off).
   double huber_sigma() const;
 };

@@ -7,10 +7,13 @@
 // reproduces the SINS over the same samples (to rounding; the test bounds it at 1e-9).
 // Error of the deltas, [δΔp, δΔv, δΔφ] (9), with the vinav convention ΔR = ΔR̂·Exp(δΔφ), Δv = Δv̂ + δΔv, ...:
 // it propagates with the first nine rows and columns of the SINS' PhiStep, and its covariance with the SINS'
-// ProcessNoise (white gyro and accel noise; the bias random walk is a factor of its own). The bias Jacobians are the
-// bias columns of Π PhiStep, so for a bias b = b̂ + δb, to first order:
+// ProcessNoise (white gyro and accel noise; the bias process noise is a factor of its own). The bias Jacobians are the
+// bias columns of Π PhiStep, so for a bias b = b̂ + δb at t_i, to first order:
 //   Δp(b) = Δp̂ + J_p_bg δb_g + J_p_ba δb_a,  Δv(b) likewise,  ΔR(b) = ΔR̂·Exp(J_φ_bg δb_g).
-// Not modelled (rejected by ImuPreintegration::IsSupported): Earth rate and Gauss-Markov biases (τ > 0). Normal
+// Biases: random walk (τ = 0, constant over the interval) or first-order Gauss-Markov with the noise model's τ
+// (ProcessNoise::bg_tau, ba_tau: the IMU config's): the bias then decays within the interval, b(t) = e^{−(t−t_i)/τ} b_i,
+// exactly as the SINS step decays it, and the bias Jacobians carry that decay (the deltas stay affine in b_i).
+// Not modelled (rejected by ImuPreintegration::IsSupported): the Earth rate. Normal
 // gravity is taken at keyframe i's height for the whole interval (|dg/dz| = 3.1e-6 s⁻²: < 2e-6 m per metre of climb
 // over one second).
 #pragma once
@@ -29,10 +32,11 @@ using Mat9 = Eigen::Matrix<double, 9, 9>;
 class ImuPreintegration {
  public:
   /// Starts at sample `first` (the sample at t_i) with linearisation biases bg, ba. The noise is that of the filter
-  /// (ProcessNoise::from with its scales); its bias random-walk terms are ignored here.
+  /// (ProcessNoise::from with its scales); its bias τ sets the decay, its bias densities are ignored here.
   ImuPreintegration(const SinsOptions& sins, const ProcessNoise& noise, const ImuSample& first, const Vec3& bg,
                     const Vec3& ba);
-  /// True when the SINS options can be preintegrated (no Earth rate, random-walk biases); else the reason.
+  /// True when the SINS options can be preintegrated (no Earth rate; a SINS bias τ, if set, the noise model's); else
+  /// the reason.
   static bool IsSupported(const SinsOptions& sins, const ProcessNoise& noise, std::string* why);
 
   /// Integrates up to sample s (s.t > the last stamp). No allocation.
@@ -53,7 +57,8 @@ class ImuPreintegration {
 
   /// The deltas for biases bg, ba, first-order from the linearisation biases.
   void corrected(const Vec3& bg, const Vec3& ba, Quat* dq, Vec3* dv, Vec3* dp) const;
-  /// The state at t_end predicted from x_i (its biases used through the first-order correction), g at x_i.
+  /// The state at t_end predicted from x_i (its biases used through the first-order correction, and decayed to t_end
+  /// when Gauss-Markov), g at x_i.
   NavState predict(const NavState& x_i) const;
   /// Gravity used for this interval (the SINS' gravity at the given start position).
   Vec3 gravity(const Vec3& p_i) const { return sins_.gravity(p_i); }

@@ -1,6 +1,7 @@
 // Standstill detection (sliding window statistics) and static coarse alignment.
 #include "vinav/estimation/alignment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -125,6 +126,31 @@ AlignmentResult static_coarse_alignment(const std::vector<ImuSample>& imu, const
   res.q_w_b = attitude_from_specific_force(res.mean_accel, options.yaw_rad);
   res.ok = true;
   return res;
+}
+
+ImuStart start_from_imu(const std::vector<ImuSample>& imu, const AlignmentResult& align,
+                        std::optional<Timestamp> first_measurement_t) {
+  if (imu.size() < 2) throw std::invalid_argument("start_from_imu: needs at least two IMU samples");
+  ImuStart s;
+  if (align.ok) {
+    s.x0.t = align.t_end;
+    s.x0.q = align.q_w_b;
+    s.x0.bg = align.gyro_bias;
+    s.sigma_v = 0.01;
+    s.kind = "static";
+  } else {
+    // A moving body: its mean specific force over 0.5 s is gravity plus the mean acceleration, hence the 5°.
+    Vec3 f = Vec3::Zero();
+    int n = 0;
+    for (const ImuSample& x : imu)
+      if (x.t - imu.front().t < 500'000'000) f += x.accel, ++n;
+    s.x0.t = first_measurement_t ? std::max(imu.front().t, *first_measurement_t - 1) : imu.front().t;
+    s.x0.q = attitude_from_specific_force(f / n, 0.0);
+    s.sigma_att = 5.0 * M_PI / 180.0;
+    s.kind = "level-from-mean-accel";
+  }
+  s.x0.t = std::clamp(s.x0.t, imu.front().t, imu.back().t - 1);
+  return s;
 }
 
 }  // namespace vinav

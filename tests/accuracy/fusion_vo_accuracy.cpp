@@ -158,8 +158,9 @@ Inputs make_inputs(const World& w, const fs::path& root) {
     in.dataset = dir;
     in.imu = dir / "imu.csv";
     if (!fs::exists(dir / "groundtruth.txt")) {
-      // Above 1 Hz rendering dominates: 15 s of the path (450 frames at 30 Hz), not one whole pass.
-      const std::string duration = w.hz > 1 ? " --duration 15" : "";
+      // Above 1 Hz rendering dominates: 15 s of the loops (450 frames at 30 Hz), not one whole pass; the line's
+      // whole path takes 4 s.
+      const std::string duration = w.hz > 1 && w.path != "line" ? " --duration 15" : "";
       const auto r = test::run_vinav("simulate world --scenario " + w.path + " --camera-hz " + std::to_string(w.hz) +
                                          duration + " --seed " + std::to_string(w.seed) + " --quiet --out " +
                                          dir.string(),

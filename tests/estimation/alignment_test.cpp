@@ -55,6 +55,39 @@ TEST(Alignment, RecoversRollPitchAndGyroBiasFromTheStaticWindow) {
   EXPECT_NE(none.reason.find("no static window"), std::string::npos);
 }
 
+TEST(Alignment, TheStartFromTheImuIsTheStaticWindowsEndOrLevelJustBeforeTheFirstMeasurement) {
+  const Quat q = so3_exp(Vec3(0.1, -0.2, 0.0));
+  const Vec3 bg(0.002, -0.001, 0.003);
+  const auto imu = log_with_static_part(q, bg, 2);
+  AlignmentOptions o;
+  const AlignmentResult still = static_coarse_alignment(imu, o, 200.0);
+  ASSERT_TRUE(still.ok) << still.reason;
+  const ImuStart s = start_from_imu(imu, still, Timestamp{450 * kStep});  // the measurement does not move it
+  EXPECT_EQ(s.kind, "static");
+  EXPECT_EQ(s.x0.t, std::min(still.t_end, imu.back().t - 1));  // this window runs to the log's last sample
+  EXPECT_TRUE(s.x0.q.isApprox(still.q_w_b));
+  EXPECT_TRUE(s.x0.bg.isApprox(still.gyro_bias));
+  EXPECT_DOUBLE_EQ(s.sigma_v, 0.01);  // at rest
+
+  // Moving from the start: levelled from the first 0.5 s's mean force, 1 ns before the first measurement.
+  std::vector<ImuSample> moving(imu.begin(), imu.begin() + 400);
+  const AlignmentResult none = static_coarse_alignment(moving, o, 200.0);
+  ASSERT_FALSE(none.ok);
+  const ImuStart m = start_from_imu(moving, none, Timestamp{150 * kStep});
+  EXPECT_EQ(m.kind, "level-from-mean-accel");
+  EXPECT_EQ(m.x0.t, 150 * kStep - 1);
+  Vec3 f = Vec3::Zero();
+  for (int k = 0; k < 100; ++k) f += moving[k].accel;  // 0.5 s at 200 Hz
+  EXPECT_LT((m.x0.q * f.normalized() - Vec3::UnitZ()).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(m.sigma_att, 5.0 * M_PI / 180.0);
+  EXPECT_DOUBLE_EQ(m.sigma_v, 0.3);
+  // No measurement: the log's start; one before the log or after it: clamped inside it.
+  EXPECT_EQ(start_from_imu(moving, none, std::nullopt).x0.t, moving.front().t);
+  EXPECT_EQ(start_from_imu(moving, none, Timestamp{-5}).x0.t, moving.front().t);
+  EXPECT_EQ(start_from_imu(moving, none, Timestamp{1'000 * kStep}).x0.t, moving.back().t - 1);
+  EXPECT_THROW(start_from_imu({moving.front()}, none, std::nullopt), std::invalid_argument);
+}
+
 TEST(Alignment, ZeroVelocityUpdatesHoldAStillFilter) {
   const auto imu = log_with_static_part(Quat::Identity(), Vec3::Zero(), 2);
   FusionOptions o;

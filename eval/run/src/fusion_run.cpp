@@ -125,26 +125,15 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     if (align.ok) x0.bg = align.gyro_bias;
     first_meas = 1;
     init_used = "first-fix";
-  } else if (align.ok) {
-    x0.t = align.t_end;
-    x0.q = align.q_w_b;
-    x0.bg = align.gyro_bias;
-    sigma_v = 0.01;
-    if (fixes) {  // static alignment for attitude and bias, position from the first fix
-      x0.p = measurements.front().p;
-    }
-    init_used = "static";
   } else {
-    // No static window: level from the mean specific force of the first 0.5 s (for VO; the anchor fixes the rest).
-    Vec3 f = Vec3::Zero();
-    int n = 0;
-    for (const ImuSample& s : log.samples)
-      if (s.t - log.samples.front().t < 500'000'000) f += s.accel, ++n;
-    x0.t = measurements.empty() ? log.samples.front().t
-                                : std::max(log.samples.front().t, measurements.front().t_cur + td_ns - 1);
-    x0.q = attitude_from_specific_force(f / n, 0.0);
-    sigma_att = 5.0 * M_PI / 180.0;
-    init_used = "level-from-mean-accel";
+    const ImuStart start = start_from_imu(
+        log.samples, align,
+        measurements.empty() ? std::nullopt : std::optional<Timestamp>(measurements.front().t_cur + td_ns));
+    x0 = start.x0;
+    sigma_v = start.sigma_v;
+    sigma_att = start.sigma_att;
+    if (fixes) x0.p = measurements.front().p;  // --init static with fixes: attitude and bias static, position fixed
+    init_used = start.kind;
   }
   if (!cfg.init_state.empty()) {
     const auto states = read_state_csv(cfg.init_state);

@@ -14,6 +14,7 @@
 #include "vinav/estimation/coupling.h"
 #include "vinav/estimation/filter.h"
 #include "vinav/sensors/field_check.h"
+#include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
@@ -223,40 +224,21 @@ struct LivePipeline::Impl {
     const bool static_closed = align.ok && (align.t_end < last_imu - window || all_searched);
     if (align.ok && !static_closed) return;
     if (!align.ok && !(have_meas && (last_imu - init_buffer.front().t >= 500'000'000 || drain_all))) return;
-    NavState x0;
-    double sigma_p = 0.01, sigma_v = 0.3, sigma_att = 2.0 * M_PI / 180.0;
-    if (align.ok) {
-      x0.t = align.t_end;
-      x0.q = align.q_w_b;
-      x0.bg = align.gyro_bias;
-      sigma_v = 0.01;
-      init_kind = "static";
-    } else {
-      Vec3 f = Vec3::Zero();
-      int n = 0;
-      for (const ImuSample& s : init_buffer)
-        if (s.t - init_buffer.front().t < 500'000'000) f += s.accel, ++n;
-      x0.t = std::max(init_buffer.front().t, coupling.imu_stamp(ready.front()) - 1);
-      x0.q = attitude_from_specific_force(f / n, 0.0);
-      sigma_att = 5.0 * M_PI / 180.0;
-      init_kind = "level-from-mean-accel";
-    }
-    x0.t = std::clamp(x0.t, init_buffer.front().t, init_buffer.back().t - 1);
+    const ImuStart start = start_from_imu(
+        init_buffer, align,
+        ready.empty() ? std::nullopt : std::optional<Timestamp>(coupling.imu_stamp(ready.front())));
+    const NavState& x0 = start.x0;
+    init_kind = start.kind;
     // The first sample at or after x0.t (interpolated when x0.t falls between samples), as run_loose_fusion.
     while (!pending.empty() && pending.front().t < x0.t) pending.pop_front();
     ImuSample first = pending.front();
     if (first.t != x0.t) {
-      auto it = std::lower_bound(init_buffer.begin(), init_buffer.end(), x0.t,
-                                 [](const ImuSample& s, Timestamp t) { return s.t < t; });
-      const ImuSample& a = *(it - 1);
-      const ImuSample& b = *it;
-      const double s = static_cast<double>(x0.t - a.t) / static_cast<double>(b.t - a.t);
-      first = ImuSample{x0.t, a.gyro + s * (b.gyro - a.gyro), a.accel + s * (b.accel - a.accel)};
+      first = *interpolate_imu(init_buffer, x0.t);  // x0.t lies inside the buffer (start_from_imu)
     } else {
       pending.pop_front();
     }
     lagged.emplace(o.fusion.filter);
-    Mat15 P0 = initial_covariance(sigma_p, sigma_v, sigma_att, o.fusion.filter.imu);
+    Mat15 P0 = initial_covariance(start.sigma_p, start.sigma_v, start.sigma_att, o.fusion.filter.imu);
     if (o.fusion.coupling.mode == CouplingOptions::Mode::Relative) fix_start_gauge(x0.q, &P0);  // as run_fusion
     lagged->initialize(x0, P0, first);
     started = true;

@@ -1,6 +1,8 @@
 // Initialisation on the IMU alone: standstill detection and static coarse alignment (roll, pitch, gyro bias).
 #pragma once
 
+#include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,5 +63,22 @@ AlignmentResult static_coarse_alignment(const std::vector<ImuSample>& imu, const
                                         double rate_hz);
 /// Attitude with the body's mean specific force f_b pointing up (+z of W) and the given yaw (ZYX).
 Quat attitude_from_specific_force(const Vec3& f_b, double yaw_rad);
+
+/// The filter's start from the IMU alone (with visual odometry, before any fix): the state and the σ of P0.
+struct ImuStart {
+  NavState x0;                 ///< at rest at the origin unless the caller sets more
+  double sigma_p = 0.01;       ///< m per axis
+  double sigma_v = 0.3;        ///< m/s per axis (0.01 after a static window: the body was at rest)
+  double sigma_att = 2.0 * M_PI / 180.0;  ///< rad per axis (5° when levelled from a moving body's mean force)
+  std::string kind;            ///< "static" | "level-from-mean-accel"
+};
+
+/// At the end of the static window when `align` found one (its attitude and gyro bias); else levelled from the
+/// mean specific force of the first 0.5 s of `imu`, just before the first measurement's stamp on the IMU clock
+/// (`first_measurement_t`, when there is one: so that measurement is applied at the start) or at the log's start.
+/// x0.t lies inside [imu.front().t, imu.back().t − 1]. Offline runs and the live pipeline start alike through it.
+/// `imu` must hold at least two samples.
+ImuStart start_from_imu(const std::vector<ImuSample>& imu, const AlignmentResult& align,
+                        std::optional<Timestamp> first_measurement_t);
 
 }  // namespace vinav

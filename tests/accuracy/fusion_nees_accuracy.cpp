@@ -1,4 +1,5 @@
-// Monte-Carlo consistency of the EKF with VO-like measurements (issue 16): 25 seeds of the simulated 1 Hz polygon
+// Monte-Carlo consistency of the EKF with VO-like measurements (issue 16): 25 seeds of the simulated polygon at 1 Hz
+// and at the 30 Hz camera's default rate of relative motions (one per 1/3 s)
 // (IMU synthesised along the robot path, Xsens MTi noise, the same model in the filter), relative camera motions
 // from the true trajectory with white noise of known covariance (no rendering: what a consistent VO would hand the
 // filter). Relative coupling (the default for VO), fading off. Prints the average NEES per epoch against its χ²
@@ -28,7 +29,8 @@ struct Nees : test::NeesSums {
   int nis_n = 0;
 };
 
-void add_run(std::uint64_t seed, Nees* acc) {
+// One run: a camera motion every `period_s` of IMU time with per-axis noise σ (m, rad) of one motion.
+void add_run(std::uint64_t seed, double period_s, double sigma_m, double sigma_rad, Nees* acc) {
   const ImuNoiseParams noise = sim::xsens_mti_noise();
   const test::SimPolygonRun run(seed, noise);
   const std::vector<ImuSample>& imu = run.imu;
@@ -37,12 +39,12 @@ void add_run(std::uint64_t seed, Nees* acc) {
   auto truth = [&](size_t k) { return run.truth(k); };
   std::mt19937_64 rng(seed * 7919 + 17);
   std::normal_distribution<double> n01;
-  // Frames every second (100 samples): the first only starts the chain, each next one is its motion from the last.
-  const size_t step = static_cast<size_t>(std::llround(so.rate_hz));
+  // Frames every period_s: the first only starts the chain, each next one is its motion from the last.
+  const size_t step = static_cast<size_t>(std::llround(period_s * so.rate_hz));
   std::vector<PoseMeasurement> meas;
   std::vector<size_t> at;
   Mat6 cov = Mat6::Zero();
-  cov.diagonal() << Vec3::Constant(kSigmaM * kSigmaM), Vec3::Constant(kSigmaRad * kSigmaRad);
+  cov.diagonal() << Vec3::Constant(sigma_m * sigma_m), Vec3::Constant(sigma_rad * sigma_rad);
   for (size_t k = step; k < imu.size(); k += step) {
     const Pose T_w_c = truth(k).pose() * T_b_c;
     PoseMeasurement m;
@@ -51,8 +53,8 @@ void add_run(std::uint64_t seed, Nees* acc) {
       m.t_ref = m.t_cur, m.q = T_w_c.q, m.p = T_w_c.p, m.cov = cov;
     } else {
       const Pose T_cc = ((truth(at.back()).pose() * T_b_c).inverse() * T_w_c)
-                            .boxplus((Vec6() << kSigmaM * n01(rng), kSigmaM * n01(rng), kSigmaM * n01(rng),
-                                      kSigmaRad * n01(rng), kSigmaRad * n01(rng), kSigmaRad * n01(rng))
+                            .boxplus((Vec6() << sigma_m * n01(rng), sigma_m * n01(rng), sigma_m * n01(rng),
+                                      sigma_rad * n01(rng), sigma_rad * n01(rng), sigma_rad * n01(rng))
                                          .finished());
       m.t_ref = imu[at.back()].t, m.q = T_cc.q, m.p = T_cc.p, m.cov = cov;
     }
@@ -80,26 +82,50 @@ void add_run(std::uint64_t seed, Nees* acc) {
   }
 }
 
-TEST(FusionNees, RelativeEkfIsConsistentOverMonteCarloRuns) {
+struct Fractions {
+  double full = 0, pose = 0;
+};
+
+// 25 runs at one camera rate; prints the average NEES per epoch against its χ² band and returns the fractions inside.
+Fractions monte_carlo(const char* rate, double period_s, double sigma_m, double sigma_rad) {
   Nees acc;
-  for (int r = 0; r < kRuns; ++r) add_run(1 + r, &acc);
-  ASSERT_FALSE(acc.full.empty());
+  for (int r = 0; r < kRuns; ++r) add_run(1 + r, period_s, sigma_m, sigma_rad, &acc);
+  if (acc.full.empty()) return {};
   auto report = [&](const std::vector<double>& sum, int dof, const char* what) {
     const test::NeesBandSummary s = test::summarise_nees(sum, kRuns, dof, 1);  // epoch 0 only starts the chain
-    std::printf("CLAIM %d runs, polygon 1 Hz, relative EKF: average NEES %s %.2f (expected %d; 95 %% band [%.2f, "
+    std::printf("CLAIM %d runs, polygon %s, relative EKF: average NEES %s %.2f (expected %d; 95 %% band [%.2f, "
                 "%.2f]), %.0f %% of %d epochs inside\n",
-                kRuns, what, s.mean, dof, s.band.lo, s.band.hi, 100 * s.inside, s.epochs);
+                kRuns, rate, what, s.mean, dof, s.band.lo, s.band.hi, 100 * s.inside, s.epochs);
     return s.inside;
   };
-  const double full = report(acc.full, 15, "15-D state");
-  const double pose = report(acc.pose, 6, "6-D pose");
+  Fractions f;
+  f.full = report(acc.full, 15, "15-D state");
+  f.pose = report(acc.pose, 6, "6-D pose");
   std::printf("NIS mean %.2f (6); NEES of each 3-D block (expected 3): ", acc.nis / acc.nis_n);
   test::print_block_nees(acc);
   std::printf("\n");
+  return f;
+}
+
+TEST(FusionNees, RelativeEkfIsConsistentOverMonteCarloRuns) {
+  const Fractions f = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad);
   // Measured: pose 100 % inside; the full state 61 % (mean 17.05 against 15, at the top of the band: the bias blocks
   // come out slightly over-confident, b_g 3.39 and b_a 3.55 against 3), below issue 16's 90 %.
-  EXPECT_GE(pose, 0.9);
-  EXPECT_GE(full, 0.55);
+  EXPECT_GE(f.pose, 0.9) << "measured 1.00";
+  EXPECT_GE(f.full, 0.55) << "measured 0.61";
+}
+
+TEST(FusionNees, RelativeEkfIsConsistentAtTheThirtyHzDefaultRate) {
+  // A 30 Hz camera with the default thinning (vo.relative_interval_s 0.33: every 10th frame) hands the filter one
+  // motion per 1/3 s; its noise σ scaled by √(1/3) from the 1 s motion's (a random walk along the keyframe chain).
+  const double scale = std::sqrt(1.0 / 3.0);
+  const Fractions f = monte_carlo("one motion per 1/3 s (30 Hz thinned)", 1.0 / 3.0, kSigmaM * scale,
+                                  kSigmaRad * scale);
+  // Measured: pose 85 % of 142 epochs inside (mean 5.54: position 2.73 and attitude 2.69 against 3, slightly
+  // pessimistic), the full state 75 % (16.37 against 15; the bias blocks 3.00 / 2.95, better than at 1 Hz): both
+  // below issue 16's 90 %.
+  EXPECT_GE(f.pose, 0.8) << "measured 0.85";
+  EXPECT_GE(f.full, 0.7) << "measured 0.75";
 }
 
 }  // namespace

@@ -1,0 +1,182 @@
+// The graph smoothers fused with VO, end to end through the CLI: `vinav simulate world` 1 Hz ellipse and polygon
+// (seeds 1-3) and fr1_xyz with the semi-real IMU (`vinav simulate imu`, seeds 1-3); per world `vinav run --dataset W
+// --config PIPE --imu IMU --smoother both` (relative EKF, window, batch) and `--smooth` (RTS over the absolute EKF),
+// then `vinav compare`'s figures (compare_runs): ATE RMSE, SE(3) alignment, camera-frame trajectories against
+// groundtruth.txt, body-frame ones against the body groundtruth. PIPE: tum_fr1 camera, xsens_mti IMU (its Gauss-Markov
+// biases, τ = 100 s), the world's calibration. One world again with the biases modelled as random walks (τ = 0), the
+// model that made the window drift before the graph took Gauss-Markov biases. Prints the table, asserts its claims.
+//
+// Worlds and runs go under ./graph_vo_worlds (kept between runs; delete it to run everything again).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "cli_runner.h"
+#include "test_utils.h"
+#include "vinav/eval/report/compare.h"
+
+namespace vinav {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path config_file(const std::string& rel) { return fs::absolute(test::data_path("../../config/" + rel)); }
+
+struct World {
+  std::string path;  // ellipse | polygon | fr1
+  int seed = 1;
+  std::string name() const { return path + "_s" + std::to_string(seed); }
+};
+
+struct Inputs {
+  fs::path dataset, imu, pipeline, gt_camera, gt_body;
+  std::string calibration;  // extra `vinav run` flag
+};
+
+void vinav_ok(const std::string& args) {
+  const auto r = test::run_vinav(args, "graph_vo_acc");
+  ASSERT_EQ(r.status, 0) << "vinav " << args << "\n" << r.err;
+}
+
+Inputs make_inputs(const World& w, const fs::path& root) {
+  Inputs in;
+  const fs::path dir = root / w.name();
+  fs::create_directories(dir);
+  in.pipeline = dir / "pipeline.yaml";
+  std::ofstream pipe(in.pipeline);
+  pipe << "camera: " << config_file("cameras/tum_fr1.yaml").string() << "\nimu: "
+       << config_file("imus/xsens_mti.yaml").string() << "\n";
+  if (w.path == "fr1") {
+    in.dataset = test::shared_data_path("tum_fr1_xyz");
+    in.imu = dir / "imu.csv";
+    if (!fs::exists(in.imu))
+      vinav_ok("simulate imu --trajectory " + (in.dataset / "groundtruth.txt").string() + " --seed " +
+               std::to_string(w.seed) + " --out " + in.imu.string());
+    in.gt_camera = in.gt_body = in.dataset / "groundtruth.txt";  // simulate imu without --calibration: B = C
+    in.calibration = " --calibration identity";
+  } else {
+    in.dataset = dir / "world";
+    in.imu = in.dataset / "imu.csv";
+    if (!fs::exists(in.dataset / "groundtruth.txt"))
+      vinav_ok("simulate world --scenario " + w.path + " --camera-hz 1 --seed " + std::to_string(w.seed) +
+               " --quiet --out " + in.dataset.string());
+    pipe << "calibration: " << fs::absolute(in.dataset / "calibration.yaml").string() << "\n";
+    in.gt_camera = in.dataset / "groundtruth.txt";
+    in.gt_body = in.dataset / "groundtruth_body.tum";
+  }
+  return in;
+}
+
+fs::path run(const Inputs& in, const fs::path& out, const std::string& extra) {
+  if (!fs::exists(out / "summary.json"))
+    vinav_ok("run --dataset " + in.dataset.string() + " --config " + in.pipeline.string() + " --imu " +
+             in.imu.string() + in.calibration + " " + extra + " --out " + out.string());
+  return out;
+}
+
+// ATE RMSE in cm of each trajectory file of a run folder against a reference (vinav compare's figures).
+std::map<std::string, double> ate_cm(const fs::path& run_dir, const fs::path& gt) {
+  CompareOptions o;
+  o.runs = {run_dir};
+  o.gt = gt;
+  std::map<std::string, double> out;
+  const std::vector<RunComparison> runs = compare_runs(o);
+  for (const TrajectoryComparison& t : runs.at(0).rows)
+    if (t.pairs > 0) out[t.file] = 100.0 * t.ate_rmse;
+  return out;
+}
+
+struct Row {
+  std::string name, model;
+  double vo = NAN, ekf_frames = NAN, ekf = NAN, rts = NAN, newest = NAN, lag = NAN, batch = NAN;
+};
+
+Row measure(const World& w, const Inputs& in, const fs::path& dir, const std::string& model,
+            const std::string& imu_config) {
+  const fs::path graph = run(in, dir / ("graph" + model), "--smoother both" + imu_config);
+  const auto cam = ate_cm(graph, in.gt_camera), body = ate_cm(graph, in.gt_body);
+  Row r{w.name(), model, cam.at("vo.tum"), cam.at("fused_frames.tum"), body.at("fused.tum")};
+  r.newest = body.at("window.tum");
+  r.lag = body.at("window_lag.tum");
+  r.batch = body.at("batch.tum");
+  return r;
+}
+
+TEST(GraphVo, SimulatedWorldsAndFr1) {
+  const fs::path root = fs::absolute("graph_vo_worlds");
+  std::vector<World> worlds;
+  for (const char* p : {"ellipse", "polygon", "fr1"})
+    for (int s = 1; s <= 3; ++s) worlds.push_back({p, s});
+  std::vector<Row> rows;
+  for (const World& w : worlds) {
+    const Inputs in = make_inputs(w, root);
+    const fs::path dir = root / w.name();
+    Row r = measure(w, in, dir, "GM", "");
+    r.rts = ate_cm(run(in, dir / "rts", "--smooth"), in.gt_body).at("smoothed.tum");
+    rows.push_back(r);
+  }
+  // The random-walk model on the first world (τ = 0 in a copy of the IMU file).
+  {
+    const World w = worlds.front();
+    const Inputs in = make_inputs(w, root);
+    const fs::path rw = root / w.name() / "xsens_rw.yaml";
+    std::ifstream src(config_file("imus/xsens_mti.yaml"));
+    std::ofstream dst(rw);
+    for (std::string line; std::getline(src, line);)
+      dst << (line.rfind("gyro_bias_tau:", 0) == 0    ? "gyro_bias_tau: 0.0"
+              : line.rfind("accel_bias_tau:", 0) == 0 ? "accel_bias_tau: 0.0"
+                                                      : line)
+          << "\n";
+    dst.close();
+    rows.push_back(measure(w, in, root / w.name(), "RW", " --imu-config " + rw.string()));
+  }
+
+  std::printf("ATE RMSE cm, SE(3) alignment (camera stamps: VO, EKF fused_frames; IMU rate, body: the rest)\n");
+  std::printf("%-12s %-5s %7s %9s %9s %9s %9s %9s %9s\n", "world", "model", "VO", "EKF cam", "EKF imu", "RTS abs",
+              "win new", "win lag", "batch");
+  for (const Row& r : rows)
+    std::printf("%-12s %-5s %7.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", r.name.c_str(), r.model.c_str(), r.vo,
+                r.ekf_frames, r.ekf, r.rts, r.newest, r.lag, r.batch);
+
+  // Claims (Gauss-Markov model, the simulated loops): the window and the batch do not drift.
+  double sim_lag = 0, sim_batch = 0, sim_ekf = 0, sim_newest = 0;
+  int n = 0;
+  for (const Row& r : rows) {
+    if (r.model != "GM" || r.name.rfind("fr1", 0) == 0) continue;
+    ++n;
+    sim_lag += r.lag / 6;
+    sim_batch += r.batch / 6;
+    sim_ekf += r.ekf / 6;
+    sim_newest += r.newest / 6;
+    // Measured: within 0.22 cm and 0.15 cm per run.
+    EXPECT_NEAR(r.lag, r.batch, 0.5) << r.name << ": the fixed-lag window follows the batch";
+    EXPECT_NEAR(r.newest, r.ekf, 0.5) << r.name << ": the newest window state is the filter's";
+  }
+  for (const Row& r : rows)
+    if (r.model == "GM" && r.name.rfind("fr1", 0) == 0)
+      EXPECT_LT(r.batch, r.ekf_frames) << r.name << ": on the real frames the batch is below the EKF (not below VO)";
+  ASSERT_EQ(n, 6);
+  std::printf("CLAIM simulated loops, Gauss-Markov biases (6 runs): mean ATE EKF %.2f, window newest %.2f, window lag "
+              "%.2f, batch %.2f cm: batch and window lag below half the EKF's\n",
+              sim_ekf, sim_newest, sim_lag, sim_batch);
+  EXPECT_LT(sim_batch, 1.5) << "measured 1.13 cm";
+  EXPECT_LT(sim_lag, 1.5) << "measured 1.09 cm";
+  EXPECT_LT(sim_batch, 0.5 * sim_ekf);
+  EXPECT_LT(sim_lag, 0.5 * sim_ekf);
+  const Row& gm = rows.front();
+  const Row& rw = rows.back();
+  std::printf("CLAIM %s: the random-walk model (tau 0) against the simulator's Gauss-Markov biases costs the window "
+              "%.2f -> %.2f cm (newest), %.2f -> %.2f cm (lag), the batch %.2f -> %.2f cm\n",
+              gm.name.c_str(), gm.newest, rw.newest, gm.lag, rw.lag, gm.batch, rw.batch);
+  EXPECT_GT(rw.newest, 3 * gm.newest);
+  EXPECT_GT(rw.batch, 3 * gm.batch);
+}
+
+}  // namespace
+}  // namespace vinav

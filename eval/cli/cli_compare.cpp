@@ -18,7 +18,7 @@ namespace {
 
 struct CompareCliOptions {
   std::vector<std::string> runs;
-  std::string gt, out = "compare.md", align = "se3";
+  std::string gt, gt_biases, out = "compare.md", align = "se3";
   double delta_s = 1.0, max_dt = 0.02;
   bool quiet = false, no_plots = false;
 };
@@ -27,6 +27,7 @@ void run_compare(const CompareCliOptions& o) {
   CompareOptions c;
   for (const auto& r : o.runs) c.runs.emplace_back(r);
   c.gt = o.gt;
+  c.gt_biases = o.gt_biases;
   const auto align = parse_align_mode(o.align);
   if (!align) throw std::invalid_argument("--align must be se3, sim3, posyaw or none, got '" + o.align + "'");
   c.align = *align;
@@ -55,6 +56,11 @@ void add_compare_command(CLI::App& app) {
       "printed and written as Markdown, with PNG plots beside it.");
   cmd->add_option("RUN_DIR", o->runs, "run folders written by `vinav run`")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--gt", o->gt, "reference for every folder: TUM file, or a state CSV (EuRoC state_20hz.csv)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--gt-biases", o->gt_biases,
+                  "reference biases: a state CSV, or a simulated world's imu_biases.csv (default: --gt when it is a "
+                  "state CSV); adds the bias errors of the filter (filter_covariance.csv) and the batch "
+                  "(batch_covariance.csv)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--align", o->align, "ATE alignment: se3 (TUM protocol) | sim3 | posyaw | none")
       ->capture_default_str();

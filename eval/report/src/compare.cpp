@@ -99,6 +99,30 @@ TrajectoryComparison compare_one(const std::filesystem::path& file, const Refere
   return c;
 }
 
+// The bias errors of the estimates that carry biases (empty without reference biases or bias tables).
+std::string bias_markdown(const RunComparison& r) {
+  if (r.bias_reference.empty()) return "";
+  if (r.biases.empty())
+    return "bias errors: the folder has no filter_covariance.csv or batch_covariance.csv (`vinav run --smoother "
+           "batch` writes them)\n\n";
+  std::string md = fmt::format(
+      "bias errors against {} (interpolated linearly to each estimate's stamp; RMS of the error norm, then per "
+      "axis x / y / z):\n\n| estimate | epochs | gyro bias RMSE (mrad/s) | per axis | accel bias RMSE (m/s²) | per axis "
+      "|\n|---|---|---|---|---|---|\n",
+      r.bias_reference);
+  for (const BiasComparison& b : r.biases) {
+    if (b.epochs == 0) {
+      md += fmt::format("| {} | 0 | – (no epoch inside the reference's span) | – | – | – |\n", b.estimator);
+      continue;
+    }
+    const Eigen::Vector3d g = 1e3 * b.gyro_axis_rmse;
+    md += fmt::format("| {} | {} | {:.3f} | {:.3f} / {:.3f} / {:.3f} | {:.4f} | {:.4f} / {:.4f} / {:.4f} |\n",
+                      b.estimator, b.epochs, 1e3 * b.gyro_rmse, g.x(), g.y(), g.z(), b.accel_rmse,
+                      b.accel_axis_rmse.x(), b.accel_axis_rmse.y(), b.accel_axis_rmse.z());
+  }
+  return md + "\n";
+}
+
 // The filter against the smoothers: the difference table and the NEES table (empty without a smoother).
 std::string filter_markdown(const RunComparison& r) {
   std::string md;
@@ -143,6 +167,11 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   std::optional<Reference> given;
   if (!o.gt.empty()) given = read_reference(o.gt);
+  BiasReference biases;
+  if (!o.gt_biases.empty())
+    biases = read_bias_reference(o.gt_biases);
+  else if (!o.gt.empty() && o.gt.extension() == ".csv")
+    biases = read_bias_reference(o.gt);
   std::vector<RunComparison> out;
   for (const auto& run : o.runs) {
     if (!std::filesystem::is_directory(run)) throw InputError(run, 0, "not a run folder");
@@ -178,6 +207,10 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
       if (p.t >= rc.t0_ns && p.t <= t1) rc.reference_xy.emplace_back(p.p.x(), p.p.y());
     rc.differences = filter_differences(run, rc.t0_ns);
     rc.nees = filter_nees_against_batch(run, rc.t0_ns);
+    if (!biases.empty()) {
+      rc.bias_reference = biases.name;
+      rc.biases = compare_biases(run, biases);
+    }
     if (!o.plot_dir.empty())
       rc.plots = write_compare_plots(rc, o.plot_dir, fmt::format("{}_{}", o.plot_prefix, out.size() + 1));
     out.push_back(std::move(rc));
@@ -202,6 +235,7 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
                         c.pairs, c.ate_rmse, c.ate_max, c.rpe_trans_rmse, c.rpe_rot_rmse_deg);
     }
     md += "\n";
+    md += bias_markdown(r);
     md += filter_markdown(r);
     for (const std::string& png : r.plots) md += fmt::format("![{}]({})\n", png, png);
     if (!r.plots.empty()) md += "\n";
@@ -214,11 +248,18 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
         for (const TrajectoryComparison& c : r.rows)
           if (c.file == f && std::find(cols.begin(), cols.end(), f) == cols.end()) cols.push_back(f);
     const bool nees = std::any_of(runs.begin(), runs.end(), [](const RunComparison& r) { return r.nees.available; });
+    // One bias column per estimate with biases that any run has (gyro mrad/s / accel m/s²).
+    std::vector<std::string> bias_cols;
+    for (const RunComparison& r : runs)
+      for (const BiasComparison& b : r.biases)
+        if (std::find(bias_cols.begin(), bias_cols.end(), b.estimator) == bias_cols.end())
+          bias_cols.push_back(b.estimator);
     md += "## study: ATE RMSE (m) per run\n\n| run |";
     for (const auto& c : cols) md += " " + c + " |";
     if (nees) md += " filter − batch position RMSE (m) | filter pose NEES vs batch: mean (% inside) |";
+    for (const auto& c : bias_cols) md += " " + c + ": bias RMSE gyro (mrad/s) / accel (m/s²) |";
     md += "\n|---|";
-    for (size_t i = 0; i < cols.size() + (nees ? 2 : 0); ++i) md += "---|";
+    for (size_t i = 0; i < cols.size() + (nees ? 2 : 0) + bias_cols.size(); ++i) md += "---|";
     md += "\n";
     for (const RunComparison& r : runs) {
       md += "| " + r.run.string() + " |";
@@ -235,6 +276,13 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
         md += r.nees.available
                   ? fmt::format(" {:.2f} ({:.0f} %) |", r.nees.blocks[0].mean, 100 * r.nees.blocks[0].inside)
                   : std::string(" – |");
+      }
+      for (const auto& col : bias_cols) {
+        std::string cell = " – |";
+        for (const BiasComparison& b : r.biases)
+          if (b.estimator == col && b.epochs > 0)
+            cell = fmt::format(" {:.3f} / {:.4f} |", 1e3 * b.gyro_rmse, b.accel_rmse);
+        md += cell;
       }
       md += "\n";
     }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "vinav/eval/metrics/metrics.h"
+#include "vinav/eval/report/compare_biases.h"
 #include "vinav/eval/report/compare_filter.h"
 
 namespace vinav {
@@ -23,6 +24,9 @@ namespace vinav {
 struct CompareOptions {
   std::vector<std::filesystem::path> runs;
   std::filesystem::path gt;            ///< empty: per folder (see the header text)
+  /// Reference biases (compare_biases.h): a state CSV or a simulated world's imu_biases.csv; empty: --gt when it is a
+  /// state CSV, else no bias table.
+  std::filesystem::path gt_biases;
   AlignMode align = AlignMode::SE3;    ///< ATE alignment (TUM protocol: se3)
   double rpe_delta_s = 1.0;            ///< RPE over this many seconds
   double max_difference_s = 0.02;      ///< association window
@@ -55,6 +59,8 @@ struct RunComparison {
   std::vector<Eigen::Vector2d> reference_xy;   ///< over the span the trajectories cover (plots)
   std::vector<FilterDifference> differences;   ///< fused.tum minus batch.tum / window_lag.tum
   FilterNees nees;                             ///< the filter against the batch
+  std::string bias_reference;                  ///< empty: no reference biases given
+  std::vector<BiasComparison> biases;          ///< per estimate with biases (filter, batch)
   std::vector<std::string> plots;              ///< file names written into plot_dir
 };
 

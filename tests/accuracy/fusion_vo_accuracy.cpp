@@ -343,6 +343,7 @@ const std::vector<Variant>& variants() {
       {"EKF abs", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off},
       {"EKF rel", CouplingOptions::Mode::Relative, FadingOptions::Mode::Off},
       {"AFEKF abs", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Single},
+      {"AFEKF rel", CouplingOptions::Mode::Relative, FadingOptions::Mode::Single},
       {"EKF abs Q/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off, 0.01},
       {"AFEKF abs Q/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Single, 0.01},
       {"EKF abs R/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off, 1.0, 0.01},

@@ -28,7 +28,7 @@ constexpr double kSigmaM = 0.01, kSigmaRad = 0.5 * kDegree;
 
 void add_run(std::uint64_t seed, bool small_bias_error, int passes, test::NeesSums* acc) {
   ImuNoiseParams noise = sim::xsens_mti_noise();
-  noise.gyro_bias_tau = noise.accel_bias_tau = 0;  // the graph models random-walk biases
+  noise.gyro_bias_tau = noise.accel_bias_tau = 0;  // random-walk biases (as when these figures were measured)
   if (small_bias_error) noise.gyro_bias_init_sigma = 0.001, noise.accel_bias_init_sigma = 0.01;
   const test::SimPolygonRun run(seed, noise);
   const std::vector<ImuSample>& imu = run.imu;

@@ -41,7 +41,7 @@ struct RunFigures {
 
 ImuNoiseParams noise_model() {
   ImuNoiseParams n = sim::xsens_mti_noise();
-  n.gyro_bias_tau = n.accel_bias_tau = 0;  // the graph models random-walk biases; the filter gets the same model
+  n.gyro_bias_tau = n.accel_bias_tau = 0;  // random-walk biases (as when these figures were measured); filter and graph alike
   return n;
 }
 

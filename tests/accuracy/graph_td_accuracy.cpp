@@ -47,7 +47,7 @@ SimRun make_run(std::uint64_t seed, double camera_hz, const FixNoise& fn) {
   po.closed = sim::paper_scenario_closed("polygon");
   po.jitter_seed = seed;
   SimRun r{{}, {}, sim::RobotTrajectory(sim::paper_waypoints("polygon"), po), 0, sim::xsens_mti_noise(), {}, {}};
-  r.noise.gyro_bias_tau = r.noise.accel_bias_tau = 0;  // the graph models random-walk biases
+  r.noise.gyro_bias_tau = r.noise.accel_bias_tau = 0;  // random-walk biases (as when these figures were measured)
   sim::ImuSynthOptions so;
   so.seed = seed;
   so.td_s = kTdTrue;

@@ -113,6 +113,7 @@ vo:                                           # visual odometry (frontend/visual
   keyframe_min_inlier_ratio: 0.25             # ... or inliers / its points below this
   max_keyframes: 40                           # 0 = keep all
   constant_velocity_prediction: true          # predict with the last motion to pick the keyframe
+  depth_time_compensation: false              # depth taken at another instant than colour: move its points to the colour instant
   restart_after_failures: 3                   # lost: restart after this many failed frames in a row (0 = never) ...
   restart_after_s: 2.0                        # ... or a frame this long after the last good one, s (0 = never)
   restart_min_points: 50                      # a restarting frame needs this many points with depth

@@ -43,8 +43,11 @@ std::optional<double> sample_depth(const cv::Mat& depth_m, const Eigen::Vector2d
 
 std::vector<KeypointGeometry> compute_keypoint_geometry(const std::vector<cv::KeyPoint>& keypoints,
                                                         const cv::Mat& depth_m, const CameraModel& camera,
-                                                        const DepthSamplingOptions& options) {
+                                                        const DepthSamplingOptions& options,
+                                                        const std::optional<Pose>& T_rgb_depth) {
   std::vector<KeypointGeometry> out(keypoints.size());
+  // The colour-instant camera in the depth-instant camera.
+  const std::optional<Pose> T_depth_rgb = T_rgb_depth ? std::optional<Pose>(T_rgb_depth->inverse()) : std::nullopt;
   for (size_t i = 0; i < keypoints.size(); ++i) {
     KeypointGeometry& g = out[i];
     g.uv_raw = Eigen::Vector2d(keypoints[i].pt.x, keypoints[i].pt.y);
@@ -53,11 +56,30 @@ std::vector<KeypointGeometry> compute_keypoint_geometry(const std::vector<cv::Ke
       g.uv = g.uv_raw;  // undistortion diverged (far outside the calibrated field): keep it, but give it no depth
       continue;
     }
-    const std::optional<double> z = sample_depth(depth_m, g.uv_raw, camera, options);
+    std::optional<double> z = sample_depth(depth_m, g.uv_raw, camera, options);
     if (!z) continue;
+    Eigen::Vector3d x_c = camera.backproject(g.uv, *z);
+    if (T_depth_rgb) {
+      // The point stays on the keypoint's ray (where the colour image saw it); only its distance comes from the depth
+      // image, read at the pixel the point had at the depth instant. λ = depth along the ray at the colour instant
+      // such that the point's depth at the depth instant is the depth read there; two rounds (the first reads at a
+      // pixel found from the unmoved depth).
+      const Eigen::Vector3d ray = camera.backproject(g.uv, 1.0);
+      const Eigen::Vector3d ray_d = T_depth_rgb->q * ray;
+      const Eigen::Vector3d& origin_d = T_depth_rgb->p;
+      double lambda = *z;
+      for (int round = 0; round < 2 && z; ++round) {
+        const Eigen::Vector3d x_d = lambda * ray_d + origin_d;
+        z = x_d.z() > 0 && ray_d.z() > 0 ? sample_depth(depth_m, camera.distort(camera.project(x_d)), camera, options)
+                                         : std::nullopt;
+        if (z) lambda = (*z - origin_d.z()) / ray_d.z();
+      }
+      if (!z || lambda <= 0) continue;
+      x_c = lambda * ray;
+    }
     g.has_depth = true;
-    g.x_c = camera.backproject(g.uv, *z);
-    g.sigma_z = camera.depth_sigma(*z);
+    g.x_c = x_c;
+    g.sigma_z = camera.depth_sigma(x_c.z());
   }
   return out;
 }

@@ -211,19 +211,31 @@ VoFrameResult VisualOdometry::start_segment(Timestamp t, FeatureSet features, st
   relative_ref_ = {res.link, T_w_c_, t};
   st.keyframes_in_map = map_.size();
   res.stats = st;
-  t_last_good_ = t;
+  t_last_good_ = t_prev_good_ = t;
   T_w_c_prev_ = T_w_c_;  // no velocity across the gap
   good_frames_ = 1;
   failures_in_a_row_ = 0;
   return res;
 }
 
-VoFrameResult VisualOdometry::process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth) {
+VoFrameResult VisualOdometry::process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth,
+                                      std::optional<Timestamp> t_depth) {
   if (rgb.empty()) return report_failure(t, PoseMeasurement::Status::ImageError, "empty colour image");
-  return process_features(t, extractor_->extract(rgb), depth);
+  return process_features(t, extractor_->extract(rgb), depth, t_depth);
 }
 
-VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features, const cv::Mat& depth) {
+std::optional<Pose> VisualOdometry::depth_time_motion(Timestamp t, std::optional<Timestamp> t_depth) const {
+  if (!options_.depth_time_compensation || !t_depth || *t_depth == t || good_frames_ < 2 ||
+      t_last_good_ <= t_prev_good_)
+    return std::nullopt;
+  // Constant velocity in the camera frame: T_c(t)⁻¹ T_c(t + δ) = Exp(ξ δ), ξ from the last two good frames.
+  const Pose last_motion = T_w_c_prev_.inverse() * T_w_c_;
+  const double s = static_cast<double>(*t_depth - t) / static_cast<double>(t_last_good_ - t_prev_good_);
+  return Pose(so3_exp(s * so3_log(last_motion.q)), s * last_motion.p);
+}
+
+VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features, const cv::Mat& depth,
+                                               std::optional<Timestamp> t_depth) {
   const auto t_start = Clock::now();
   const VoOptions& o = options_;
   VoFrameStats st;
@@ -247,7 +259,8 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     return finish_failure(PoseMeasurement::Status::ImageError, "descriptor count differs from keypoint count");
 
   auto t0 = Clock::now();
-  std::vector<KeypointGeometry> geom = compute_keypoint_geometry(features.keypoints, depth, camera_, o.depth);
+  std::vector<KeypointGeometry> geom =
+      compute_keypoint_geometry(features.keypoints, depth, camera_, o.depth, depth_time_motion(t, t_depth));
   st.keypoints_with_depth = count_with_depth(geom);
   st.ms_geometry = ms_since(t0);
   if (st.keypoints_with_depth == 0)
@@ -450,6 +463,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   if (res.has_relative) relative_ref_ = {res.link, T_w_c, t};
   T_w_c_prev_ = T_w_c_;
   T_w_c_ = T_w_c;
+  t_prev_good_ = t_last_good_;
   t_last_good_ = t;
   ++good_frames_;
   failures_in_a_row_ = 0;

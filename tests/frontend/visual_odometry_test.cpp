@@ -32,12 +32,18 @@ struct VoRun {
   std::vector<StampedPose> poses;
 };
 
-VoRun run_vo(const TumDataset& ds, VoOptions o, size_t max_frames = 1000) {
+/// How the depth image's stamp is given to the VO.
+enum class DepthStamp { None, SameAsColour, Own };
+
+VoRun run_vo(const TumDataset& ds, VoOptions o, size_t max_frames = 1000, DepthStamp depth_stamp = DepthStamp::None) {
   VisualOdometry vo(fr1(), o, make_feature_extractor(FeatureOptions{}));
   VoRun r;
   for (size_t i = 0; i < std::min(max_frames, ds.frames.size()); ++i) {
     const RgbdFrame& frame = ds.frames[i];
-    r.results.push_back(vo.process(frame.t_rgb, load_rgb(frame), load_depth(frame)));
+    const std::optional<Timestamp> t_depth = depth_stamp == DepthStamp::None           ? std::nullopt
+                                             : depth_stamp == DepthStamp::SameAsColour ? std::optional(frame.t_rgb)
+                                                                                       : std::optional(frame.t_depth);
+    r.results.push_back(vo.process(frame.t_rgb, load_rgb(frame), load_depth(frame), t_depth));
     if (r.results.back().ok()) r.poses.push_back({frame.t_rgb, r.results.back().absolute.q, r.results.back().absolute.p});
   }
   return r;
@@ -102,6 +108,32 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
   const double last_abs = position_variance(r.results.back().absolute.cov);
   EXPECT_GT(last_abs, position_variance(r.results[1].absolute.cov));
   EXPECT_LT(position_variance(r.results[last_emitting].relative.cov), last_abs);
+}
+
+TEST_F(VoOnExcerpt, DepthInstantCompensationOnlyActsWhenTheStampsDiffer) {
+  // Equal stamps (simulated worlds) or none: the same poses bit for bit. The excerpt's own depth stamps (1-17 ms
+  // before colour): the points move, so the poses change, and tracking stays as good.
+  const size_t n = 8;  // the compensation starts at the third frame (a velocity needs two)
+  VoOptions on;
+  on.depth_time_compensation = true;
+  const VoRun none = run_vo(*ds_, on, n);
+  const VoRun same = run_vo(*ds_, on, n, DepthStamp::SameAsColour);
+  const VoRun own = run_vo(*ds_, on, n, DepthStamp::Own);
+  VoOptions off;
+  const VoRun own_off = run_vo(*ds_, off, n, DepthStamp::Own);
+  ASSERT_EQ(none.poses.size(), n);
+  ASSERT_EQ(same.poses.size(), n);
+  ASSERT_EQ(own.poses.size(), n);
+  ASSERT_EQ(own_off.poses.size(), n);
+  double moved = 0;
+  for (size_t i = 0; i < none.poses.size(); ++i) {
+    EXPECT_EQ(none.poses[i].p, same.poses[i].p) << i;
+    EXPECT_EQ(none.poses[i].p, own_off.poses[i].p) << i;
+    moved = std::max(moved, (none.poses[i].p - own.poses[i].p).norm());
+  }
+  EXPECT_GT(moved, 1e-5) << "the depth stamps must reach the geometry";
+  int pairs = 0;
+  EXPECT_LT(ate_rmse(*ds_->groundtruth, own.poses, &pairs), 0.010);
 }
 
 TEST_F(VoOnExcerpt, FrameToFrameTracksToo) {

@@ -175,6 +175,8 @@ void visit(V& v, VoOptions& o) {
   v.value("max_keyframes", o.max_keyframes, "0 = keep all");
   v.value("constant_velocity_prediction", o.constant_velocity_prediction,
           "predict with the last motion to pick the keyframe");
+  v.value("depth_time_compensation", o.depth_time_compensation,
+          "depth taken at another instant than colour: move its points to the colour instant");
   v.value("restart_after_failures", o.restart_after_failures,
           "lost: restart after this many failed frames in a row (0 = never) ...");
   v.value("restart_after_s", o.restart_after_s,

@@ -45,7 +45,8 @@ struct GoodFrame {
 }  // namespace
 
 VoConsistency vo_consistency(const std::vector<VoFrameResult>& frames, const std::vector<StampedPose>& gt,
-                             double delta_s, double scale, double max_gap_s, bool keyframes_exact) {
+                             double delta_s, double scale, double max_gap_s, bool keyframes_exact,
+                             std::vector<RelativeNeesSample>* relative_samples) {
   const Timestamp max_gap = static_cast<Timestamp>(max_gap_s * 1e9);
   KeyframeChain chain;
   std::vector<GoodFrame> good;
@@ -87,8 +88,12 @@ VoConsistency vo_consistency(const std::vector<VoFrameResult>& frames, const std
       A.topLeftCorner<3, 3>() = a.T_w_c.q.toRotationMatrix().transpose();
       cov = A * absolute_cov(j->link) * A.transpose();
     }
-    const double n = nees_of(est.boxminus(truth), cov);
-    if (std::isfinite(n)) rel_nees.push_back(n);
+    const Vec6 e = est.boxminus(truth);
+    const double n = nees_of(e, cov);
+    if (!std::isfinite(n)) continue;
+    rel_nees.push_back(n);
+    if (relative_samples)
+      relative_samples->push_back({a.t, j->t, e, cov, n, a.link.keyframe, j->link.keyframe, truth});
   }
   return VoConsistency{nees_stats(abs_nees), nees_stats(rel_nees)};
 }

@@ -147,7 +147,7 @@ VoRunResult run_visual_odometry_on(const std::vector<RgbdFrame>& frames_all, con
   for (int i = 0; i < total; ++i) {
     LoadedFrame cur = pipeline.next();
     const Timestamp t = frames_in[i]->t_rgb;
-    VoFrameResult r = cur.ok ? vo.process_features(t, std::move(cur.features), cur.depth)
+    VoFrameResult r = cur.ok ? vo.process_features(t, std::move(cur.features), cur.depth, frames_in[i]->t_depth)
                              : vo.report_failure(t, PoseMeasurement::Status::ImageError, cur.error);
     r.stats.ms_decode = cur.ms_decode;
     result.frames.push_back(std::move(r));

@@ -3,6 +3,8 @@
 // Registered TUM/Kinect depth is aligned with the *raw* (distorted) colour image, so depth is sampled at the
 // keypoint's raw pixel, while the 3-D point is built from the undistorted pixel by the pinhole model:
 //   X = ((u - cx) / fx · z, (v - cy) / fy · z, z).
+// When the depth image was taken at another instant than the colour image (TUM fr1: on average 10 ms earlier), the
+// keypoint's point is read where it was in the depth image and moved to the colour instant (T_rgb_depth).
 #pragma once
 
 #include <Eigen/Core>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "vinav/sensors/camera.h"
+#include "vinav/sensors/geometry.h"
 
 namespace vinav {
 
@@ -39,9 +42,15 @@ struct KeypointGeometry {
 };
 
 /// Undistorts every keypoint and back-projects it with depth (depth may be empty: then no point has depth).
+/// T_rgb_depth: the colour camera at the depth image's instant, in the colour camera at the colour instant (the
+/// camera's motion over t_depth − t_rgb). When given, each keypoint's depth is sampled at the pixel its point had at
+/// the depth instant (found from the depth at the keypoint's own pixel, refined once) and x_c is the point on the
+/// keypoint's ray whose depth at the depth instant is the depth read there: the point at the colour instant. A
+/// keypoint whose moved pixel has no valid depth gets none. Without it (simultaneous images) nothing moves.
 std::vector<KeypointGeometry> compute_keypoint_geometry(const std::vector<cv::KeyPoint>& keypoints,
                                                         const cv::Mat& depth_m, const CameraModel& camera,
-                                                        const DepthSamplingOptions& options = {});
+                                                        const DepthSamplingOptions& options = {},
+                                                        const std::optional<Pose>& T_rgb_depth = std::nullopt);
 
 /// Number of entries with has_depth.
 int count_with_depth(const std::vector<KeypointGeometry>& geometry);

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "vinav/frontend/camera_geometry.h"
@@ -69,6 +70,13 @@ struct VoOptions {
                                            ///< 40, tests/bench/vo_soak_bench.cpp): past it the keyframe farthest in
                                            ///< pose is forgotten; 0 = keep all
   bool constant_velocity_prediction = true;///< predict with the last motion to choose the nearest keyframe
+  /// Colour and depth taken at different instants (TUM fr1: depth on average 10 ms before colour): read each
+  /// keypoint's depth where its point was at the depth instant and place the point at the colour instant, the
+  /// camera's motion over t_depth − t_rgb taken from the constant-velocity prediction (the last two good frames).
+  /// Nothing changes when the stamps are equal (simulated worlds) or no depth stamp is given. Off by default: on the
+  /// real fr1_xyz frames it changes little (ATE 1.12 -> 1.13 cm, 1 s relative NEES 750 -> 727, absolute 1897 -> 1965;
+  /// tests/accuracy/vo_error_sources_accuracy.cpp, README "What the VO's covariance misses").
+  bool depth_time_compensation = false;
   int restart_after_failures = 3;          ///< restart when this many frames in a row failed (0 = never) ...
   double restart_after_s = 2.0;            ///< ... or the frame comes this long after the last good one (0 = never)
   int restart_min_points = 50;             ///< a restarting frame needs this many keypoints with depth
@@ -121,10 +129,13 @@ class VisualOdometry {
   VisualOdometry(const CameraModel& camera, const VoOptions& options, std::unique_ptr<FeatureExtractor> extractor,
                  const Pose& T_w_c0 = Pose());
 
-  /// Features + process_features. rgb: CV_8UC3 BGR (or grey); depth: CV_32F metres, 0 = invalid.
-  VoFrameResult process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth);
+  /// Features + process_features. rgb: CV_8UC3 BGR (or grey) taken at t; depth: CV_32F metres, 0 = invalid, taken at
+  /// t_depth (none: at t; see VoOptions::depth_time_compensation).
+  VoFrameResult process(Timestamp t, const cv::Mat& rgb, const cv::Mat& depth,
+                        std::optional<Timestamp> t_depth = std::nullopt);
   /// For callers that extract features elsewhere (e.g. on another thread): the same as process().
-  VoFrameResult process_features(Timestamp t, FeatureSet features, const cv::Mat& depth);
+  VoFrameResult process_features(Timestamp t, FeatureSet features, const cv::Mat& depth,
+                                 std::optional<Timestamp> t_depth = std::nullopt);
   /// A frame that could not even be read (status ImageError etc.): reported with the last good pose.
   VoFrameResult report_failure(Timestamp t, PoseMeasurement::Status status, const std::string& reason);
 
@@ -145,6 +156,9 @@ class VisualOdometry {
   VoFrameResult start_segment(Timestamp t, FeatureSet features, std::vector<KeypointGeometry> geometry,
                               const Mat6& cov_w, VoFrameStats st);
   bool lost(Timestamp t) const;
+  /// The camera at t_depth in the camera at t, from the constant-velocity prediction; none when the instants agree,
+  /// compensation is off or there is no velocity yet.
+  std::optional<Pose> depth_time_motion(Timestamp t, std::optional<Timestamp> t_depth) const;
   /// A result at t carrying the last good pose (failures and restarts report it).
   VoFrameResult at_last_pose(Timestamp t) const;
   CameraModel camera_;
@@ -156,6 +170,7 @@ class VisualOdometry {
   Pose T_w_c_;                 // last good pose
   Pose T_w_c_prev_;            // the good pose before it (for constant-velocity prediction)
   Timestamp t_last_good_ = 0;
+  Timestamp t_prev_good_ = 0;  // stamp of T_w_c_prev_
   struct RelativeReference {   // where the next relative motion starts (see VoOptions::relative_interval_s)
     ChainLink link;
     Pose T_w_c;

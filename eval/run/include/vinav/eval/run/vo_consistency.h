@@ -30,13 +30,26 @@ struct VoConsistency {
   NeesStats absolute, relative;
 };
 
+/// One relative-motion sample: frames at t_from and t_to, the error e = T̂ ⊟ T_true of their motion, the covariance
+/// it was judged by, its NEES, and the keyframes the two frames were tracked from.
+struct RelativeNeesSample {
+  Timestamp t_from = 0, t_to = 0;
+  Vec6 error = Vec6::Zero();
+  Mat6 cov = Mat6::Zero();
+  double nees = 0.0;
+  int keyframe_from = -1, keyframe_to = -1;
+  Pose T_true;  ///< the true relative motion T_from_to
+};
+
 /// NEES of the good frames' absolute poses and of their relative motions delta_s apart against groundtruth
 /// (T_w_c, interpolated at the frame stamps; frames without truth within max_gap_s are skipped). scale multiplies
 /// every frame-to-keyframe covariance (1 = as the VO gave it). With keyframes_exact the covariances are the ones
 /// vinav used before the keyframe chain (for comparison): absolute = the frame-to-keyframe one rotated into the
 /// world, the keyframe's pose taken as exact; relative = that absolute covariance expressed in the earlier frame.
+/// relative_samples, when given, receives every relative sample (for error-source studies).
 VoConsistency vo_consistency(const std::vector<VoFrameResult>& frames, const std::vector<StampedPose>& groundtruth,
                              double delta_s = 1.0, double scale = 1.0, double max_gap_s = 0.05,
-                             bool keyframes_exact = false);
+                             bool keyframes_exact = false,
+                             std::vector<RelativeNeesSample>* relative_samples = nullptr);
 
 }  // namespace vinav

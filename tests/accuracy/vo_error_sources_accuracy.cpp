@@ -5,7 +5,8 @@
 // speed and with the two frames' keyframes' |t_depth − t_rgb|, and the scale a Sim(3) alignment finds (a depth
 // scale error shows there); a run with the depth stamps mirrored about the colour stamps (the compensation's sign);
 // the same poses against the groundtruth with its stamps shifted (the reference's own clock). VINAV_DEPTH_FACTOR=f
-// adds a run with every depth multiplied by f (a what-if, not a setting). Prints the tables; asserts their claims.
+// adds a run with every depth multiplied by f, VINAV_DEPTH_OFFSETS_MS=c1,c2,... runs with the depth taken a constant
+// c after the colour (what-ifs, not settings). Prints the tables; asserts their claims.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 
 #include "test_utils.h"
 #include "vinav/eval/config/config.h"
@@ -140,6 +142,17 @@ TEST(VoErrorSources, Fr1XyzDepthInstantAndScale) {
     TumDataset mirrored = ds;
     for (RgbdFrame& frame : mirrored.frames) frame.t_depth = 2 * frame.t_rgb - frame.t_depth;
     rows.push_back(run("moved the wrong way (sign check)", mirrored, camera, true, nullptr));
+  }
+  if (const char* list = std::getenv("VINAV_DEPTH_OFFSETS_MS")) {
+    // What-if: the depth image taken a constant c after the colour image, whatever the stamps say.
+    std::stringstream ss(list);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      TumDataset shifted = ds;
+      const double c_ms = std::stod(item);
+      for (RgbdFrame& frame : shifted.frames) frame.t_depth = frame.t_rgb + static_cast<Timestamp>(c_ms * 1e6);
+      rows.push_back(run("depth taken " + item + " ms after colour (what-if)", shifted, camera, true, nullptr));
+    }
   }
   if (const char* f = std::getenv("VINAV_DEPTH_FACTOR")) {
     TumDataset scaled = ds;

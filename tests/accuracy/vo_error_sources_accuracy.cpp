@@ -170,7 +170,21 @@ TEST(VoErrorSources, Fr1XyzDepthInstantAndScale) {
                 100 * r.nees.relative.inside_band, r.nees.absolute.mean, 100 * r.nees.absolute.inside_band, r.nees_p,
                 r.nees_r, r.sigma_mm, r.sigma_deg, r.err_mm, r.err_deg, r.corr_speed, r.corr_lag, r.err_same_kf_mm,
                 r.same_kf, r.err_other_kf_mm, r.other_kf);
-  ASSERT_GE(rows.size(), 2u);
+  ASSERT_GE(rows.size(), 3u);
+  const Row &off = rows[0], &on = rows[1];
+  double best_nees = off.nees.relative.mean;
+  for (const Row& r : rows) best_nees = std::min(best_nees, r.nees.relative.mean);
+  std::printf("CLAIM the stamped colour/depth lag explains little: 1 s relative NEES %.1f -> %.1f compensated (%.1f %%), "
+              "ATE %.2f -> %.2f cm\n", off.nees.relative.mean, on.nees.relative.mean,
+              100 * (on.nees.relative.mean / off.nees.relative.mean - 1), off.ate_cm, on.ate_cm);
+  EXPECT_LT(std::abs(on.nees.relative.mean / off.nees.relative.mean - 1), 0.10);
+  EXPECT_LT(std::abs(on.ate_cm - off.ate_cm), 0.05);
+  std::printf("CLAIM no colour/depth instant offset tried makes the VO consistent: best 1 s relative NEES %.1f (6 = "
+              "consistent)\n", best_nees);
+  EXPECT_GT(best_nees, 300.0);
+  std::printf("CLAIM the VO's scale is right at the data's own depth (Sim(3) scale %.4f): no depth scale error\n",
+              off.sim3_scale);
+  EXPECT_LT(std::abs(off.sim3_scale - 1), 0.01);
 
   // The reference's own clock: the same VO poses against the groundtruth with its stamps moved by δ.
   std::printf("\n| groundtruth stamps + δ (ms) | ATE cm | 1 s rel NEES (in band) | abs NEES | median 1 s error mm / deg |\n"
@@ -178,6 +192,8 @@ TEST(VoErrorSources, Fr1XyzDepthInstantAndScale) {
   std::vector<StampedPose> vo_poses;
   for (const VoFrameResult& f : frames_on)
     if (f.ok()) vo_poses.push_back({f.t, f.absolute.q, f.absolute.p});
+  double best_shift_nees = INFINITY;
+  int best_shift_ms = 0;
   for (int shift_ms = -40; shift_ms <= 40; shift_ms += 10) {
     std::vector<StampedPose> gt = ds.groundtruth->poses;
     for (StampedPose& p : gt) p.t += static_cast<Timestamp>(shift_ms) * 1000000;
@@ -188,10 +204,14 @@ TEST(VoErrorSources, Fr1XyzDepthInstantAndScale) {
       ep.push_back(1e3 * x.error.head<3>().norm());
       er.push_back(x.error.tail<3>().norm() * 180 / M_PI);
     }
+    if (c.relative.mean < best_shift_nees) best_shift_nees = c.relative.mean, best_shift_ms = shift_ms;
     std::printf("| %+d | %.2f | %.1f (%.0f %%) | %.1f | %.1f / %.2f |\n", shift_ms,
                 100 * compute_ate(gt, vo_poses, AlignMode::SE3).trans.rmse, c.relative.mean,
                 100 * c.relative.inside_band, c.absolute.mean, median(ep), median(er));
   }
+  std::printf("CLAIM the reference's clock is not it: the 1 s relative NEES is lowest at a shift of %+d ms (%.1f)\n",
+              best_shift_ms, best_shift_nees);
+  EXPECT_EQ(best_shift_ms, 0);
 }
 
 }  // namespace

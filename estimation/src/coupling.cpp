@@ -5,6 +5,7 @@
 #include "vinav/sensors/enum_names.h"
 #include "vinav/sensors/field_check.h"
 #include "vinav/sensors/geometry.h"
+#include "vinav/sensors/interpolation.h"
 
 namespace vinav {
 
@@ -131,16 +132,16 @@ EpochReport LooseCoupling::apply(ErrorStateFilter& f, const PoseMeasurement& m, 
   if (options_.mode == CouplingOptions::Mode::Relative ||
       (options_.mode == CouplingOptions::Mode::Auto && !m.is_absolute()))
     return apply_relative(f, m);
-  Pose T_vo_c(m.q, m.p);
+  Pose T_vo_c = to_pose(m);
   Mat6 cov = m.cov;
   if (!m.is_absolute()) {
     // Chain VO motion onto the last absolute camera pose; without one, the chain (and the anchor) restarts.
     if (have_last_ && std::llabs(last_t_ - m.t_ref) <= 1000) {
-      T_vo_c = last_T_vo_c_ * Pose(m.q, m.p);
+      T_vo_c = last_T_vo_c_ * to_pose(m);
       cov = last_cov_ + m.cov;  // first-order, ignores the rotation of the relative covariance
     } else {
       failed_since_anchor_ = true;
-      T_vo_c = Pose(m.q, m.p);
+      T_vo_c = to_pose(m);
     }
   }
   have_last_ = true;
@@ -182,20 +183,20 @@ EpochReport LooseCoupling::apply_relative(ErrorStateFilter& f, const PoseMeasure
     if (!have_last_) {
       have_last_ = true;
       last_t_ = m.t_cur;
-      last_T_vo_c_ = Pose(m.q, m.p);
+      last_T_vo_c_ = to_pose(m);
       last_cov_ = m.cov;
       EpochReport rep = f.coast();
       f.add_clone();
       return rep;
     }
-    T_cc = last_T_vo_c_.inverse() * Pose(m.q, m.p);
+    T_cc = last_T_vo_c_.inverse() * to_pose(m);
     cov_c = last_cov_ + m.cov;
     t_ref_imu = last_t_ + td;
     last_t_ = m.t_cur;
-    last_T_vo_c_ = Pose(m.q, m.p);
+    last_T_vo_c_ = to_pose(m);
     last_cov_ = m.cov;
   } else {
-    T_cc = Pose(m.q, m.p);
+    T_cc = to_pose(m);
     cov_c = m.cov;
     t_ref_imu = m.t_ref + td;
   }

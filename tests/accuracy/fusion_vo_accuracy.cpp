@@ -97,9 +97,9 @@ void save_frames(const fs::path& file, const std::vector<VoFrameResult>& frames)
   o << std::setprecision(17);
   for (const VoFrameResult& f : frames) {
     o << f.t << ' ' << static_cast<int>(f.absolute.status) << ' ' << f.has_relative << ' ' << f.relative.t_ref;
-    put(o, Pose(f.absolute.q, f.absolute.p));
+    put(o, to_pose(f.absolute));
     put(o, f.absolute.cov);
-    put(o, Pose(f.relative.q, f.relative.p));
+    put(o, to_pose(f.relative));
     put(o, f.relative.cov);
     o << ' ' << f.link.keyframe << ' ' << f.link.becomes_keyframe;
     put(o, f.link.T_kf_c);
@@ -284,7 +284,7 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
         PoseMeasurement r = f.relative;
         r.t_ref = ref->t;
         r.t_cur = f.t;
-        const Pose T_ab = Pose(ref->absolute.q, ref->absolute.p).inverse() * T_w_c;
+        const Pose T_ab = to_pose(ref->absolute).inverse() * T_w_c;
         r.q = T_ab.q;
         r.p = T_ab.p;
         r.cov = chain.relative_covariance(ref->link, f.link);

@@ -102,9 +102,9 @@ KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Ti
         throw std::invalid_argument(
             "graph: absolute camera poses must already be in W (coupling world_is_filter_world); VO in the paper's "
             "absolute mode needs the filter's anchoring, use relative coupling for VO in the graph");
-      camera_to_body_absolute(Pose(m->q, m->p), m->cov, o.coupling.T_b_c, &b.T, &b.cov);
+      camera_to_body_absolute(to_pose(*m), m->cov, o.coupling.T_b_c, &b.T, &b.cov);
     } else {
-      camera_to_body_relative(Pose(m->q, m->p), m->cov, o.coupling.T_b_c, &b.T, &b.cov);
+      camera_to_body_relative(to_pose(*m), m->cov, o.coupling.T_b_c, &b.T, &b.cov);
       if (!near(plan.keyframes, b.t_ref, gap)) {
         ++plan.skipped_outside;  // its reference frame has no keyframe
         continue;

@@ -18,6 +18,8 @@ std::optional<StampedPose> interpolate_pose(const std::vector<StampedPose>& pose
                                             Timestamp max_gap_ns = INT64_MAX);
 
 inline Pose to_pose(const StampedPose& s) { return Pose(s.q, s.p); }
+/// The measured pose T_ref_cur (or T_w_c when absolute) as a kernel Pose.
+inline Pose to_pose(const PoseMeasurement& m) { return Pose(m.q, m.p); }
 inline StampedPose to_stamped(Timestamp t, const Pose& pose) { return StampedPose{t, pose.q, pose.p}; }
 
 }  // namespace vinav

@@ -29,6 +29,15 @@ Mat15 initial_covariance(double sp, double sv, double sa, const ImuNoiseParams& 
   return s.cwiseAbs2().asDiagonal();
 }
 
+bool take_velocity_and_biases(const std::vector<StateRecord>& states, Timestamp max_dt_ns, NavState* x0) {
+  const std::optional<StateRecord> s = nearest_state(states, x0->t, max_dt_ns);
+  if (!s) return false;
+  x0->v = s->v;
+  x0->bg = s->bg;
+  x0->ba = s->ba;
+  return true;
+}
+
 void fix_start_gauge(const Quat& q_w_b, Mat15* P0) {
   constexpr double gauge_sigma_m = 1e-4, gauge_sigma_rad = 1e-4;  // small, to keep P0 positive definite
   P0->block<3, 15>(0, 0).setZero();

@@ -43,19 +43,6 @@ GraphOptions graph_options(double keyframe_period_s) {
   return g;
 }
 
-// The start of run_from_first_fix: pose from the first fix, v and biases from state_20hz there.
-NavState start_state(const std::vector<PoseMeasurement>& meas) {
-  NavState x0;
-  x0.t = meas.front().t_cur;
-  x0.q = meas.front().q;
-  x0.p = meas.front().p;
-  const auto s = nearest_state(data().states, x0.t, 1'000'000);
-  x0.v = s->v;
-  x0.bg = s->bg;
-  x0.ba = s->ba;
-  return x0;
-}
-
 // The estimators whose biases are compared, in print order.
 enum BiasEstimator { kEkf, kRts, kWindowNewest, kWindowLag, kBatch, kBatchGravity, kBiasEstimators };
 constexpr const char* kBiasEstimatorName[kBiasEstimators] = {
@@ -89,7 +76,7 @@ SeedFigures run_seed(int s) {
   f.fused = test::ate_vs_states(filt.body, d.states, t0, t1);
   f.rts = test::ate_vs_states(filt.smoothed_body, d.states, t0, t1);
 
-  const NavState x0 = start_state(meas);
+  const NavState x0 = test::start_at_first_fix(meas, &d.states);
   const Mat15 P0 = initial_covariance(0.01, 0.02, 0.5 * kDeg, fo.filter.imu);
   const std::vector<PoseMeasurement> rest(meas.begin() + 1, meas.end());
   const BatchOutput b1 = run_batch(d.imu, rest, graph_options(0.0), x0, P0);

@@ -286,5 +286,32 @@ TEST(Coupling, StartGaugePinsPositionAndHeadingAndKeepsTheTilt) {
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0) << "positive definite";
 }
 
+// A reference start: v and biases from the row nearest to x0.t, pose and stamp kept; nothing when none is near.
+TEST(Coupling, StartTakesVelocityAndBiasesFromTheNearestStateRow) {
+  std::vector<StateRecord> rows(3);
+  for (int i = 0; i < 3; ++i) {
+    rows[i].t = 1'000'000'000 + i * 50'000'000;
+    rows[i].p = Vec3::Constant(100.0 + i);
+    rows[i].v = Vec3(i, 2.0 * i, 3.0);
+    rows[i].bg = Vec3::Constant(0.001 * (i + 1));
+    rows[i].ba = Vec3::Constant(0.01 * (i + 1));
+  }
+  NavState x0;
+  x0.t = 1'049'000'000;  // 1 ms before row 1
+  x0.p = Vec3(1, 2, 3);
+  ASSERT_TRUE(take_velocity_and_biases(rows, 2'000'000, &x0));
+  EXPECT_EQ(x0.v, rows[1].v);
+  EXPECT_EQ(x0.bg, rows[1].bg);
+  EXPECT_EQ(x0.ba, rows[1].ba);
+  EXPECT_EQ(x0.p, Vec3(1, 2, 3)) << "the pose is the caller's";
+  EXPECT_EQ(x0.t, 1'049'000'000);
+
+  NavState far;
+  far.t = 1'025'000'000;  // 25 ms from both neighbours
+  EXPECT_FALSE(take_velocity_and_biases(rows, 2'000'000, &far));
+  EXPECT_EQ(far.v, Vec3::Zero()) << "untouched";
+  EXPECT_EQ(far.ba, Vec3::Zero());
+}
+
 }  // namespace
 }  // namespace vinav

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "state_errors.h"
@@ -34,24 +35,26 @@ inline const EurocData& euroc_data() {
   return d;
 }
 
-/// Runs from the first fix (its pose) over the others: v and biases from the nearest state row when `states` is
+/// The start at the first fix: its pose; v and biases from the nearest state row (within 1 ms) when `states` is
 /// given (as the reference prototype), otherwise v from the first two fixes and zero biases.
-inline FusionOutput run_from_first_fix(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& fixes,
-                                       const std::vector<StateRecord>* states, const FusionOptions& o) {
+inline NavState start_at_first_fix(const std::vector<PoseMeasurement>& fixes, const std::vector<StateRecord>* states) {
   NavState x0;
   x0.t = fixes.front().t_cur;
   x0.q = fixes.front().q;
   x0.p = fixes.front().p;
-  if (states) {
-    const auto s = nearest_state(*states, x0.t, 1'000'000);
-    x0.v = s->v;
-    x0.bg = s->bg;
-    x0.ba = s->ba;
-  } else {
+  if (!states)
     x0.v = (fixes[1].p - fixes[0].p) / ((fixes[1].t_cur - fixes[0].t_cur) * 1e-9);
-  }
+  else if (!take_velocity_and_biases(*states, 1'000'000, &x0))
+    throw std::runtime_error("no state row within 1 ms of the first fix");
+  return x0;
+}
+
+/// Runs from start_at_first_fix over the other fixes.
+inline FusionOutput run_from_first_fix(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& fixes,
+                                       const std::vector<StateRecord>* states, const FusionOptions& o) {
   const Mat15 P0 = initial_covariance(0.01, states ? 0.02 : 0.3, 0.5 * M_PI / 180.0, o.filter.imu);
-  return run_loose_fusion(imu, std::vector<PoseMeasurement>(fixes.begin() + 1, fixes.end()), o, x0, P0);
+  return run_loose_fusion(imu, std::vector<PoseMeasurement>(fixes.begin() + 1, fixes.end()), o,
+                          start_at_first_fix(fixes, states), P0);
 }
 
 }  // namespace vinav::test

@@ -136,12 +136,8 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     init_used = start.kind;
   }
   if (!cfg.init_state.empty()) {
-    const auto states = read_state_csv(cfg.init_state);
-    const auto s = nearest_state(states, x0.t, 30'000'000);
-    if (!s) throw InputError(cfg.init_state, 0, "no state row within 30 ms of the start " + format_ns_as_seconds(x0.t));
-    x0.v = s->v;
-    x0.bg = s->bg;
-    x0.ba = s->ba;
+    if (!take_velocity_and_biases(read_state_csv(cfg.init_state), 30'000'000, &x0))
+      throw InputError(cfg.init_state, 0, "no state row within 30 ms of the start " + format_ns_as_seconds(x0.t));
     sigma_v = 0.02;
     init_used += "+init-state";
   }

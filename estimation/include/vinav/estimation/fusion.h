@@ -9,6 +9,7 @@
 #include "vinav/estimation/alignment.h"
 #include "vinav/estimation/coupling.h"
 #include "vinav/estimation/filter.h"
+#include "vinav/sensors/state_csv.h"
 
 namespace vinav {
 
@@ -66,6 +67,9 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
 
 /// The default initial covariance: σ_p, σ_v, σ_att (rad) per axis, bias sigmas from the IMU parameters.
 Mat15 initial_covariance(double sigma_p, double sigma_v, double sigma_att, const ImuNoiseParams& imu);
+/// A reference start's motion: v, b_g and b_a of *x0 from the state row nearest to x0->t within max_dt_ns (e.g.
+/// EuRoC's state_20hz.csv, `vinav run --init-state`); false, *x0 untouched, when no row is that close.
+bool take_velocity_and_biases(const std::vector<StateRecord>& states, Timestamp max_dt_ns, NavState* x0);
 /// Relative coupling on visual odometry: the filter's world is the one it starts in, so its position and heading at
 /// the start are exact by definition (the gauge; nothing observes them later) and only the tilt is uncertain. Sets
 /// P0's position block and the world-heading part of its (local-frame) attitude block to (1e-4)², keeping the tilt.

@@ -168,8 +168,7 @@ VisualOdometry::VisualOdometry(const CameraModel& camera, const VoOptions& optio
       T_w_c_(T_w_c0),
       T_w_c_prev_(T_w_c0) {
   std::string error;
-  if (!camera_.IsValid(&error)) throw std::invalid_argument("camera: " + error);
-  if (!options_.IsValid(&error)) throw std::invalid_argument("VoOptions: " + error);
+  if (!FieldCheck(&error).member("camera", camera_).member("vo", options_).ok()) throw std::invalid_argument(error);
   if (!extractor_) throw std::invalid_argument("vo: no feature extractor");
 }
 

@@ -278,7 +278,20 @@ TEST(VisualOdometry, OptionsValidate) {
                                               {"min_inliers", [](VoOptions& o) { o.ransac.min_inliers = 1; }}});
   VoOptions o;
   o.ransac.min_inliers = 1;
-  EXPECT_THROW(VisualOdometry(fr1(), o, make_feature_extractor(FeatureOptions{})), std::invalid_argument);
+  // The constructor's reason names the key under its section, as RunConfig does ("vo.ransac.min_inliers: ...").
+  const auto construction_error = [](const CameraModel& camera, const VoOptions& options) {
+    try {
+      VisualOdometry vo(camera, options, make_feature_extractor(FeatureOptions{}));
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(construction_error(fr1(), o).rfind("vo.ransac.min_inliers: ", 0), 0u) << construction_error(fr1(), o);
+  CameraModel bad_camera = fr1();
+  bad_camera.fx = -1;
+  EXPECT_EQ(construction_error(bad_camera, VoOptions{}).rfind("camera.fx: ", 0), 0u)
+      << construction_error(bad_camera, VoOptions{});
   EXPECT_THROW(VisualOdometry(fr1(), VoOptions{}, nullptr), std::invalid_argument);
   VoMode m;
   EXPECT_TRUE(parse_vo_mode("frame_to_frame", &m));

@@ -266,5 +266,22 @@ TEST(GraphOptions, ValidationNamesTheKey) {
   EXPECT_FALSE(sparse_backend().empty());
 }
 
+// A member's reason comes under the member's key (FieldCheck), as in a pipeline file's sections.
+TEST(GraphOptions, AMembersReasonComesUnderItsName) {
+  GraphOptions o;
+  o.solver.max_iterations = 0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "solver.max_iterations: expected an integer >= 1, got 0");
+  o = GraphOptions{};
+  o.imu.accel_random_walk = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "imu.accel_random_walk: expected a number > 0 (the bias factors), got 0");
+  WindowOptions w;
+  w.marginalization.eigen_floor = 1;
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_EQ(why, "marginalization.eigen_floor: expected a number in (0, 1), got 1");
+}
+
 }  // namespace
 }  // namespace vinav

@@ -74,11 +74,23 @@ TEST(KinectCalibration, InvalidSettingsAreNamed) {
   std::string error;
   c.disparity_c1 = 0.003;
   EXPECT_FALSE(c.IsValid(&error));
-  EXPECT_NE(error.find("disparity_c1"), std::string::npos);
+  EXPECT_EQ(error, "disparity_c1: expected a number < 0 (depth grows with the raw value), got 0.003");
+  c = default_kinect_v1_calibration();
+  c.disparity_c0 = 0;
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_EQ(error.rfind("disparity_c0: expected a number > 0", 0), 0u) << error;
+  c = default_kinect_v1_calibration();
+  c.ir.fx = -1;
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_EQ(error.rfind("ir.fx: ", 0), 0u) << error;
   c = default_kinect_v1_calibration();
   c.ir.width = 320;
   EXPECT_FALSE(c.IsValid(&error));
-  EXPECT_NE(error.find("ir camera"), std::string::npos) << error;
+  EXPECT_EQ(error, "ir: must be 640x480 (the Kinect v1 depth image)");
+  c = default_kinect_v1_calibration();
+  c.raw_invalid = 0;
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_EQ(error, "raw_invalid: expected an integer in [1, 2047], got 0");
 }
 
 }  // namespace

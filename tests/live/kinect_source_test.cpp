@@ -41,7 +41,7 @@ TEST(KinectSource, InvalidOptionsAreRejectedBeforeOpening) {
   o.calibration.disparity_c1 = 1;
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_EQ(why.rfind("calibration: disparity_c1 must be negative", 0), 0u) << why;
+  EXPECT_EQ(why.rfind("calibration.disparity_c1: expected a number < 0", 0), 0u) << why;
 }
 
 }  // namespace

@@ -7,18 +7,18 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav {
 
 bool GraphSolverOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (max_iterations < 1) return fail("graph max_iterations must be >= 1");
-  if (!(function_tolerance > 0) || !(gradient_tolerance > 0) || !(parameter_tolerance > 0))
-    return fail("graph function_tolerance, gradient_tolerance and parameter_tolerance must be > 0");
-  if (num_threads < 1) return fail("graph num_threads must be >= 1");
-  return true;
+  return FieldCheck(error)
+      .integer("max_iterations", max_iterations, 1)
+      .number("function_tolerance", function_tolerance, Bounds::positive())
+      .number("gradient_tolerance", gradient_tolerance, Bounds::positive())
+      .number("parameter_tolerance", parameter_tolerance, Bounds::positive())
+      .integer("num_threads", num_threads, 1)
+      .ok();
 }
 
 std::string sparse_backend() {

@@ -6,33 +6,34 @@
 #include <stdexcept>
 
 #include "vinav/estimation/chi2.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/interpolation.h"
 
 namespace vinav {
 
 bool GraphOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!imu.IsValid(error) || !sins.IsValid(error) || !coupling.IsValid(error) || !solver.IsValid(error)) return false;
-  if (!(gyro_noise_scale > 0) || !(accel_noise_scale > 0)) return fail("graph gyro_noise_scale and accel_noise_scale must be > 0");
-  std::string why;
-  if (!ImuPreintegration::IsSupported(sins, noise(), &why)) {
-    if (error) *error = "graph: " + why;
-    return false;
-  }
-  if (!(imu.gyro_random_walk > 0) || !(imu.accel_random_walk > 0))
-    return fail("graph needs imu gyro_random_walk and accel_random_walk > 0 (the bias factors)");
-  if (!(keyframe_period_s >= 0)) return fail("graph keyframe_period_s must be >= 0");
-  if (!(min_keyframe_gap_s > 0)) return fail("graph min_keyframe_gap_s must be > 0");
-  if (keyframe_period_s > 0 && keyframe_period_s < 2 * min_keyframe_gap_s)
-    return fail("graph keyframe_period_s must be 0 or >= 2 min_keyframe_gap_s");
-  if (!(huber_probability >= 0 && huber_probability < 1)) return fail("graph huber_probability must be in [0, 1)");
-  if (min_absolute_measurements < 0) return fail("graph min_absolute_measurements must be >= 0");
-  if (!(td_sigma_s > 0) || !(td_bound_s > 0)) return fail("graph td_sigma_s and td_bound_s must be > 0");
-  if (repreintegration_passes < 0) return fail("graph repreintegration_passes must be >= 0");
-  return true;
+  std::string unsupported;
+  const bool preintegrable = ImuPreintegration::IsSupported(sins, noise(), &unsupported);
+  return FieldCheck(error)
+      .member("imu", imu)
+      .member("sins", sins)
+      .member("coupling", coupling)
+      .member("solver", solver)
+      .number("gyro_noise_scale", gyro_noise_scale, Bounds::positive())
+      .number("accel_noise_scale", accel_noise_scale, Bounds::positive())
+      .rule("sins", preintegrable, unsupported)
+      .number("imu.gyro_random_walk", imu.gyro_random_walk, Bounds::positive(), "the bias factors")
+      .number("imu.accel_random_walk", imu.accel_random_walk, Bounds::positive(), "the bias factors")
+      .number("keyframe_period_s", keyframe_period_s, Bounds::non_negative())
+      .number("min_keyframe_gap_s", min_keyframe_gap_s, Bounds::positive())
+      .rule("keyframe_period_s", keyframe_period_s == 0 || keyframe_period_s >= 2 * min_keyframe_gap_s,
+            "must be 0 or >= 2 min_keyframe_gap_s")
+      .number("huber_probability", huber_probability, Bounds::closed_open(0, 1))
+      .integer("min_absolute_measurements", min_absolute_measurements, 0)
+      .number("td_sigma_s", td_sigma_s, Bounds::positive())
+      .number("td_bound_s", td_bound_s, Bounds::positive())
+      .integer("repreintegration_passes", repreintegration_passes, 0)
+      .ok();
 }
 
 GraphOptions graph_options_for(const FusionOptions& f) {

@@ -3,14 +3,17 @@
 
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
+
 #include "vinav/estimation/graph/graph_trajectory.h"
 
 namespace vinav {
 
 bool WindowOptions::IsValid(std::string* error) const {
-  if (size >= 2 && marginalization.eigen_floor > 0 && marginalization.eigen_floor < 1) return true;
-  if (error) *error = size < 2 ? "window size must be >= 2" : "window eigen_floor must be in (0, 1)";
-  return false;
+  return FieldCheck(error)
+      .integer("size", size, 2)
+      .number("marginalization.eigen_floor", marginalization.eigen_floor, Bounds::open(0, 1))
+      .ok();
 }
 
 SlidingWindow::SlidingWindow(const GraphOptions& graph, const WindowOptions& window, const KeyframePlan& plan,

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav::live {
 
 KinectCalibration default_kinect_v1_calibration() {
@@ -30,20 +32,16 @@ KinectCalibration default_kinect_v1_calibration() {
 }
 
 bool KinectCalibration::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  std::string e;
-  if (!ir.IsValid(&e)) return fail("ir camera: " + e);
-  if (!rgb.IsValid(&e)) return fail("rgb camera: " + e);
-  if (ir.width != 640 || ir.height != 480) return fail("ir camera must be 640x480 (the Kinect v1 depth image)");
-  if (!(disparity_c1 < 0.0) || !std::isfinite(disparity_c1))
-    return fail("disparity_c1 must be negative (depth grows with the raw value), got " + std::to_string(disparity_c1));
-  if (!std::isfinite(disparity_c0)) return fail("disparity_c0 must be finite");
-  if (raw_invalid == 0 || raw_invalid > 2047) return fail("raw_invalid must be in [1, 2047]");
-  if (!T_rgb_ir.p.allFinite() || std::abs(T_rgb_ir.q.norm() - 1.0) > 1e-9) return fail("T_rgb_ir is not a rigid transform");
-  return true;
+  const bool rigid = T_rgb_ir.p.allFinite() && std::abs(T_rgb_ir.q.norm() - 1.0) <= 1e-9;
+  return FieldCheck(error)
+      .member("ir", ir)
+      .member("rgb", rgb)
+      .rule("ir", ir.width == 640 && ir.height == 480, "must be 640x480 (the Kinect v1 depth image)")
+      .number("disparity_c0", disparity_c0, Bounds::positive(), "depth z = 1 / (c0 + c1 raw)")
+      .number("disparity_c1", disparity_c1, Bounds::negative(), "depth grows with the raw value")
+      .integer("raw_invalid", raw_invalid, 1, 2047)
+      .rule("T_rgb_ir", rigid, "is not a rigid transform")
+      .ok();
 }
 
 double kinect_raw_to_depth(std::uint16_t raw, const KinectCalibration& c) {

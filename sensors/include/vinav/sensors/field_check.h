@@ -17,7 +17,9 @@ struct Bounds {
   static Bounds open(double lo, double hi) { return {lo, hi, true, true}; }
   static Bounds at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
   static Bounds greater_than(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false}; }
+  static Bounds less_than(double hi) { return {-std::numeric_limits<double>::infinity(), hi, false, true}; }
   static Bounds positive() { return greater_than(0.0); }
+  static Bounds negative() { return less_than(0.0); }
   static Bounds non_negative() { return at_least(0.0); }
   /// (lo, hi]: e.g. a ratio that must be > 0 and may be 1.
   static Bounds open_closed(double lo, double hi) { return {lo, hi, true, false}; }

@@ -65,9 +65,9 @@ bool CouplingOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-constexpr EnumName<CouplingOptions::Mode> kCouplingNames[] = {{CouplingOptions::Mode::Absolute, "absolute"},
-                                                             {CouplingOptions::Mode::Relative, "relative"},
-                                                             {CouplingOptions::Mode::Auto, "auto"}};
+constexpr EnumName<CouplingOptions::Mode> kCouplingNames[] = {{CouplingOptions::Mode::Auto, "auto"},
+                                                             {CouplingOptions::Mode::Absolute, "absolute"},
+                                                             {CouplingOptions::Mode::Relative, "relative"}};
 }  // namespace
 
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
@@ -75,6 +75,8 @@ bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode) {
 }
 
 const char* to_string(CouplingOptions::Mode mode) { return enum_to_name(kCouplingNames, mode); }
+
+std::vector<std::string> coupling_mode_names() { return enum_value_names(kCouplingNames); }
 
 CouplingOptions::Mode resolve_coupling_mode(CouplingOptions::Mode mode, bool visual_odometry, bool smooth,
                                             std::string* why) {

@@ -32,6 +32,8 @@ bool parse_fading_mode(const std::string& text, FadingOptions::Mode* mode) {
 
 const char* to_string(FadingOptions::Mode mode) { return enum_to_name(kFadingNames, mode); }
 
+std::vector<std::string> fading_mode_names() { return enum_value_names(kFadingNames); }
+
 void FadingEstimator::track(const Eigen::VectorXd& nu, const Eigen::MatrixXd& S0, double weight) {
   if (nu.size() != S0.rows() || S0.rows() != S0.cols())
     throw std::invalid_argument("FadingEstimator: innovation and S0 sizes differ");

@@ -25,6 +25,8 @@ bool parse_absolute_orientation_method(const std::string& name, AbsoluteOrientat
 
 const char* to_string(AbsoluteOrientationMethod method) { return enum_to_name(kMethodNames, method); }
 
+std::vector<std::string> absolute_orientation_method_names() { return enum_value_names(kMethodNames); }
+
 bool AbsoluteOrientationOptions::IsValid(std::string* error) const {
   return FieldCheck(error)
       .integer("max_iterations", max_iterations, 1, 10000)

@@ -25,6 +25,8 @@ bool parse_ring_variant(const std::string& name, RingVariant* out) {
 
 std::string to_string(RingVariant v) { return enum_to_name(kRingVariantNames, v); }
 
+std::vector<std::string> ring_variant_names() { return enum_value_names(kRingVariantNames); }
+
 bool RingDescriptorOptions::IsValid(std::string* error) const {
   // The one place of these ranges: the pipeline config reports a broken one at its key (features.ring.<field>).
   return FieldCheck(error)

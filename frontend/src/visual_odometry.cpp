@@ -23,6 +23,8 @@ bool parse_vo_mode(const std::string& name, VoMode* mode) { return parse_enum_na
 
 const char* to_string(VoMode mode) { return enum_to_name(kVoModeNames, mode); }
 
+std::vector<std::string> vo_mode_names() { return enum_value_names(kVoModeNames); }
+
 bool VoOptions::IsValid(std::string* error) const {
   // The one place of the VO's ranges; members' reasons come under their keys ("ransac.confidence: ...").
   return FieldCheck(error)

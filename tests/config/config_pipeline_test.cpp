@@ -162,6 +162,15 @@ TEST(PipelineConfig, OptionErrorsNameFileLineAndDottedKey) {
   EXPECT_EQ(e.detail(), "key 'features.detector.octaves': expected an integer, got '2.5'");
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "coupling:\n  mode: tight\n")); });
   EXPECT_EQ(e.detail(), "key 'coupling.mode': expected one of 'auto', 'absolute', 'relative', got 'tight'");
+  // Each enum's names come from its own table: one name per value ('group', not also its spelling 'per_group').
+  e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "filter:\n  fading:\n    mode: double\n")); });
+  EXPECT_EQ(e.detail(), "key 'filter.fading.mode': expected one of 'off', 'single', 'group', got 'double'");
+  e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "features:\n  ring:\n    variant: square\n")); });
+  EXPECT_EQ(e.detail(), "key 'features.ring.variant': expected one of 'paper', 'radial', got 'square'");
+  e = catch_input_error([] {
+    load_pipeline(write_temp("p.yaml", "vo:\n  ransac:\n    refit:\n      method: svd\n"));
+  });
+  EXPECT_EQ(e.detail(), "key 'vo.ransac.refit.method': expected one of 'closed_form', 'paper', 'four_point', got 'svd'");
   // The names of features.method and .preprocessing are FeatureOptions' lists (feature_factory.h).
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "features:\n  method: surf\n")); });
   EXPECT_EQ(e.detail(), "key 'features.method': expected one of 'default', 'paper', 'radial', 'sift', 'orb', got 'surf'");

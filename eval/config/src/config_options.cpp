@@ -4,7 +4,6 @@
 #include <cctype>
 #include <charconv>
 #include <cstdint>
-#include <initializer_list>
 #include <sstream>
 #include <type_traits>
 
@@ -21,11 +20,16 @@ template <typename E>
 struct EnumNames {
   std::vector<std::pair<std::string, E>> names;
 };
-/// The names of enum values as their to_string() spells them (one spelling for reading, writing and messages).
+/// An enum's names as its own table lists them (one spelling per value for reading, writing and messages), each
+/// mapped back to its value by the enum's parser.
 template <typename E>
-EnumNames<E> named(std::initializer_list<E> values) {
+EnumNames<E> named(const std::vector<std::string>& names, bool (*parse)(const std::string&, E*)) {
   EnumNames<E> n;
-  for (E e : values) n.names.emplace_back(to_string(e), e);
+  for (const std::string& name : names) {
+    E value{};
+    parse(name, &value);
+    n.names.emplace_back(name, value);
+  }
   return n;
 }
 
@@ -60,7 +64,7 @@ void visit(V& v, DogDetectorOptions& o) {
 template <typename V>
 void visit(V& v, RingDescriptorOptions& o) {
   v.value("variant", o.variant,
-          named({RingVariant::kPaper, RingVariant::kRadial}),
+          named(ring_variant_names(), parse_ring_variant),
           "paper (sorted bins, fixed radius) | radial (RIFT-style)");
   v.value("rings", o.rings, "concentric rings (paper: 8)");
   v.value("angle_bins", o.angle_bins, "orientation bins per ring (paper: 8)");
@@ -103,9 +107,8 @@ void visit(V& v, DepthSamplingOptions& o) {
 
 template <typename V>
 void visit(V& v, AbsoluteOrientationOptions& o) {
-  using M = AbsoluteOrientationMethod;
   v.value("method", o.method,
-          named({M::ClosedForm, M::PaperAdjustment, M::FourPoint}),
+          named(absolute_orientation_method_names(), parse_absolute_orientation_method),
           "closed_form (Umeyama) | paper (angle adjustment) | four_point");
   v.value("estimate_scale", o.estimate_scale, "similarity instead of rigid (must be false for RANSAC)");
   v.value("max_iterations", o.max_iterations, "paper: Gauss-Newton iterations at most");
@@ -145,7 +148,7 @@ void visit(V& v, PoseRefinementOptions& o) {
 template <typename V>
 void visit(V& v, VoOptions& o) {
   v.value("mode", o.mode,
-          named({VoMode::FrameToKeyframe, VoMode::FrameToFrame}),
+          named(vo_mode_names(), parse_vo_mode),
           "frame_to_keyframe | frame_to_frame");
   v.section("matching", "descriptor matching for the initial guess", [&](auto& s) { visit(s, o.matching); });
   v.section("depth", "how depth is read at a keypoint", [&](auto& s) { visit(s, o.depth); });
@@ -203,9 +206,8 @@ void visit(V& v, SinsOptions& o) {
 
 template <typename V>
 void visit(V& v, FadingOptions& o) {
-  using M = FadingOptions::Mode;
   v.value("mode", o.mode,
-          named({M::Off, M::Single, M::PerGroup}),
+          named(fading_mode_names(), parse_fading_mode),
           "off = plain EKF (same code) | single | group");
   v.value("rho", o.rho, "forgetting factor of V (0.95: ~20 epochs)");
   v.value("beta", o.beta, "softening factor on R in N = V - HQH' - beta R");
@@ -245,8 +247,7 @@ void visit(V& v, FilterOptions& o) {
 
 template <typename V>
 void visit(V& v, CouplingOptions& o) {
-  using M = CouplingOptions::Mode;
-  v.value("mode", o.mode, named({M::Auto, M::Absolute, M::Relative}),
+  v.value("mode", o.mode, named(coupling_mode_names(), parse_coupling_mode),
           "auto (VO: relative, fixes: absolute) | absolute (the paper's) | relative (by clone)");
   // T_b_c, td_s: not keys here; they come from the calibration section.
   v.value("world_is_filter_world", o.world_is_filter_world, "true: fixes already in W; false: VO, anchored");

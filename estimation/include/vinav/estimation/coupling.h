@@ -43,7 +43,9 @@ struct CouplingOptions {
   bool IsValid(std::string* error) const;
 };
 bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode);
-const char* to_string(CouplingOptions::Mode mode);  ///< "absolute" | "relative" | "auto"
+const char* to_string(CouplingOptions::Mode mode);  ///< "auto" | "absolute" | "relative"
+/// The modes' names, from the one table parse_coupling_mode and to_string use.
+std::vector<std::string> coupling_mode_names();
 /// The model a run uses: `mode` unless Auto; Auto is relative for visual odometry without the RTS smoother, else
 /// absolute. *why (optional) gets the reason, for the run's log.
 CouplingOptions::Mode resolve_coupling_mode(CouplingOptions::Mode mode, bool visual_odometry, bool smooth,

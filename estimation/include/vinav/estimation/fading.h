@@ -28,6 +28,8 @@ struct FadingOptions {
 /// "off" | "single" | "group" (also "per_group"); returns false on anything else.
 bool parse_fading_mode(const std::string& text, FadingOptions::Mode* mode);
 const char* to_string(FadingOptions::Mode mode);
+/// The modes' names (one per mode), from the one table parse_fading_mode and to_string use.
+std::vector<std::string> fading_mode_names();
 
 /// A set of error-state indices that gets its own fading factor (per-group mode), e.g. pose = δp and φ.
 struct FadingGroup {

@@ -25,6 +25,8 @@ enum class AbsoluteOrientationMethod { ClosedForm, PaperAdjustment, FourPoint };
 /// "closed_form" | "paper" | "four_point"; false for an unknown name.
 bool parse_absolute_orientation_method(const std::string& name, AbsoluteOrientationMethod* method);
 const char* to_string(AbsoluteOrientationMethod method);
+/// The methods' names, from the one table the parser and to_string use.
+std::vector<std::string> absolute_orientation_method_names();
 
 struct AbsoluteOrientationOptions {
   AbsoluteOrientationMethod method = AbsoluteOrientationMethod::ClosedForm;  ///< which solver

@@ -20,6 +20,8 @@ enum class RingVariant {
 
 bool parse_ring_variant(const std::string& name, RingVariant* out);  ///< "paper", "radial"
 std::string to_string(RingVariant variant);
+/// The variants' names, from the one table parse_ring_variant and to_string use.
+std::vector<std::string> ring_variant_names();
 
 struct RingDescriptorOptions {
   RingVariant variant = RingVariant::kRadial;

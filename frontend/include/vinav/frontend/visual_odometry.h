@@ -23,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "vinav/frontend/camera_geometry.h"
 #include "vinav/frontend/features.h"
@@ -40,6 +41,8 @@ enum class VoMode { FrameToFrame, FrameToKeyframe };
 /// "frame_to_frame" | "frame_to_keyframe"; false for an unknown name.
 bool parse_vo_mode(const std::string& name, VoMode* mode);
 const char* to_string(VoMode mode);
+/// The modes' names, from the one table parse_vo_mode and to_string use.
+std::vector<std::string> vo_mode_names();
 
 struct VoOptions {
   VoMode mode = VoMode::FrameToKeyframe;   ///< frame_to_keyframe (default) or frame_to_frame

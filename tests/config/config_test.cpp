@@ -212,7 +212,7 @@ TEST(LoadCalibration, RejectsNonRotationsAndBadOffsets) {
     load_calibration(write_temp("c.yaml", "T_b_c:\n  q_xyzw: [0, 0, 0, 2]\n  p: [0, 0, 0]\n"));
   });
   EXPECT_EQ(e.line(), 2);
-  EXPECT_EQ(e.detail(), "key 'T_b_c.q_xyzw[3]': expected a number in [-1.001, 1.001], got '2'");
+  EXPECT_EQ(e.detail(), "key 'T_b_c.q_xyzw': expected a unit quaternion (norm within 1e-3 of 1), got norm 2.000000");
   e = catch_input_error([] {
     load_calibration(write_temp("c.yaml", "T_b_c:\n  q_xyzw: [0, 0, 0.5, 0.5]\n  p: [0, 0, 0]\n"));
   });

@@ -187,7 +187,11 @@ TEST(LivePipeline, OptionsReportAModulesReasonUnderItsKey) {
   o = LivePipelineOptions{};
   o.frame_queue = 0;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_EQ(why, "frame_queue: must be >= 1");
+  EXPECT_EQ(why, "frame_queue: expected an integer >= 1, got 0");
+  o = LivePipelineOptions{};
+  o.features.method = "surf";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why.rfind("features.method: ", 0), 0u) << why;
 }
 
 }  // namespace

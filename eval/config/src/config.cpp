@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
-#include <limits>
 
 #include "vinav/eval/config/config_reader.h"
 #include "vinav/eval/config/kinect_config.h"
@@ -31,7 +30,7 @@ Pose read_transform(ConfigReader& r, const std::string& key) {
     ConfigReader& s = r.section(key);
     std::array<double, 4> q{};
     std::array<double, 3> p{};
-    s.require_array("q_xyzw", q, Bounds::closed(-1.001, 1.001));
+    s.require_array("q_xyzw", q);  // the unit-norm rule below bounds each component
     s.require_array("p", p);
     const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
     if (std::abs(quat.norm() - 1.0) > 1e-3)
@@ -180,8 +179,17 @@ void read_kinect_overrides(ConfigReader& r, KinectOverrides& out) {
   }
   if (r.has("T_rgb_ir")) out.T_rgb_ir = read_transform(r, "T_rgb_ir");
   double c = 0;
-  if (r.get("disparity_c0", c, Bounds::positive())) out.disparity_c0 = c;
-  if (r.get("disparity_c1", c, Bounds{-std::numeric_limits<double>::infinity(), 0.0, false, true})) out.disparity_c1 = c;
+  if (r.get("disparity_c0", c)) out.disparity_c0 = c;
+  if (r.get("disparity_c1", c)) out.disparity_c1 = c;
+  check_valid(r, out, "kinect");
+}
+
+bool KinectOverrides::IsValid(std::string* error) const {
+  FieldCheck check(error);
+  if (ir) check.member("ir", *ir);
+  if (disparity_c0) check.number("disparity_c0", *disparity_c0, Bounds::positive(), "depth z = 1 / (c0 + c1 raw)");
+  if (disparity_c1) check.number("disparity_c1", *disparity_c1, Bounds::negative(), "depth grows with the raw value");
+  return check.ok();
 }
 
 KinectOverrides load_kinect_overrides(const std::filesystem::path& pipeline_file) {

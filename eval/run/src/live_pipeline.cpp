@@ -23,9 +23,10 @@ bool LivePipelineOptions::IsValid(std::string* error) const {
   // Each module's reason under its key ("vo.ransac.confidence: ..."); fusion and alignment only when fused.
   FieldCheck check(error);
   check.member("camera", camera)
+      .member("features", features)
       .member("vo", vo)
-      .rule("frame_queue", frame_queue >= 1, "must be >= 1")
-      .rule("max_lag_s", max_lag_s > 0, "must be > 0");
+      .integer("frame_queue", static_cast<long long>(frame_queue), 1)
+      .number("max_lag_s", max_lag_s, Bounds::positive());
   if (fuse) check.member("fusion", fusion).member("alignment", alignment);
   return check.ok();
 }

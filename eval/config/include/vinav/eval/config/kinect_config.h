@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include "vinav/sensors/camera.h"
 #include "vinav/sensors/geometry.h"
@@ -24,6 +25,9 @@ struct KinectOverrides {
   std::optional<CameraModel> ir;
   std::optional<Pose> T_rgb_ir;
   std::optional<double> disparity_c0, disparity_c1;
+  /// The given values' rules: the ir camera's, c0 > 0, c1 < 0 (KinectCalibration::IsValid's, which this library
+  /// cannot see).
+  bool IsValid(std::string* error) const;
 };
 
 /// Reads the keys above from the section's map; InputError naming file, line and key for a bad value.

@@ -37,10 +37,7 @@ std::vector<PoseMeasurement> measurements(const std::vector<StampedPose>& fixes,
 }
 
 FusionOptions euroc_options(FadingOptions::Mode fading = FadingOptions::Mode::Off) {
-  FusionOptions o;
-  o.coupling.world_is_filter_world = true;
-  o.filter.gyro_noise_scale = 3.0;  // ../shared/data/README.md: chosen by the innovation likelihood of seed 1
-  o.filter.accel_noise_scale = 10.0;
+  FusionOptions o = test::euroc_fix_options();
   o.filter.fading.mode = fading;
   return o;
 }

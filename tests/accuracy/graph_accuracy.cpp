@@ -26,12 +26,9 @@ constexpr double kDeg = M_PI / 180.0;
 using Data = test::EurocData;
 const Data& data() { return test::euroc_data(); }
 
-// The filter configuration of euroc_fusion_accuracy (noise gyro ×3, accel ×10 the datasheet densities).
+// The filter configuration of euroc_fusion_accuracy, with the RTS smoother.
 FusionOptions filter_options() {
-  FusionOptions o;
-  o.coupling.world_is_filter_world = true;
-  o.filter.gyro_noise_scale = 3.0;
-  o.filter.accel_noise_scale = 10.0;
+  FusionOptions o = test::euroc_fix_options();
   o.smooth = true;
   return o;
 }

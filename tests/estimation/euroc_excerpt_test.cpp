@@ -37,34 +37,18 @@ FusionOutput run(const FusionOptions& o, bool state_init) {
   return test::run_from_first_fix(e.imu, e.fixes, state_init ? &e.states : nullptr, o);
 }
 
-FusionOptions euroc_options() {
-  FusionOptions o;
-  o.coupling.world_is_filter_world = true;
-  o.filter.gyro_noise_scale = 3.0;
-  o.filter.accel_noise_scale = 10.0;
-  return o;
-}
-
 // RMS position error against state_20hz over rows after `after` (s from the first fix), no alignment.
 double rms_error(const std::vector<StampedPose>& body, double after) {
   const Excerpt& e = excerpt();
-  const Timestamp t0 = e.fixes.front().t_cur;
-  double sum = 0;
-  int n = 0;
-  size_t j = 0;
-  for (const StateRecord& s : e.states) {
-    if (s.t < t0 + static_cast<Timestamp>(after * 1e9) || s.t > e.fixes.back().t_cur) continue;
-    while (j + 1 < body.size() && body[j + 1].t <= s.t + 1000) ++j;
-    if (std::llabs(body[j].t - s.t) > 1000) continue;
-    sum += (body[j].p - s.p).squaredNorm();
-    ++n;
-  }
-  EXPECT_GE(n, 300);
-  return std::sqrt(sum / n);
+  int rows = 0;
+  const double rms = test::ate_vs_states(body, e.states, e.fixes.front().t_cur + static_cast<Timestamp>(after * 1e9),
+                                         e.fixes.back().t_cur, &rows);
+  EXPECT_GE(rows, 300);
+  return rms;
 }
 
 TEST(EurocExcerpt, ConvergesFromTheFirstFixAlone) {
-  const FusionOutput out = run(euroc_options(), false);
+  const FusionOutput out = run(test::euroc_fix_options(), false);
   EXPECT_EQ(out.counts.imu_samples + 1, static_cast<int>(out.body.size()));
   EXPECT_EQ(out.counts.epochs, 30);
   EXPECT_EQ(out.counts.rejected, 0);
@@ -85,12 +69,12 @@ TEST(EurocExcerpt, ConvergesFromTheFirstFixAlone) {
 
 TEST(EurocExcerpt, FadingAndRelativeCouplingRunAndStayBounded) {
   for (auto mode : {FadingOptions::Mode::Single, FadingOptions::Mode::PerGroup}) {
-    FusionOptions o = euroc_options();
+    FusionOptions o = test::euroc_fix_options();
     o.filter.fading.mode = mode;
     const FusionOutput out = run(o, true);
     EXPECT_LT(rms_error(out.body, 5.0), 0.06) << to_string(mode);
   }
-  FusionOptions o = euroc_options();
+  FusionOptions o = test::euroc_fix_options();
   o.coupling.mode = CouplingOptions::Mode::Relative;
   const FusionOutput rel = run(o, true);
   EXPECT_EQ(rel.counts.coasting, 1);  // only the first fix: it makes the first clone
@@ -98,7 +82,7 @@ TEST(EurocExcerpt, FadingAndRelativeCouplingRunAndStayBounded) {
 }
 
 TEST(EurocExcerpt, RtsSmootherBeatsTheForwardFilterAndAgreesAtTheEnd) {
-  FusionOptions o = euroc_options();
+  FusionOptions o = test::euroc_fix_options();
   o.smooth = true;
   const FusionOutput out = run(o, true);
   ASSERT_EQ(out.smoothed_body.size(), out.body.size());
@@ -110,7 +94,7 @@ TEST(EurocExcerpt, RtsSmootherBeatsTheForwardFilterAndAgreesAtTheEnd) {
   const Vec15 d = out.epoch_states.back().boxminus(out.smoothed_epoch_states.back());
   EXPECT_LT(d.norm(), 1e-12);
   // The same run without smoothing gives the same forward trajectory (the log does not change the filter).
-  const FusionOutput plain = run(euroc_options(), true);
+  const FusionOutput plain = run(test::euroc_fix_options(), true);
   EXPECT_EQ(plain.body.back().p, out.body.back().p);
   // Relative coupling cannot be smoothed (clones): a clear error, not a wrong answer.
   o.coupling.mode = CouplingOptions::Mode::Relative;

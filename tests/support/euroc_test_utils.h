@@ -35,6 +35,16 @@ inline const EurocData& euroc_data() {
   return d;
 }
 
+/// The filter model of the EuRoC fix runs: fixes already in W, noise gyro ×3 and accel ×10 the datasheet densities
+/// (../shared/data/README.md: chosen by the innovation likelihood of seed 1; config/pipelines/euroc_v1_01.yaml).
+inline FusionOptions euroc_fix_options() {
+  FusionOptions o;
+  o.coupling.world_is_filter_world = true;
+  o.filter.gyro_noise_scale = 3.0;
+  o.filter.accel_noise_scale = 10.0;
+  return o;
+}
+
 /// The start at the first fix: its pose; v and biases from the nearest state row (within 1 ms) when `states` is
 /// given (as the reference prototype), otherwise v from the first two fixes and zero biases.
 inline NavState start_at_first_fix(const std::vector<PoseMeasurement>& fixes, const std::vector<StateRecord>* states) {

@@ -12,9 +12,9 @@
 namespace vinav::test {
 
 /// ATE RMSE (m) of an IMU-rate body trajectory against every state row in [t0, t1], no alignment (a row counts when
-/// the trajectory has a pose within 1 µs of it).
+/// the trajectory has a pose within 1 µs of it; *rows, when given, says how many did).
 inline double ate_vs_states(const std::vector<StampedPose>& body, const std::vector<StateRecord>& states, Timestamp t0,
-                            Timestamp t1) {
+                            Timestamp t1, int* rows = nullptr) {
   double sum = 0;
   int n = 0;
   size_t j = 0;
@@ -25,6 +25,7 @@ inline double ate_vs_states(const std::vector<StampedPose>& body, const std::vec
     sum += (body[j].p - s.p).squaredNorm();
     ++n;
   }
+  if (rows) *rows = n;
   return n ? std::sqrt(sum / n) : NAN;
 }
 

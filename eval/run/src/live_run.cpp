@@ -16,6 +16,7 @@
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/time.h"
+#include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav {
 
@@ -35,31 +36,6 @@ bool LiveRunOptions::IsValid(std::string* error) const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// A TUM trajectory file appended pose by pose (a run that is killed keeps every pose written so far).
-class TumAppender {
- public:
-  TumAppender(const std::filesystem::path& path, const std::string& frame) : path_(path) {
-    out_.open(path, std::ios::binary | std::ios::trunc);
-    if (!out_) throw InputError(path, 0, "cannot create");
-    out_ << "# frame: " << frame << "\n# timestamp tx ty tz qx qy qz qw\n";
-  }
-  void append(const StampedPose& p) {
-    const Quat q = p.q.normalized();
-    char buf[256];
-    std::snprintf(buf, sizeof buf, " %.9f %.9f %.9f %.12f %.12f %.12f %.12f\n", p.p.x(), p.p.y(), p.p.z(), q.x(), q.y(),
-                  q.z(), q.w());
-    out_ << format_ns_as_seconds(p.t) << buf;
-  }
-  void flush() {
-    out_.flush();
-    if (!out_) throw InputError(path_, 0, "write failed");
-  }
-
- private:
-  std::filesystem::path path_;
-  std::ofstream out_;
-};
 
 /// Median and 99th percentile (nearest rank), as stage_timings_json reports the offline stages.
 nlohmann::json median_p99(std::vector<double> v) {
@@ -102,8 +78,9 @@ LiveRunResult run_live(const LiveRunOptions& o, const LiveSources& sources, cons
   if (ec || !fs::is_directory(o.out)) throw InputError(o.out, 0, "cannot create the run folder: " + ec.message());
 
   FramesCsvWriter frames_csv(o.out / "frames.csv");
-  TumAppender vo_tum(o.out / "vo.tum", "camera C in the VO world (T_w_c), vinav live");
-  std::optional<TumAppender> fused_tum;
+  // Appended and flushed pose by pose: a run that is killed keeps every pose written so far.
+  TumTrajectoryWriter vo_tum(o.out / "vo.tum", "camera C in the VO world (T_w_c), vinav live");
+  std::optional<TumTrajectoryWriter> fused_tum;
   if (po.fuse) fused_tum.emplace(o.out / "fused.tum", "body (IMU) B in world W, vinav live (lagged filter)");
   std::ofstream latency_csv(o.out / "latency.csv", std::ios::binary | std::ios::trunc);
   latency_csv << "t,status,ms_queue,ms_features,ms_handoff,ms_track,ms_fusion,ms_latency,applied\n";
@@ -124,8 +101,6 @@ LiveRunResult run_live(const LiveRunOptions& o, const LiveSources& sources, cons
     std::lock_guard<std::mutex> lock(out_mutex);
     frames_csv.append(r.vo);
     if (r.vo.ok()) vo_tum.append(StampedPose{r.vo.t, r.vo.absolute.q, r.vo.absolute.p});
-    vo_tum.flush();
-    if (fused_tum) fused_tum->flush();
     char buf[256];
     std::snprintf(buf, sizeof buf, ",%s,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d\n", to_string(r.vo.absolute.status), r.ms_queue,
                   r.ms_features, r.ms_handoff, r.ms_track, r.ms_fusion, r.ms_latency, r.applied ? 1 : 0);
@@ -250,11 +225,6 @@ LiveRunResult run_live(const LiveRunOptions& o, const LiveSources& sources, cons
                  {"frames_dropped", rc.frames_dropped},
                  {"imu_samples", rc.imu_samples},
                  {"accelerometer_samples", rc.accel_samples}};
-  }
-  {
-    std::lock_guard<std::mutex> lock(out_mutex);
-    vo_tum.flush();
-    if (fused_tum) fused_tum->flush();
   }
   const LiveCounts& c = result.status.counts;
   nlohmann::json& s = result.summary;

@@ -1,6 +1,8 @@
 // ConfigReader: yaml-cpp maps read with type, range and unknown-key checks; errors carry file, line and key.
 #include "vinav/eval/config/config_reader.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -104,9 +106,10 @@ ConfigReader& ConfigReader::operator=(ConfigReader&&) noexcept = default;
 ConfigReader::~ConfigReader() = default;
 
 ConfigReader::ConfigReader(YAML::Node map, std::filesystem::path file, std::string prefix, int line)
-    : file_(std::move(file)), prefix_(std::move(prefix)), line_(line), map_(std::move(map)) {
-  if (!map_.IsDefined() || map_.IsNull()) return;  // an absent section: empty
-  for (auto it = map_.begin(); it != map_.end(); ++it) {
+    : file_(std::move(file)), prefix_(std::move(prefix)), line_(line), is_map_(map.IsMap()) {
+  // The entries hold the nodes (yaml-cpp nodes share their document), so the map itself need not be kept.
+  if (!map.IsDefined() || map.IsNull()) return;  // an absent section: empty
+  for (auto it = map.begin(); it != map.end(); ++it) {
     Entry e;
     e.key_node = it->first;
     e.value = it->second;
@@ -442,7 +445,7 @@ void ConfigReader::reject(const std::string& what, const std::string& reason) co
     }
     if (map && map->has(path)) map->fail(path, reason.substr(colon + 2));
     // The key is absent (a rule across keys, broken by a default): at the deepest section of the path given.
-    if (map && map != this && map->map_.IsMap())
+    if (map && map != this && map->is_map_)
       throw InputError(file_, map->line_, "invalid section '" + map->prefix_ + "': " + path + ": " + reason.substr(colon + 2));
   }
   throw InputError(file_, line(""), "invalid " + what + ": " + reason);

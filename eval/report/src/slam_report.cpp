@@ -2,13 +2,13 @@
 #include "vinav/eval/report/slam_report.h"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <map>
 #include <ostream>
 #include <nlohmann/json.hpp>
 
+#include "vinav/eval/config/config_reader.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/csv_table.h"
 #include "vinav/sensors/errors.h"
@@ -28,54 +28,30 @@ std::vector<slam2d::Point2> read_points(const std::filesystem::path& file) {
   return pts;
 }
 
-/// params.yaml: every entry is a map with a 'value'.
+/// params.yaml: every entry is a map with a 'value' (and unit/source/comment, not read), through eval/config's
+/// reader: a bad or missing value is reported with the file, its line and the key.
 class ParamsFile {
  public:
-  explicit ParamsFile(const std::filesystem::path& file) : file_(file) {
-    try {
-      root_ = YAML::LoadFile(file.string());
-    } catch (const YAML::BadFile&) {
-      throw InputError(file, 0, "cannot open the file");
-    } catch (const YAML::Exception& e) {
-      throw InputError(file, e.mark.line + 1, "YAML syntax error: " + e.msg);
-    }
-    if (!root_.IsMap()) throw InputError(file, 0, "expected a map of parameters at the top level");
-  }
-  YAML::Node value(const std::string& key) const {
-    const YAML::Node entry = root_[key];
-    if (!entry) throw InputError(file_, 0, "missing parameter '" + key + "'");
-    const YAML::Node v = entry.IsMap() ? entry["value"] : YAML::Node();
-    if (!v) throw InputError(file_, entry.Mark().line + 1, "parameter '" + key + "' has no 'value'");
+  explicit ParamsFile(const std::filesystem::path& file) : reader_(ConfigReader::open(file)) {}
+  double number(const std::string& key) {
+    double v = 0;
+    reader_.require_section(key).require("value", v);
     return v;
   }
-  double number(const std::string& key) const {
-    const YAML::Node v = value(key);
-    try {
-      const double d = v.as<double>();
-      if (!std::isfinite(d)) throw YAML::Exception(v.Mark(), "not finite");
-      return d;
-    } catch (const YAML::Exception&) {
-      throw InputError(file_, v.Mark().line + 1, "parameter '" + key + "': expected a finite number");
-    }
+  int integer(const std::string& key) {
+    int v = 0;
+    reader_.require_section(key).require("value", v);
+    return v;
   }
-  int integer(const std::string& key) const {
-    const YAML::Node v = value(key);
-    try {
-      return v.as<int>();
-    } catch (const YAML::Exception&) {
-      throw InputError(file_, v.Mark().line + 1, "parameter '" + key + "': expected an integer");
-    }
-  }
-  bool flag(const std::string& key) const {
-    const int v = integer(key);
-    if (v != 0 && v != 1) throw InputError(file_, value(key).Mark().line + 1, "switch '" + key + "' must be 0 or 1");
+  bool flag(const std::string& key) {
+    int v = 0;
+    reader_.require_section(key).require("value", v, 0, 1);
     return v == 1;
   }
-  int line(const std::string& key) const { return root_[key] ? root_[key].Mark().line + 1 : 0; }
+  int line(const std::string& key) const { return reader_.line(key); }
 
  private:
-  std::filesystem::path file_;
-  YAML::Node root_;
+  ConfigReader reader_;
 };
 
 std::string fmt_xy(const Eigen::Vector2d& p, int decimals = 1) {
@@ -92,7 +68,7 @@ SlamStudyData load_slam_study_data(const std::filesystem::path& bailey_dir, cons
   d.world.waypoints = read_points(bailey_dir / "waypoints.csv");
 
   const std::filesystem::path pfile = bailey_dir / "params.yaml";
-  const ParamsFile p(pfile);
+  ParamsFile p(pfile);
   slam2d::SimOptions& s = d.sim;
   s.vehicle.speed = p.number("V");
   s.vehicle.max_steer = p.number("MAXG");

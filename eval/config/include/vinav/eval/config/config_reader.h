@@ -1,8 +1,6 @@
 // Validated reading of YAML config files: typed values with ranges, errors naming file, line and key, unknown keys.
 #pragma once
 
-#include <yaml-cpp/yaml.h>
-
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
@@ -16,6 +14,10 @@
 
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/field_check.h"
+
+namespace YAML {
+class Node;  // yaml-cpp stays private to vinav_config: only config_reader.cpp sees its header
+}
 
 namespace vinav {
 
@@ -160,7 +162,7 @@ class ConfigReader {
   std::filesystem::path file_;
   std::string prefix_;
   int line_ = 0;  ///< of this map's key in the parent, 0 at the top level
-  YAML::Node map_;
+  bool is_map_ = false;  ///< the file has this section as a map (false: absent)
   std::vector<Entry> entries_;  ///< in file order
   std::vector<std::string> absent_;
   std::vector<std::pair<std::string, std::unique_ptr<ConfigReader>>> sections_;

@@ -84,7 +84,7 @@ TEST(KinectCalibration, InvalidSettingsAreNamed) {
   EXPECT_FALSE(c.IsValid(&error));
   EXPECT_EQ(error.rfind("ir.fx: ", 0), 0u) << error;
   c = default_kinect_v1_calibration();
-  c.ir.width = 320;
+  c.ir.width = 1280;  // a valid camera (cx, cy inside), not the Kinect's depth image
   EXPECT_FALSE(c.IsValid(&error));
   EXPECT_EQ(error, "ir: must be 640x480 (the Kinect v1 depth image)");
   c = default_kinect_v1_calibration();

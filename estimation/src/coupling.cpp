@@ -19,10 +19,10 @@ LinearMeasurement absolute_pose_measurement(const NavState& x, int n, const Pose
   return m;
 }
 
-LinearMeasurement relative_pose_measurement(const NavState& x, const PoseClone& clone, int ci, int n,
+LinearMeasurement relative_pose_measurement(const NavState& x, const StampedPose& clone, int ci, int n,
                                             const Pose& T_bb, const Mat6& cov) {
-  const Pose pred = clone.T_w_b.inverse() * x.pose();
-  const Mat3 Rc = clone.T_w_b.q.toRotationMatrix();
+  const Pose pred = to_pose(clone).inverse() * x.pose();
+  const Mat3 Rc = clone.q.toRotationMatrix();
   const Mat3 Rrel = pred.q.toRotationMatrix();
   const int c = 15 + 6 * ci;
   LinearMeasurement m;

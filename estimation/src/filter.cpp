@@ -216,7 +216,7 @@ void ErrorStateFilter::add_clone() {
     finish_epoch();
   }
   cov_.add_clone();
-  clones_.push_back(PoseClone{x_.t, x_.pose()});
+  clones_.push_back(StampedPose{x_.t, x_.q, x_.p});
   while (static_cast<int>(clones_.size()) > options_.max_clones) {
     cov_.remove_clone(0);
     clones_.erase(clones_.begin());
@@ -350,7 +350,9 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   x_ = x_.boxplus(dx.head<15>());
   for (size_t c = 0; c < clones_.size(); ++c) {
     const Vec6 d = dx.segment<6>(15 + 6 * static_cast<int>(c));
-    clones_[c].T_w_b = clones_[c].T_w_b.boxplus(d);
+    const Pose T = to_pose(clones_[c]).boxplus(d);
+    clones_[c].q = T.q;
+    clones_[c].p = T.p;
   }
   cov_.apply_reset(dx);
   rep.covariance = cov_.symmetrize_and_check();

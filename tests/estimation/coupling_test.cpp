@@ -50,7 +50,7 @@ TEST(Coupling, RelativeJacobianMatchesNumeric) {
   a.x.p = Vec3(1, -2, 0.5);
   a.clone = Pose(so3_exp(Vec3(-0.3, 0.5, 0.2)), Vec3(0.2, 0.1, -0.7));
   const Pose pred = a.clone.inverse() * a.x.pose();
-  const LinearMeasurement m = relative_pose_measurement(a.x, PoseClone{0, a.clone}, 0, 21, pred, Mat6::Identity());
+  const LinearMeasurement m = relative_pose_measurement(a.x, StampedPose{0, a.clone.q, a.clone.p}, 0, 21, pred, Mat6::Identity());
   std::function<Eigen::VectorXd(const Aug&)> h = [&](const Aug& s) -> Eigen::VectorXd {
     return pred.boxminus(s.clone.inverse() * s.x.pose());
   };

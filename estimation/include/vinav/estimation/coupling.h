@@ -19,7 +19,7 @@
 namespace vinav {
 
 LinearMeasurement absolute_pose_measurement(const NavState& x, int error_dim, const Pose& T_w_b, const Mat6& cov);
-LinearMeasurement relative_pose_measurement(const NavState& x, const PoseClone& clone, int clone_index,
+LinearMeasurement relative_pose_measurement(const NavState& x, const StampedPose& clone, int clone_index,
                                             int error_dim, const Pose& T_bref_bcur, const Mat6& cov);
 LinearMeasurement zero_velocity_measurement(const NavState& x, int error_dim, double sigma_mps);
 

@@ -106,12 +106,6 @@ class StateCovariance {
   Eigen::MatrixXd P_;
 };
 
-/// A stochastic clone: the pose of B in W at stamp t.
-struct PoseClone {
-  Timestamp t = 0;
-  Pose T_w_b;
-};
-
 /// A linearised measurement: residual r = z ⊟ h(x̂) (so r ≈ H δx + noise), Jacobian over the full error state.
 struct LinearMeasurement {
   Eigen::VectorXd r;
@@ -138,7 +132,8 @@ class ErrorStateFilter {
   /// The current covariance of the 15 states (Φ P⁺ Φᵀ + Q_acc since the last epoch).
   Mat15 covariance() const;
   int error_dim() const { return 15 + 6 * static_cast<int>(clones_.size()); }
-  const std::vector<PoseClone>& clones() const { return clones_; }
+  /// The stochastic clones: T_w_b at each clone's stamp (oldest first).
+  const std::vector<StampedPose>& clones() const { return clones_; }
   /// Clones the current pose (stamp = time()); drops the oldest beyond max_clones.
   void add_clone();
   /// Index of the clone at stamp t (|dt| <= tol_ns), -1 if none.
@@ -173,7 +168,7 @@ class ErrorStateFilter {
   Mat15 q_acc_ = Mat15::Zero();
   PhiStep step_;
   StateCovariance cov_;  ///< P⁺ at the last epoch (or the initial P)
-  std::vector<PoseClone> clones_;
+  std::vector<StampedPose> clones_;
   FadingEstimator fading_, fading_aux_;
   std::vector<TransitionRecord>* log_ = nullptr;
   void log_prior(const Mat15& phi);

@@ -143,7 +143,7 @@ ImuStart start_from_imu(const std::vector<ImuSample>& imu, const AlignmentResult
     Vec3 f = Vec3::Zero();
     int n = 0;
     for (const ImuSample& x : imu)
-      if (x.t - imu.front().t < 500'000'000) f += x.accel, ++n;
+      if (x.t - imu.front().t < kLevellingSpanNs) f += x.accel, ++n;
     s.x0.t = first_measurement_t ? std::max(imu.front().t, *first_measurement_t - 1) : imu.front().t;
     s.x0.q = attitude_from_specific_force(f / n, 0.0);
     s.sigma_att = 5.0 * M_PI / 180.0;

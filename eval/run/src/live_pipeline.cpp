@@ -224,7 +224,7 @@ struct LivePipeline::Impl {
     // span), and for the fallback the full first 0.5 s of IMU.
     const bool static_closed = align.ok && (align.t_end < last_imu - window || all_searched);
     if (align.ok && !static_closed) return;
-    if (!align.ok && !(have_meas && (last_imu - init_buffer.front().t >= 500'000'000 || drain_all))) return;
+    if (!align.ok && !(have_meas && (last_imu - init_buffer.front().t >= kLevellingSpanNs || drain_all))) return;
     const ImuStart start = start_from_imu(
         init_buffer, align,
         ready.empty() ? std::nullopt : std::optional<Timestamp>(coupling.imu_stamp(ready.front())));

@@ -64,6 +64,9 @@ AlignmentResult static_coarse_alignment(const std::vector<ImuSample>& imu, const
 /// Attitude with the body's mean specific force f_b pointing up (+z of W) and the given yaw (ZYX).
 Quat attitude_from_specific_force(const Vec3& f_b, double yaw_rad);
 
+/// The span of the first samples a moving start is levelled from (start_from_imu); the live pipeline waits for it.
+constexpr Timestamp kLevellingSpanNs = 500'000'000;
+
 /// The filter's start from the IMU alone (with visual odometry, before any fix): the state and the σ of P0.
 struct ImuStart {
   NavState x0;                 ///< at rest at the origin unless the caller sets more

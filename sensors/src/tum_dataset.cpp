@@ -6,19 +6,18 @@
 #include "record_reader.h"
 #include "text_parse.h"
 #include "vinav/sensors/association.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/time.h"
 
 namespace vinav {
 
 bool TumDatasetOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(max_difference_s > 0.0) || !std::isfinite(max_difference_s)) return fail("max_difference_s must be > 0");
-  if (!(depth_scale > 0.0) || !std::isfinite(depth_scale)) return fail("depth_scale must be > 0");
-  if (width < 0 || height < 0) return fail("width and height must be >= 0 (0 = not checked)");
-  return true;
+  return FieldCheck(error)
+      .number("max_difference_s", max_difference_s, Bounds::positive())
+      .number("depth_scale", depth_scale, Bounds::positive())
+      .integer("width", width, 0)  // 0: not checked
+      .integer("height", height, 0)
+      .ok();
 }
 
 namespace {

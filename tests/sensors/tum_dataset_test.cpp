@@ -50,7 +50,12 @@ TEST(TumDataset, DepthScaleAndAssociationWindowAreOptions) {
   o.depth_scale = -1;
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "depth_scale: expected a number > 0, got -1");
   EXPECT_THROW(load_tum_dataset(kExcerpt, o), InputError);
+  o = TumDatasetOptions();
+  o.height = -1;  // 0 is allowed: not checked
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "height: expected an integer >= 0, got -1");
 }
 
 /// A copy of the excerpt's text files with absolute image paths, so that single lines can be broken.

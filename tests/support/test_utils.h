@@ -18,6 +18,13 @@ inline std::filesystem::path shared_data_path(const std::string& relative) {
   return std::filesystem::path(VINAV_SHARED_DATA) / relative;
 }
 
+/// The reason an options struct's IsValid gives, "" when it is valid: a rule's text in one expression.
+template <typename T>
+std::string why_invalid(const T& options) {
+  std::string why;
+  return options.IsValid(&why) ? "" : why;
+}
+
 /// Central-difference Jacobian of f at x0, where the increment is applied by plus(x0, dx).
 template <typename X>
 Eigen::MatrixXd numeric_jacobian(const std::function<Eigen::VectorXd(const X&)>& f,

@@ -43,17 +43,13 @@ void write_png(const std::filesystem::path& path, const cv::Mat& img, int compre
 CameraModel simulated_kinect_v1() { return tum_fr1_camera("kinect_v1_tum_freiburg1 (simulated)"); }
 
 bool SimWorldOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(camera_hz > 0 && camera_hz <= 120)) return fail("camera_hz must be in (0, 120]");
-  if (!(groundtruth_hz >= 0 && groundtruth_hz <= 1000)) return fail("groundtruth_hz must be in [0, 1000]");
-  if (!(lighting_strength >= 0 && lighting_strength < 2)) return fail("lighting_strength must be in [0, 2)");
-  if (t0 < 0) return fail("t0 must be >= 0");
-  if (png_compression < 0 || png_compression > 9) return fail("png_compression must be in 0..9");
-  // Each member's reason under its name ("camera.fx: ...", "room: margin_m must be ...").
+  // Each member's reason under its name ("camera.fx: ...", "room.margin_m: ...").
   return FieldCheck(error)
+      .number("camera_hz", camera_hz, Bounds::open_closed(0, 120))
+      .number("groundtruth_hz", groundtruth_hz, Bounds::closed(0, 1000))
+      .number("lighting_strength", lighting_strength, Bounds::closed_open(0, 2))
+      .integer("t0", t0, 0)
+      .integer("png_compression", png_compression, 0, 9)
       .member("camera", camera)
       .member("imu", imu)
       .member("imu_synth", imu_synth)

@@ -3,20 +3,17 @@
 #include <random>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/sim/imu_synth.h"
 
 namespace vinav::sim {
 
 bool ImuSynthOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(rate_hz > 0.0 && rate_hz <= 10000.0)) return fail("rate_hz must be in (0, 10000]");
-  if (!(gravity_mps2 >= 0.0 && gravity_mps2 < 100.0)) return fail("gravity_mps2 must be in [0, 100)");
-  std::string why;
-  if (!CameraImuCalibration{Pose(), td_s}.IsValid(&why)) return fail(why);  // the calibration's rule, one place
-  return true;
+  return FieldCheck(error)
+      .number("rate_hz", rate_hz, Bounds::open_closed(0.0, 10000.0))
+      .number("gravity_mps2", gravity_mps2, Bounds::closed_open(0.0, 100.0))
+      .member("", CameraImuCalibration{Pose(), td_s})  // the calibration's td_s rule, one place
+      .ok();
 }
 
 ImuSample ideal_imu(const KinematicState& body, double gravity_mps2, Timestamp t) {

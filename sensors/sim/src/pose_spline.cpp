@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/sim/pose_spline.h"
 #include "vinav/sensors/rigid_fit.h"
 
@@ -35,14 +36,11 @@ Eigen::MatrixXd blending_matrix(int p) {
 }  // namespace
 
 bool PoseSplineOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (degree < 3 || degree > 7) return fail("degree must be in 3..7");
-  if (!(knot_spacing_s > 0.0 && knot_spacing_s < 100.0)) return fail("knot_spacing_s must be in (0, 100) s");
-  if (!(smoothing_weight >= 0.0 && std::isfinite(smoothing_weight))) return fail("smoothing_weight must be >= 0");
-  return true;
+  return FieldCheck(error)
+      .integer("degree", degree, 3, 7)
+      .number("knot_spacing_s", knot_spacing_s, Bounds::open(0.0, 100.0))
+      .number("smoothing_weight", smoothing_weight, Bounds::non_negative())
+      .ok();
 }
 
 PoseSpline::PoseSpline(const std::vector<StampedPose>& poses, const PoseSplineOptions& options)

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/sim/renderer.h"
 
 namespace vinav::sim {
@@ -40,21 +41,18 @@ struct BoxBounds {
 }  // namespace
 
 bool RenderOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(exposure > 0 && exposure < 100)) return fail("exposure must be in (0, 100)");
-  if (!(vignetting >= 0 && vignetting < 1)) return fail("vignetting must be in [0, 1)");
-  if (!(blur_sigma_px >= 0 && blur_sigma_px < 10)) return fail("blur_sigma_px must be in [0, 10)");
-  if (!(colour_noise_dn >= 0 && colour_noise_dn < 50 && shot_noise >= 0 && shot_noise < 10))
-    return fail("colour noise must be in [0, 50) DN and shot noise in [0, 10)");
-  if (!(disparity_step >= 0 && disparity_step < 0.1)) return fail("disparity_step must be in [0, 0.1) 1/m");
-  if (!(edge_jump_rel > 0 && edge_jump_rel < 1)) return fail("edge_jump_rel must be in (0, 1)");
-  if (!(projector_baseline_m >= 0 && projector_baseline_m < 1)) return fail("projector_baseline_m must be in [0, 1)");
-  if (!(grazing_cos_min >= 0 && grazing_cos_min < 1)) return fail("grazing_cos_min must be in [0, 1)");
-  if (!(dropout >= 0 && dropout < 1)) return fail("dropout must be in [0, 1)");
-  return true;
+  return FieldCheck(error)
+      .number("exposure", exposure, Bounds::open(0, 100))
+      .number("vignetting", vignetting, Bounds::closed_open(0, 1))
+      .number("blur_sigma_px", blur_sigma_px, Bounds::closed_open(0, 10))
+      .number("colour_noise_dn", colour_noise_dn, Bounds::closed_open(0, 50))
+      .number("shot_noise", shot_noise, Bounds::closed_open(0, 10))
+      .number("disparity_step", disparity_step, Bounds::closed_open(0, 0.1), "1/m")
+      .number("edge_jump_rel", edge_jump_rel, Bounds::open(0, 1))
+      .number("projector_baseline_m", projector_baseline_m, Bounds::closed_open(0, 1))
+      .number("grazing_cos_min", grazing_cos_min, Bounds::closed_open(0, 1))
+      .number("dropout", dropout, Bounds::closed_open(0, 1))
+      .ok();
 }
 
 Renderer::Renderer(const RoomScene& scene, const CameraModel& camera, const RenderOptions& options)

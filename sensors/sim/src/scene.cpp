@@ -4,6 +4,7 @@
 #include <limits>
 #include <random>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/sim/scene.h"
 
 namespace vinav::sim {
@@ -94,16 +95,14 @@ class Layout {
 }  // namespace
 
 bool RoomSceneOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(margin_m >= 0.8 && margin_m < 50)) return fail("margin_m must be in [0.8, 50)");
-  if (!(min_size_m >= 2 && min_size_m < 200)) return fail("min_size_m must be in [2, 200)");
-  if (!(height_m >= 2.0 && height_m < 10)) return fail("height_m must be in [2, 10)");
-  if (!(path_clearance_m >= 0.2 && path_clearance_m < margin_m)) return fail("path_clearance_m must be in [0.2, margin_m)");
-  if (interior_items < 0 || interior_items > 200) return fail("interior_items must be in [0, 200]");
-  return true;
+  return FieldCheck(error)
+      .number("margin_m", margin_m, Bounds::closed_open(0.8, 50))
+      .number("min_size_m", min_size_m, Bounds::closed_open(2, 200))
+      .number("height_m", height_m, Bounds::closed_open(2.0, 10))
+      .rule("path_clearance_m", path_clearance_m >= 0.2 && path_clearance_m < margin_m,
+            "must be in [0.2, margin_m)")
+      .integer("interior_items", interior_items, 0, 200)
+      .ok();
 }
 
 RoomScene make_room_scene(const std::vector<Eigen::Vector2d>& path, const RoomSceneOptions& options) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "vinav/sensors/errors.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/sim/trajectory.h"
 
 namespace vinav::sim {
@@ -107,18 +108,15 @@ void PlanarSpline::Evaluate(double t, Eigen::Vector2d* p, Eigen::Vector2d* v, Ei
 }
 
 bool RobotPathOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(speed_mps > 0.0 && speed_mps < 10.0)) return fail("speed_mps must be in (0, 10)");
-  if (!std::isfinite(body_height_m)) return fail("body_height_m must be finite");
-  if (!(duration_s >= 0.0 && std::isfinite(duration_s))) return fail("duration_s must be >= 0");
-  for (double a : {roll_amplitude_rad, pitch_amplitude_rad})
-    if (!(a >= 0.0 && a < 0.3)) return fail("jitter amplitudes must be in [0, 0.3) rad");
-  for (double f : {jitter_freq1_hz, jitter_freq2_hz})
-    if (!(f >= 0.0 && f < 50.0)) return fail("jitter frequencies must be in [0, 50) Hz");
-  return true;
+  return FieldCheck(error)
+      .number("speed_mps", speed_mps, Bounds::open(0.0, 10.0))
+      .number("body_height_m", body_height_m, Bounds::any())
+      .number("duration_s", duration_s, Bounds::non_negative())
+      .number("roll_amplitude_rad", roll_amplitude_rad, Bounds::closed_open(0.0, 0.3))
+      .number("pitch_amplitude_rad", pitch_amplitude_rad, Bounds::closed_open(0.0, 0.3))
+      .number("jitter_freq1_hz", jitter_freq1_hz, Bounds::closed_open(0.0, 50.0))
+      .number("jitter_freq2_hz", jitter_freq2_hz, Bounds::closed_open(0.0, 50.0))
+      .ok();
 }
 
 RobotTrajectory::RobotTrajectory(const std::vector<Eigen::Vector2d>& waypoints, const RobotPathOptions& options)

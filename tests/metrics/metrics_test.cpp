@@ -1,8 +1,11 @@
 // ATE/RPE on synthetic trajectories: the scripts' pairing and error definitions, offsets, and failures.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
+#include <string>
 
+#include "test_utils.h"
 #include "vinav/eval/metrics/metrics.h"
 #include "vinav/sensors/geometry.h"
 #include "vinav/sensors/interpolation.h"
@@ -157,6 +160,27 @@ TEST(Report, JsonAndTable) {
   EXPECT_EQ(k["compared_pose_pairs"], r.pairs());
   EXPECT_TRUE(k.contains("rot_median_as_printed_by_evaluate_rpe_rad"));
   EXPECT_NE(format_table(r).find("RPE 2 frame rot (deg)"), std::string::npos) << format_table(r);
+}
+
+TEST(Ate, OptionRulesNameTheField) {
+  AteOptions o;
+  EXPECT_EQ(test::why_invalid(o), "");
+  o.max_difference_s = 0;  // > 0: the end is open
+  EXPECT_EQ(test::why_invalid(o), "max_difference_s: expected a number > 0, got 0");
+  o = AteOptions{};
+  o.offset_s = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(test::why_invalid(o), "offset_s: expected a number, got inf (values must be finite)");
+}
+
+TEST(Rpe, OptionRulesNameTheField) {
+  RpeOptions o;
+  EXPECT_EQ(test::why_invalid(o), "");
+  o.delta = 1.5;
+  EXPECT_EQ(test::why_invalid(o), "delta: in frames must be an integer");
+  o.unit = DeltaUnit::Seconds;  // 1.5 s is fine
+  EXPECT_EQ(test::why_invalid(o), "");
+  o.scale = -2;
+  EXPECT_EQ(test::why_invalid(o), "scale: expected a number > 0, got -2");
 }
 
 }  // namespace

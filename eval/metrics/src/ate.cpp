@@ -4,18 +4,16 @@
 
 #include "vinav/eval/metrics/metrics.h"
 #include "vinav/sensors/association.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
 bool AteOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(max_difference_s > 0.0) || !std::isfinite(max_difference_s)) return fail("max_difference_s must be > 0");
-  if (!std::isfinite(offset_s)) return fail("offset_s must be finite");
-  if (!(scale > 0.0) || !std::isfinite(scale)) return fail("scale must be > 0");
-  return true;
+  return FieldCheck(error)
+      .number("max_difference_s", max_difference_s, Bounds::positive())
+      .number("offset_s", offset_s, Bounds::any())
+      .number("scale", scale, Bounds::positive())
+      .ok();
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "vinav/eval/metrics/metrics.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
@@ -18,15 +19,12 @@ std::optional<DeltaUnit> parse_delta_unit(std::string_view text) {
 }
 
 bool RpeOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(delta > 0.0) || !std::isfinite(delta)) return fail("delta must be > 0");
-  if (unit == DeltaUnit::Frames && delta != std::floor(delta)) return fail("delta in frames must be an integer");
-  if (!std::isfinite(offset_s)) return fail("offset_s must be finite");
-  if (!(scale > 0.0) || !std::isfinite(scale)) return fail("scale must be > 0");
-  return true;
+  return FieldCheck(error)
+      .number("delta", delta, Bounds::positive())
+      .rule("delta", unit != DeltaUnit::Frames || delta == std::floor(delta), "in frames must be an integer")
+      .number("offset_s", offset_s, Bounds::any())
+      .number("scale", scale, Bounds::positive())
+      .ok();
 }
 
 int find_closest_index(const std::vector<double>& L, double t) {

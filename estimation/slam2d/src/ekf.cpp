@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include "vinav/sensors/enum_names.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav::slam2d {
 
@@ -22,18 +23,16 @@ bool parse_fade_blocks(const std::string& text, FadeBlocks* blocks) {
 const char* to_string(FadeBlocks blocks) { return enum_to_name(kFadeBlockNames, blocks); }
 
 bool FilterOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(gate_reject > 0.0 && std::isfinite(gate_reject))) return fail("gate_reject must be finite and > 0");
-  if (!(gate_augment >= gate_reject && std::isfinite(gate_augment)))
-    return fail("gate_augment must be finite and >= gate_reject");
-  if (!(q_factor > 0.0 && std::isfinite(q_factor))) return fail("q_factor must be finite and > 0");
-  if (!(r_factor > 0.0 && std::isfinite(r_factor))) return fail("r_factor must be finite and > 0");
-  if (fading.mode == FadingOptions::Mode::PerGroup)
-    return fail("2-D SLAM fading is single-factor; choose the blocks with fade_blocks");
-  return fading.IsValid(error);
+  return FieldCheck(error)
+      .number("gate_reject", gate_reject, Bounds::positive())
+      .rule("gate_augment", gate_augment >= gate_reject && std::isfinite(gate_augment),
+            "must be finite and >= gate_reject")
+      .number("q_factor", q_factor, Bounds::positive())
+      .number("r_factor", r_factor, Bounds::positive())
+      .rule("fading.mode", fading.mode != FadingOptions::Mode::PerGroup,
+            "2-D SLAM fading is single-factor; choose the blocks with fade_blocks")
+      .member("fading", fading)
+      .ok();
 }
 
 Ekf::Ekf(FilterOptions options, const Eigen::Matrix2d& Q, const Eigen::Matrix2d& R, double wheelbase)

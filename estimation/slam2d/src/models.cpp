@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/geometry.h"
 
 namespace vinav::slam2d {
@@ -21,17 +22,14 @@ double wrap_angle(double a) {
 }
 
 bool VehicleParams::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(speed > 0.0 && std::isfinite(speed))) return fail("vehicle speed must be finite and > 0");
-  if (!(max_steer > 0.0 && max_steer < kPi / 2)) return fail("max_steer must be in (0, pi/2)");
-  if (!(steer_rate > 0.0 && std::isfinite(steer_rate))) return fail("steer_rate must be finite and > 0");
-  if (!(wheelbase > 0.0 && std::isfinite(wheelbase))) return fail("wheelbase must be finite and > 0");
-  if (!(dt > 0.0 && std::isfinite(dt))) return fail("control dt must be finite and > 0");
-  if (!(at_waypoint > 0.0 && std::isfinite(at_waypoint))) return fail("at_waypoint must be finite and > 0");
-  return true;
+  return FieldCheck(error)
+      .number("speed", speed, Bounds::positive())
+      .number("max_steer", max_steer, Bounds::open(0.0, kPi / 2), "rad")
+      .number("steer_rate", steer_rate, Bounds::positive())
+      .number("wheelbase", wheelbase, Bounds::positive())
+      .number("dt", dt, Bounds::positive())
+      .number("at_waypoint", at_waypoint, Bounds::positive())
+      .ok();
 }
 
 Pose2 predict_vehicle(const Pose2& x, double v, double g, double wheelbase, double dt, Eigen::Matrix3d* Fx,

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <stdexcept>
 
 #include "vinav/estimation/nees.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav::slam2d {
 
@@ -30,16 +32,14 @@ double vehicle_nees(const Eigen::Vector3d& e, const Eigen::Matrix3d& P) {
 }  // namespace
 
 bool MonteCarloOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (runs < 1) return fail("runs must be >= 1");
-  if (trace_run >= runs) return fail("trace_run must be < runs (or -1)");
-  if (!(window_s > 0.0 && std::isfinite(window_s))) return fail("window_s must be finite and > 0");
-  for (const Point2& p : control_points)
-    if (!p.allFinite()) return fail("control points must be finite");
-  return true;
+  const bool points_finite =
+      std::all_of(control_points.begin(), control_points.end(), [](const Point2& p) { return p.allFinite(); });
+  return FieldCheck(error)
+      .integer("runs", runs, 1)
+      .rule("trace_run", trace_run < runs, "must be < runs (or -1)")
+      .number("window_s", window_s, Bounds::positive())
+      .rule("control_points", points_finite, "must be finite")
+      .ok();
 }
 
 void AssociationCounts::add(const AssociationCounts& o) {

@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "vinav/sensors/field_check.h"
+
 namespace vinav::slam2d {
 
 namespace {
@@ -14,35 +16,35 @@ std::mt19937 make_stream(std::uint64_t seed, std::uint32_t stream) {
   return std::mt19937(seq);
 }
 
-bool finite(const Point2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+/// Index of the first point with a non-finite coordinate, -1 when every point is finite.
+int first_non_finite(const std::vector<Point2>& points) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite()) return static_cast<int>(i);
+  return -1;
+}
 
 }  // namespace
 
 bool World::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (waypoints.empty()) return fail("the world has no waypoints");
-  for (size_t i = 0; i < landmarks.size(); ++i)
-    if (!finite(landmarks[i])) return fail("landmark " + std::to_string(i) + " is not finite");
-  for (size_t i = 0; i < waypoints.size(); ++i)
-    if (!finite(waypoints[i])) return fail("waypoint " + std::to_string(i) + " is not finite");
-  return true;
+  const int landmark = first_non_finite(landmarks), waypoint = first_non_finite(waypoints);
+  return FieldCheck(error)
+      .rule("waypoints", !waypoints.empty(), "the world has none")
+      .rule("landmarks", landmark < 0, "landmark " + std::to_string(landmark) + " is not finite")
+      .rule("waypoints", waypoint < 0, "waypoint " + std::to_string(waypoint) + " is not finite")
+      .ok();
 }
 
 bool SimOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!vehicle.IsValid(error)) return false;
-  if (!(max_range > 0.0 && std::isfinite(max_range))) return fail("max_range must be finite and > 0");
-  if (!(dt_observe > 0.0 && std::isfinite(dt_observe))) return fail("dt_observe must be finite and > 0");
-  for (double s : {sigma_v, sigma_g, sigma_r, sigma_b})
-    if (!(s > 0.0 && std::isfinite(s))) return fail("noise standard deviations must be finite and > 0");
-  if (loops < 1) return fail("loops must be >= 1");
-  return true;
+  return FieldCheck(error)
+      .member("vehicle", vehicle)
+      .number("max_range", max_range, Bounds::positive())
+      .number("dt_observe", dt_observe, Bounds::positive())
+      .number("sigma_v", sigma_v, Bounds::positive())
+      .number("sigma_g", sigma_g, Bounds::positive())
+      .number("sigma_r", sigma_r, Bounds::positive())
+      .number("sigma_b", sigma_b, Bounds::positive())
+      .integer("loops", loops, 1)
+      .ok();
 }
 
 Eigen::Matrix2d SimOptions::Q() const { return Eigen::Vector2d(sigma_v * sigma_v, sigma_g * sigma_g).asDiagonal(); }

@@ -44,8 +44,7 @@ void apply_kinect_overrides(const std::string& file, live::KinectCalibration* c)
   const KinectOverrides k = load_kinect_overrides(file);
   if (k.ir) c->ir = *k.ir;
   if (k.T_rgb_ir) c->T_rgb_ir = *k.T_rgb_ir;
-  if (k.disparity_c0) c->disparity_c0 = *k.disparity_c0;
-  if (k.disparity_c1) c->disparity_c1 = *k.disparity_c1;
+  if (k.disparity) c->disparity = *k.disparity;
   std::string why;
   if (!c->IsValid(&why)) throw InputError(file, 0, "key 'kinect': the Kinect calibration it gives is invalid: " + why);
 }

@@ -20,14 +20,14 @@ TEST(KinectConfig, OverridesAreReadAndTheRestStaysEmpty) {
                                "  disparity_c1: -0.0029\n");
   EXPECT_NO_THROW(load_pipeline(file));
   const KinectOverrides k = load_kinect_overrides(file);
-  ASSERT_TRUE(k.ir && k.T_rgb_ir && k.disparity_c1);
+  ASSERT_TRUE(k.ir && k.T_rgb_ir && k.disparity);
   EXPECT_EQ(k.ir->fx, 580.5);
   EXPECT_EQ(k.ir->cy, 240.5);
   EXPECT_EQ(k.T_rgb_ir->p, Vec3(0.025, 0, 0));
-  EXPECT_EQ(*k.disparity_c1, -0.0029);
-  EXPECT_FALSE(k.disparity_c0);
+  EXPECT_EQ(k.disparity->c1, -0.0029);
+  EXPECT_EQ(k.disparity->c0, DisparityModel{}.c0);  // left out: the default calibration's
   const KinectOverrides none = load_kinect_overrides(write_temp("q.yaml", "vo: {}\n"));
-  EXPECT_FALSE(none.ir || none.T_rgb_ir || none.disparity_c0 || none.disparity_c1);
+  EXPECT_FALSE(none.ir || none.T_rgb_ir || none.disparity);
 }
 
 TEST(KinectConfig, BadValuesNameFileLineAndKey) {

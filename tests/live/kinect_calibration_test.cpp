@@ -72,11 +72,11 @@ TEST(KinectCalibration, PlaneSeenByTheIrCameraLandsWhereTheRgbCameraSeesIt) {
 TEST(KinectCalibration, InvalidSettingsAreNamed) {
   KinectCalibration c = default_kinect_v1_calibration();
   std::string error;
-  c.disparity_c1 = 0.003;
+  c.disparity.c1 = 0.003;
   EXPECT_FALSE(c.IsValid(&error));
   EXPECT_EQ(error, "disparity_c1: expected a number < 0 (depth grows with the raw value), got 0.003");
   c = default_kinect_v1_calibration();
-  c.disparity_c0 = 0;
+  c.disparity.c0 = 0;
   EXPECT_FALSE(c.IsValid(&error));
   EXPECT_EQ(error.rfind("disparity_c0: expected a number > 0", 0), 0u) << error;
   c = default_kinect_v1_calibration();

@@ -38,7 +38,7 @@ TEST(KinectSource, InvalidOptionsAreRejectedBeforeOpening) {
     EXPECT_NE(std::string(e.what()).find("queue_capacity"), std::string::npos) << e.what();
   }
   o = KinectOptions{};
-  o.calibration.disparity_c1 = 1;
+  o.calibration.disparity.c1 = 1;
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_EQ(why.rfind("calibration.disparity_c1: expected a number < 0", 0), 0u) << why;

@@ -178,17 +178,17 @@ void read_kinect_overrides(ConfigReader& r, KinectOverrides& out) {
     out.ir = ir;
   }
   if (r.has("T_rgb_ir")) out.T_rgb_ir = read_transform(r, "T_rgb_ir");
-  double c = 0;
-  if (r.get("disparity_c0", c)) out.disparity_c0 = c;
-  if (r.get("disparity_c1", c)) out.disparity_c1 = c;
+  DisparityModel disparity;  // a key left out keeps the default coefficient
+  const bool has_c0 = r.get("disparity_c0", disparity.c0);
+  const bool has_c1 = r.get("disparity_c1", disparity.c1);
+  if (has_c0 || has_c1) out.disparity = disparity;
   check_valid(r, out, "kinect");
 }
 
 bool KinectOverrides::IsValid(std::string* error) const {
   FieldCheck check(error);
   if (ir) check.member("ir", *ir);
-  if (disparity_c0) check.number("disparity_c0", *disparity_c0, Bounds::positive(), "depth z = 1 / (c0 + c1 raw)");
-  if (disparity_c1) check.number("disparity_c1", *disparity_c1, Bounds::negative(), "depth grows with the raw value");
+  if (disparity) check.member("", *disparity);  // disparity_c0, disparity_c1 under their own keys
   return check.ok();
 }
 

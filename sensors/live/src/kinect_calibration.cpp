@@ -37,8 +37,7 @@ bool KinectCalibration::IsValid(std::string* error) const {
       .member("ir", ir)
       .member("rgb", rgb)
       .rule("ir", ir.width == 640 && ir.height == 480, "must be 640x480 (the Kinect v1 depth image)")
-      .number("disparity_c0", disparity_c0, Bounds::positive(), "depth z = 1 / (c0 + c1 raw)")
-      .number("disparity_c1", disparity_c1, Bounds::negative(), "depth grows with the raw value")
+      .member("", disparity)  // disparity_c0, disparity_c1: DisparityModel's rule
       .integer("raw_invalid", raw_invalid, 1, 2047)
       .rule("T_rgb_ir", rigid, "is not a rigid transform")
       .ok();
@@ -46,14 +45,14 @@ bool KinectCalibration::IsValid(std::string* error) const {
 
 double kinect_raw_to_depth(std::uint16_t raw, const KinectCalibration& c) {
   if (raw >= c.raw_invalid) return 0.0;
-  const double inv = c.disparity_c0 + c.disparity_c1 * raw;
+  const double inv = c.disparity.c0 + c.disparity.c1 * raw;
   if (!(inv > 0.0)) return 0.0;
   const double z = 1.0 / inv;
   return (z >= c.ir.depth_min && z <= c.ir.depth_max) ? z : 0.0;
 }
 
 std::uint16_t kinect_depth_to_raw(double z, const KinectCalibration& c) {
-  const double raw = std::round((1.0 / z - c.disparity_c0) / c.disparity_c1);
+  const double raw = std::round((1.0 / z - c.disparity.c0) / c.disparity.c1);
   if (!(raw >= 0.0)) return 0;
   return static_cast<std::uint16_t>(std::min<double>(raw, c.raw_invalid - 1));
 }

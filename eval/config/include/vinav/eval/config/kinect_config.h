@@ -1,5 +1,6 @@
 // The `kinect:` section of a pipeline file: overrides of the Kinect v1 calibration that `vinav live` registers the
-// depth with (sensors/live kinect_calibration.h holds the defaults; this library does not depend on it).
+// depth with (sensors/live kinect_calibration.h holds the defaults; this library does not depend on it: the disparity
+// coefficients are a DisparityModel of sensors/, checked by its one rule).
 //
 //   kinect:
 //     ir: {width: 640, height: 480, fx: 594.214, fy: 591.040, cx: 339.308, cy: 242.739, distortion: [0, 0, 0, 0, 0]}
@@ -15,6 +16,7 @@
 #include <string>
 
 #include "vinav/sensors/camera.h"
+#include "vinav/sensors/disparity_model.h"
 #include "vinav/sensors/geometry.h"
 
 namespace vinav {
@@ -24,9 +26,10 @@ class ConfigReader;
 struct KinectOverrides {
   std::optional<CameraModel> ir;
   std::optional<Pose> T_rgb_ir;
-  std::optional<double> disparity_c0, disparity_c1;
-  /// The given values' rules: the ir camera's, c0 > 0, c1 < 0 (KinectCalibration::IsValid's, which this library
-  /// cannot see).
+  /// disparity_c0 / disparity_c1, set when either is given (the other keeps DisparityModel's default, which is the
+  /// default calibration's).
+  std::optional<DisparityModel> disparity;
+  /// The given values' rules: the ir camera's and DisparityModel's (the ones KinectCalibration::IsValid applies).
   bool IsValid(std::string* error) const;
 };
 

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "vinav/sensors/camera.h"
+#include "vinav/sensors/disparity_model.h"
 #include "vinav/sensors/geometry.h"
 
 namespace vinav::live {
@@ -24,8 +25,7 @@ struct KinectCalibration {
   CameraModel ir;               ///< the depth (IR) camera, 640x480
   CameraModel rgb;              ///< the colour camera, 640x480
   Pose T_rgb_ir;                ///< x_rgb = T_rgb_ir * x_ir (metres)
-  double disparity_c0 = 3.3309495161;   ///< 1/m
-  double disparity_c1 = -0.0030711016;  ///< 1/m per raw unit
+  DisparityModel disparity;             ///< z = 1 / (c0 + c1 · raw); its defaults are Burrus' c0, c1 above
   std::uint16_t raw_invalid = 2047;     ///< raw values >= this carry no depth
   /// Checks sizes, positive focal lengths, c1 < 0 (depth grows with raw), a proper rotation; false with a reason.
   bool IsValid(std::string* error) const;
@@ -41,7 +41,7 @@ double kinect_raw_to_depth(std::uint16_t raw, const KinectCalibration& calibrati
 std::uint16_t kinect_depth_to_raw(double z, const KinectCalibration& calibration);
 /// Depth step between neighbouring raw values at depth z: |c1| · z².
 inline double kinect_depth_step(double z, const KinectCalibration& calibration) {
-  return -calibration.disparity_c1 * z * z;
+  return -calibration.disparity.c1 * z * z;
 }
 
 /// Registers a raw 11-bit depth image (CV_16UC1, IR camera) into the RGB camera: each valid pixel is back-projected

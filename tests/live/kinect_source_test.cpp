@@ -38,8 +38,12 @@ TEST(KinectSource, InvalidOptionsAreRejectedBeforeOpening) {
     EXPECT_NE(std::string(e.what()).find("queue_capacity"), std::string::npos) << e.what();
   }
   o = KinectOptions{};
-  o.calibration.disparity.c1 = 1;
+  o.stall_timeout = std::chrono::milliseconds(0);
   std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "stall_timeout: expected an integer >= 1, got 0");
+  o = KinectOptions{};
+  o.calibration.disparity.c1 = 1;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_EQ(why.rfind("calibration.disparity_c1: expected a number < 0", 0), 0u) << why;
 }

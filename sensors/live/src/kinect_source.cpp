@@ -19,15 +19,13 @@
 namespace vinav::live {
 
 bool KinectOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (device_index < 0) return fail("device_index must be >= 0");
-  if (queue_capacity == 0) return fail("queue_capacity must be >= 1");
-  if (max_pair_gap.count() <= 0) return fail("max_pair_gap must be positive");
-  if (stall_timeout.count() <= 0) return fail("stall_timeout must be positive");
-  return FieldCheck(error).member("calibration", calibration).ok();  // its reason under "calibration"
+  return FieldCheck(error)
+      .integer("device_index", device_index, 0)
+      .integer("queue_capacity", static_cast<long long>(queue_capacity), 1)
+      .integer("max_pair_gap", max_pair_gap.count(), 1)  // milliseconds
+      .integer("stall_timeout", stall_timeout.count(), 1)
+      .member("calibration", calibration)  // its reason under "calibration"
+      .ok();
 }
 
 struct KinectSource::Impl {

@@ -4,16 +4,13 @@
 #include <cmath>
 #include <string>
 
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/geometry.h"
 
 namespace vinav::live {
 
 bool XsensImuOptions::IsValid(std::string* error) const {
-  if (!(output_rate_hz > 0.0 && output_rate_hz <= 4000.0)) {
-    if (error) *error = "output_rate_hz must be in (0, 4000], got " + std::to_string(output_rate_hz);
-    return false;
-  }
-  return true;
+  return FieldCheck(error).number("output_rate_hz", output_rate_hz, Bounds::open_closed(0.0, 4000.0)).ok();
 }
 
 std::optional<ImuSample> XsensImuConverter::convert(const XsensMtData2& p, Timestamp arrival) {

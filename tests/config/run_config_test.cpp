@@ -72,7 +72,7 @@ TEST(RunConfig, AFlagsBadValueIsReportedUnderItsSectionsKey) {
             "fusion.coupling.td_s: expected a number in [-1, 1], got 2");
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.pipeline.camera.fx = 0; }), "camera.fx: expected a number > 0, got 0");
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.max_frames = -1; }), "max_frames: expected an integer >= 0, got -1");
-  EXPECT_EQ(load_error({}, [](RunConfig& c) { c.graph.window_size = 1; }), "--window-size must be >= 2");
+  EXPECT_EQ(load_error({}, [](RunConfig& c) { c.graph.window_size = 1; }), "--window-size: expected an integer >= 2, got 1");
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.poses = "fixes.tum"; }),
             "poses: pose fixes are fused with an IMU log: no imu given");
 }

@@ -53,16 +53,14 @@ bool parse_fusion_init(const std::string& text, FusionInit* init) {
 }
 
 bool GraphRunOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!smoother.empty() && !window() && !batch())
-    return fail("--smoother must be window, batch or both, got '" + smoother + "'");
-  if (window_size < 2) return fail("--window-size must be >= 2");
-  if (!(td_sigma_s > 0)) return fail("--td-sigma must be > 0");
-  if (estimate_td && smoother.empty()) return fail("--estimate-td needs --smoother window, batch or both");
-  return true;
+  // Spelt as the flags: these options come from the command line only.
+  return FieldCheck(error)
+      .rule("--smoother", smoother.empty() || window() || batch(),
+            "expected window, batch or both, got '" + smoother + "'")
+      .integer("--window-size", window_size, 2)
+      .number("--td-sigma", td_sigma_s, Bounds::positive())
+      .rule("--estimate-td", !estimate_td || !smoother.empty(), "needs --smoother window, batch or both")
+      .ok();
 }
 
 bool RunConfig::IsValid(std::string* error) const {

@@ -94,6 +94,22 @@ RunJobsOptions run_options(const std::filesystem::path& dir, int workers, const 
   return o;
 }
 
+TEST(ExperimentJobs, SettingsRulesNameTheFieldOrFlag) {
+  ExperimentSettings s;
+  EXPECT_EQ(test::why_invalid(s), "");
+  s.seeds = 0;
+  EXPECT_EQ(test::why_invalid(s), "--seeds: expected an integer >= 1, got 0");
+  s = ExperimentSettings{};
+  s.scenarios = {"line", "spiral"};
+  EXPECT_EQ(test::why_invalid(s), "scenarios: unknown scenario 'spiral' (line, ellipse or polygon)");
+  s = ExperimentSettings{};
+  s.fr1_imu_seeds = 0;  // the one count that must be >= 1 (was worded "counts must be >= 0" with the others)
+  EXPECT_EQ(test::why_invalid(s), "fr1_imu_seeds: expected an integer >= 1, got 0");
+  s = ExperimentSettings{};
+  s.slam_runs = 0;
+  EXPECT_EQ(test::why_invalid(s), "");
+}
+
 TEST(ExperimentJobs, PlanAndShardsCoverEveryJobOnce) {
   ExperimentSettings s;
   const auto plan = plan_experiment(s);

@@ -11,6 +11,7 @@
 
 #include "vinav/eval/report/compare_plot.h"
 #include "vinav/sensors/errors.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/state_csv.h"
 #include "vinav/sensors/time.h"
 #include "vinav/sensors/tum_trajectory.h"
@@ -18,14 +19,11 @@
 namespace vinav {
 
 bool CompareOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (runs.empty()) return fail("compare needs at least one RUN_DIR");
-  if (!(rpe_delta_s > 0)) return fail("compare --delta must be > 0 s");
-  if (!(max_difference_s > 0)) return fail("compare --max-dt must be > 0 s");
-  return true;
+  return FieldCheck(error)  // spelt as `vinav compare`'s arguments
+      .rule("RUN_DIR", !runs.empty(), "compare needs at least one run folder")
+      .number("--delta", rpe_delta_s, Bounds::positive(), "s")
+      .number("--max-dt", max_difference_s, Bounds::positive(), "s")
+      .ok();
 }
 
 const std::vector<std::string>& run_trajectory_files() {

@@ -17,6 +17,7 @@
 
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/errors.h"
+#include "vinav/sensors/field_check.h"
 
 namespace vinav {
 
@@ -52,18 +53,22 @@ ExperimentSettings ExperimentSettings::from_json(const nlohmann::json& j) {
 }
 
 bool ExperimentSettings::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (seeds < 1) return fail("--seeds must be at least 1");
-  for (const auto& s : scenarios)
-    if (s != "line" && s != "ellipse" && s != "polygon") return fail("unknown scenario '" + s + "'");
-  if (frontends.empty()) return fail("at least one front end");
-  if (fr1_frames < 0 || feature_pairs < 0 || slam_runs < 0 || fr1_imu_seeds < 1)
-    return fail("frame, pair and run counts must be >= 0");
-  if (!(sim_duration_s >= 0)) return fail("the simulated duration must be >= 0");
-  return true;
+  const auto unknown = std::find_if(scenarios.begin(), scenarios.end(), [](const std::string& s) {
+    return s != "line" && s != "ellipse" && s != "polygon";
+  });
+  const std::string unknown_name = unknown == scenarios.end() ? "" : *unknown;
+  // --seeds as the flag, the rest as their keys in settings.json.
+  return FieldCheck(error)
+      .integer("--seeds", seeds, 1)
+      .rule("scenarios", unknown == scenarios.end(),
+            "unknown scenario '" + unknown_name + "' (line, ellipse or polygon)")
+      .rule("frontends", !frontends.empty(), "at least one front end")
+      .integer("fr1_frames", fr1_frames, 0)
+      .integer("feature_pairs", feature_pairs, 0)
+      .integer("slam_runs", slam_runs, 0)
+      .integer("fr1_imu_seeds", fr1_imu_seeds, 1)
+      .number("sim_duration_s", sim_duration_s, Bounds::non_negative())
+      .ok();
 }
 
 nlohmann::json ExperimentJob::to_json() const {

@@ -15,22 +15,19 @@
 #include "vinav/eval/run/run_folder.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/errors.h"
+#include "vinav/sensors/field_check.h"
 #include "vinav/sensors/time.h"
 #include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav {
 
 bool LiveRunOptions::IsValid(std::string* error) const {
-  if (!pipeline.IsValid(error)) return false;
-  if (out.empty()) {
-    if (error) *error = "out: the run folder must be given";
-    return false;
-  }
-  if (max_frames < 0 || duration_s < 0) {
-    if (error) *error = "max_frames and duration_s must be >= 0";
-    return false;
-  }
-  return true;
+  return FieldCheck(error)
+      .member("", pipeline)  // its reasons name their own keys ("vo.ransac.confidence: ...")
+      .rule("out", !out.empty(), "the run folder must be given")
+      .integer("max_frames", max_frames, 0)
+      .number("duration_s", duration_s, Bounds::non_negative())
+      .ok();
 }
 
 namespace {

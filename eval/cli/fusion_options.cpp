@@ -45,6 +45,10 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
   run.add_option("--td-sigma", o.graph.td_sigma_s, "prior sigma of td around its starting value (s), with --estimate-td")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  run.add_option("--graph-huber", o.graph.huber_probability,
+                 "Huber threshold of the graph smoothers' pose factors as a probability p (sqrt(chi2(6, p)) sigma; 0: "
+                 "no robust loss); default: the filter's (none with --no-robust, else filter.robust.huber_probability)")
+      ->check(CLI::Range(0.0, 0.999999));
   run.add_option("--init", o.init, "initial state: auto | static (coarse alignment) | first-fix")
       ->check(CLI::IsMember({"auto", "static", "first-fix"}))
       ->capture_default_str();

@@ -13,6 +13,7 @@
 
 #include "nees_sums.h"
 #include "sim_polygon_run.h"
+#include "sim_relative_motions.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/sensors/sim/imu_synth.h"
 #include "vinav/sensors/sim/trajectory.h"
@@ -34,40 +35,14 @@ void add_run(std::uint64_t seed, double period_s, double sigma_m, double sigma_r
   const ImuNoiseParams noise = sim::xsens_mti_noise();
   const test::SimPolygonRun run(seed, noise);
   const std::vector<ImuSample>& imu = run.imu;
-  const sim::ImuSynthOptions& so = run.synth;
-  const Pose T_b_c = sim::default_T_b_c();
   auto truth = [&](size_t k) { return run.truth(k); };
   std::mt19937_64 rng(seed * 7919 + 17);
   std::normal_distribution<double> n01;
   // Frames every period_s: the first only starts the chain, each next one is its motion from the last.
-  const size_t step = static_cast<size_t>(std::llround(period_s * so.rate_hz));
-  std::vector<PoseMeasurement> meas;
-  std::vector<size_t> at;
-  Mat6 cov = Mat6::Zero();
-  cov.diagonal() << Vec3::Constant(sigma_m * sigma_m), Vec3::Constant(sigma_rad * sigma_rad);
-  for (size_t k = step; k < imu.size(); k += step) {
-    const Pose T_w_c = truth(k).pose() * T_b_c;
-    PoseMeasurement m;
-    m.t_cur = imu[k].t;
-    if (meas.empty()) {
-      m.t_ref = m.t_cur, m.q = T_w_c.q, m.p = T_w_c.p, m.cov = cov;
-    } else {
-      const Pose T_cc = ((truth(at.back()).pose() * T_b_c).inverse() * T_w_c)
-                            .boxplus((Vec6() << sigma_m * n01(rng), sigma_m * n01(rng), sigma_m * n01(rng),
-                                      sigma_rad * n01(rng), sigma_rad * n01(rng), sigma_rad * n01(rng))
-                                         .finished());
-      m.t_ref = imu[at.back()].t, m.q = T_cc.q, m.p = T_cc.p, m.cov = cov;
-    }
-    meas.push_back(m);
-    at.push_back(k);
-  }
-  FusionOptions o;
-  o.filter.imu = noise;
-  o.filter.robust.mode = RobustOptions::Mode::Off;
-  o.coupling.mode = CouplingOptions::Mode::Relative;
-  o.coupling.T_b_c = T_b_c;
-  o.record_imu_rate = false;
-  o.record_covariance = true;
+  const test::RelativeMotions motions = test::noisy_relative_motions(run, period_s, sigma_m, sigma_rad, rng, n01);
+  const std::vector<PoseMeasurement>& meas = motions.measurements;
+  const std::vector<size_t>& at = motions.at;
+  const FusionOptions o = test::relative_ekf_options(noise);
   const Mat15 P0 = initial_covariance(0.01, 0.02, 1.0 * kDegree, noise);
   Vec15 e0;
   for (int i = 0; i < 15; ++i) e0[i] = std::sqrt(P0(i, i)) * n01(rng);

@@ -91,6 +91,20 @@ TEST(CliCompare, EstimateTdPutsTheOffsetAndItsSigmaInTheSummary) {
   std::filesystem::remove_all(temp("td_alone"));
 }
 
+TEST(CliCompare, TheGraphsRobustLossIsTheFiltersUnlessGiven) {
+  auto huber = [&](const std::string& name, const std::string& flags) {
+    const auto run = temp(name);
+    const test::CliRun r = vinav(fixes_run(run, "--smoother batch " + flags));
+    EXPECT_EQ(r.status, 0) << r.err;
+    const double p = nlohmann::json::parse(slurp(run / "summary.json"))["fusion"]["graph"]["huber_probability"];
+    std::filesystem::remove_all(run);
+    return p;
+  };
+  EXPECT_EQ(huber("huber_default", ""), 0.99);  // filter.robust.huber_probability
+  EXPECT_EQ(huber("huber_off", "--no-robust"), 0.0);
+  EXPECT_EQ(huber("huber_given", "--no-robust --graph-huber 0.95"), 0.95);
+}
+
 TEST(CliCompare, BadInputIsNamed) {
   const auto empty = temp("empty");
   std::filesystem::create_directories(empty);

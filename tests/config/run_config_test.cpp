@@ -73,6 +73,10 @@ TEST(RunConfig, AFlagsBadValueIsReportedUnderItsSectionsKey) {
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.pipeline.camera.fx = 0; }), "camera.fx: expected a number > 0, got 0");
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.max_frames = -1; }), "max_frames: expected an integer >= 0, got -1");
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.graph.window_size = 1; }), "--window-size: expected an integer >= 2, got 1");
+  EXPECT_EQ(load_error({}, [](RunConfig& c) { c.graph.huber_probability = 1.0; }),
+            "--graph-huber: expected a probability in [0, 1) (0: no robust loss)");
+  EXPECT_EQ(load_error({}, [](RunConfig& c) { c.graph.huber_probability = -0.5; }),
+            "--graph-huber: expected a probability in [0, 1) (0: no robust loss)");
   EXPECT_EQ(load_error({}, [](RunConfig& c) { c.poses = "fixes.tum"; }),
             "poses: pose fixes are fused with an IMU log: no imu given");
 }

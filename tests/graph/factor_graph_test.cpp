@@ -131,6 +131,59 @@ TEST(BatchSmoother, RepreintegrationAtTheSolvedBiasesRemovesTheFirstOrderBiasErr
   EXPECT_LT(repreintegrated, 2e-6);
 }
 
+// Exact relative motions between the truth's states every `every` samples (camera = body), the first from x0.
+std::vector<PoseMeasurement> exact_relative(const World& w, int every) {
+  std::vector<PoseMeasurement> out;
+  for (size_t k = every; k < w.truth.size(); k += every) {
+    const Pose T = w.truth[k - every].pose().inverse() * w.truth[k].pose();
+    PoseMeasurement m;
+    m.t_ref = w.truth[k - every].t, m.t_cur = w.truth[k].t, m.q = T.q, m.p = T.p;
+    m.cov = (Vec6() << Vec3::Constant(1e-4), Vec3::Constant(std::pow(0.5 * kDeg, 2))).finished().asDiagonal();
+    out.push_back(m);
+  }
+  return out;
+}
+
+TEST(BatchSmoother, KeyframesStartFromTheGivenStates) {
+  // Relative motions only: without start states the keyframes start from dead reckoning from x0, 0.2 m/s off in v
+  // (2 m after 10 s); started from the truth's states (the first keyframe too), only the prior's term ½ (0.2 / σ_v)²
+  // is left of the cost.
+  const World w = test::moving_world(10.0);
+  const auto relative = exact_relative(w, 200);  // 1 Hz
+  NavState x0 = w.truth[0];
+  x0.v += Vec3(0.2, 0, 0);
+  GraphOptions o = test_options();
+  o.repreintegration_passes = 0;  // the report is the one solve's
+  const double sigma_v = std::sqrt(start_cov()(kDv, kDv));
+  const BatchOutput from_truth = run_batch(w.imu, relative, o, x0, start_cov(), &w.truth);
+  ASSERT_TRUE(from_truth.ok) << from_truth.report.message;
+  EXPECT_NEAR(from_truth.report.initial_cost, 0.5 * std::pow(0.2 / sigma_v, 2), 1e-6);
+  const BatchOutput dead_reckoned = run_batch(w.imu, relative, o, x0, start_cov());
+  ASSERT_TRUE(dead_reckoned.ok) << dead_reckoned.report.message;
+  EXPECT_GT(dead_reckoned.report.initial_cost, 100 * from_truth.report.initial_cost);
+  // The same least-squares problem: the same solution from either start.
+  ASSERT_EQ(from_truth.keyframes.size(), dead_reckoned.keyframes.size());
+  for (size_t k = 0; k < from_truth.keyframes.size(); ++k) {
+    EXPECT_LT((from_truth.keyframes[k].p - dead_reckoned.keyframes[k].p).norm(), 1e-6) << k;
+    EXPECT_LT(rotation_angle(from_truth.keyframes[k].q, dead_reckoned.keyframes[k].q), 1e-6) << k;
+  }
+  // States away from every keyframe's stamp (more than 1 ms) are not taken.
+  std::vector<NavState> shifted = w.truth;
+  for (NavState& x : shifted) x.t += 2'000'000;
+  EXPECT_NEAR(run_batch(w.imu, relative, o, x0, start_cov(), &shifted).report.initial_cost,
+              dead_reckoned.report.initial_cost, 1e-6 * dead_reckoned.report.initial_cost);
+}
+
+TEST(GraphOptions, TheRobustLossFollowsTheFilters) {
+  FusionOptions f;
+  EXPECT_EQ(graph_options_for(f).huber_probability, f.filter.robust.huber_probability);
+  f.filter.robust.huber_probability = 0.95;
+  EXPECT_EQ(graph_options_for(f).huber_probability, 0.95);
+  f.filter.robust.mode = RobustOptions::Mode::Off;
+  EXPECT_EQ(graph_options_for(f).huber_probability, 0.0);
+  EXPECT_EQ(graph_options_for(f).huber_sigma(), 0.0);
+}
+
 TEST(SlidingWindow, NoiseFreeNewestAndLaggedStatesAreTheTruth) {
   const World w = make_world(8.0);
   const auto fixes = exact_fixes(w, 50);  // 4 Hz: 31 keyframes

@@ -106,6 +106,25 @@ TEST(CompareFilter, DifferencesAndNeesOfAKnownFolder) {
     EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
 }
 
+TEST(CompareFilter, SaysWhenTheFilterAndTheBatchWeighedTheDataDifferently) {
+  auto summary = [](int rejected, int weighted, const nlohmann::json& huber) {
+    nlohmann::json s = {{"fusion", {{"counts", {{"epochs", 74}, {"rejected", rejected}, {"huber_weighted", weighted}}},
+                                    {"graph", nlohmann::json::object()}}}};
+    if (!huber.is_null()) s["fusion"]["graph"]["huber_probability"] = huber;
+    return s;
+  };
+  // Every epoch applied as is and no loss in the graph: the same data, nothing to say.
+  EXPECT_EQ(robust_data_note(summary(0, 0, 0.0)), "");
+  EXPECT_EQ(robust_data_note(nlohmann::json::object()), "");
+  const std::string both = robust_data_note(summary(1, 6, 0.99));
+  EXPECT_NE(both.find("rejected 1 and down-weighted 6 of its 74 epochs"), std::string::npos) << both;
+  EXPECT_NE(both.find("own Huber loss on its residuals (p = 0.99)"), std::string::npos) << both;
+  // The graph's loss alone differs from a filter that applied every epoch as is.
+  EXPECT_NE(robust_data_note(summary(0, 0, 0.95)).find("p = 0.95"), std::string::npos);
+  EXPECT_NE(robust_data_note(summary(0, 2, 0.0)).find("as they are (no robust loss)"), std::string::npos);
+  EXPECT_NE(robust_data_note(summary(2, 0, nullptr)).find("its own robust loss, if any"), std::string::npos);
+}
+
 TEST(CompareFilter, MissingOrBadTablesAreNamed) {
   const test::TempDir tmp;
   write_run(tmp.path());

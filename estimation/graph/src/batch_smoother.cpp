@@ -1,6 +1,9 @@
 // The full batch smoother (see batch_smoother.h).
 #include "vinav/estimation/graph/batch_smoother.h"
 
+#include <algorithm>
+#include <cstdlib>
+#include <iterator>
 #include <stdexcept>
 
 #include "vinav/estimation/graph/graph_trajectory.h"
@@ -19,10 +22,36 @@ GraphCounts GraphCounts::of(const KeyframePlan& plan) {
   return c;
 }
 
+namespace {
+
+// The start state nearest to t within 1 ms, or nullptr (start sorted by t).
+const NavState* start_value_at(const std::vector<NavState>* start, Timestamp t) {
+  if (!start || start->empty()) return nullptr;
+  auto it = std::lower_bound(start->begin(), start->end(), t, [](const NavState& x, Timestamp s) { return x.t < s; });
+  const NavState* best = nullptr;
+  for (auto c : {it, it == start->begin() ? it : std::prev(it)})
+    if (c != start->end() && std::llabs(c->t - t) <= 1'000'000 && (!best || std::llabs(c->t - t) < std::llabs(best->t - t)))
+      best = &*c;
+  return best;
+}
+
+}  // namespace
+
 GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan, const std::vector<ImuSample>& imu,
-                                   const GraphOptions& o, const NavState& x0, const Mat15& P0) {
+                                   const GraphOptions& o, const NavState& x0, const Mat15& P0,
+                                   const std::vector<NavState>* start) {
+  // A keyframe's start value is set before the next keyframe is added, so that its IMU factor is preintegrated at
+  // these biases. The first keyframe's prior stays N(x0, P0) whatever its start value.
+  auto start_from = [&](std::int64_t id, size_t k) {
+    if (const NavState* s = start_value_at(start, plan.keyframes[k].t)) {
+      NavState x = *s;
+      x.t = plan.keyframes[k].t;
+      graph.keyframe(id) = GraphKeyframe::from(x);
+    }
+  };
   add_start_keyframe(graph, plan, imu, x0, P0, o);
-  for (size_t k = 1; k < plan.keyframes.size(); ++k) add_planned_keyframe(graph, plan, k, imu, o);
+  start_from(graph.first_id(), 0);
+  for (size_t k = 1; k < plan.keyframes.size(); ++k) start_from(add_planned_keyframe(graph, plan, k, imu, o), k);
   GraphSolveReport report = graph.solve(o.solver);
   for (int pass = 0; pass < o.repreintegration_passes && report.usable; ++pass) {
     // Each keyframe is set to its solution before the next is added, so that the next IMU factor is preintegrated
@@ -47,7 +76,7 @@ GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan,
 }
 
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
-                      const GraphOptions& o, const NavState& x0, const Mat15& P0) {
+                      const GraphOptions& o, const NavState& x0, const Mat15& P0, const std::vector<NavState>* start) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument("GraphOptions: " + why);
   if (imu.empty()) throw std::invalid_argument("run_batch: empty IMU log");
@@ -58,7 +87,7 @@ BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseM
   if (!out.report.message.empty()) return out;
 
   FactorGraph graph;
-  out.report = solve_batch_graph(graph, plan, imu, o, x0, P0);
+  out.report = solve_batch_graph(graph, plan, imu, o, x0, P0, start);
   out.ok = out.report.usable;
   if (!out.ok) return out;
   for (std::int64_t id = graph.first_id(); id <= graph.last_id(); ++id) out.keyframes.push_back(graph.keyframe(id).state());

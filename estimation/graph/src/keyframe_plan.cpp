@@ -43,6 +43,10 @@ GraphOptions graph_options_for(const FusionOptions& f) {
   g.accel_noise_scale = f.filter.accel_noise_scale * std::sqrt(f.filter.q_scale);
   g.sins = f.filter.sins;
   g.coupling = f.coupling;
+  // The same robust model as the filter's (config `filter.robust`): no loss when the filter applies every epoch
+  // as is, else Huber at the filter's probability. The filter's gross-outlier rejection has no graph counterpart.
+  g.huber_probability =
+      f.filter.robust.mode == RobustOptions::Mode::Off ? 0.0 : f.filter.robust.huber_probability;
   return g;
 }
 

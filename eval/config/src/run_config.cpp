@@ -59,6 +59,8 @@ bool GraphRunOptions::IsValid(std::string* error) const {
             "expected window, batch or both, got '" + smoother + "'")
       .integer("--window-size", window_size, 2)
       .number("--td-sigma", td_sigma_s, Bounds::positive())
+      .rule("--graph-huber", huber_probability == -1.0 || (huber_probability >= 0 && huber_probability < 1),
+            "expected a probability in [0, 1) (0: no robust loss)")
       .rule("--estimate-td", !estimate_td || !smoother.empty(), "needs --smoother window, batch or both")
       .ok();
 }

@@ -53,18 +53,22 @@ Reference read_reference(const std::filesystem::path& path) {
   return r;
 }
 
-// The groundtruth a run folder's summary.json names as an input, or empty.
-std::filesystem::path folder_groundtruth(const std::filesystem::path& run) {
+// A run folder's summary.json, or null when it has none.
+nlohmann::json read_summary(const std::filesystem::path& run) {
   const auto summary = run / "summary.json";
   if (!std::filesystem::exists(summary)) return {};
   std::ifstream in(summary);
-  nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    return nlohmann::json::parse(in);
   } catch (const std::exception& e) {
     throw InputError(summary, 0, std::string("not JSON: ") + e.what());
   }
-  if (!j.contains("inputs")) return {};
+}
+
+// The groundtruth a run folder's summary.json names as an input, or empty.
+std::filesystem::path folder_groundtruth(const std::filesystem::path& run) {
+  const nlohmann::json j = read_summary(run);
+  if (!j.is_object() || !j.contains("inputs")) return {};
   for (const auto& i : j["inputs"])
     if (i.value("role", "") == "groundtruth.txt") return i.value("path", "");
   return {};
@@ -138,9 +142,12 @@ std::string filter_markdown(const RunComparison& r) {
     md += fmt::format(
         "filter NEES against batch.tum at the {} epochs both tables hold ({} used), e = x_f ⊟ x_batch, covariance "
         "P_f − P_batch (filter_covariance.csv, batch_covariance.csv: the smoother's correction is uncorrelated with "
-        "its own error, so cov(x_f − x_s) = P_f − P_s). The mean's band treats the epochs as independent.\n\n",
+        "its own error, so cov(x_f − x_s) = P_f − P_s, for the same model and data). The mean's band treats the epochs "
+        "as independent. A mean far above it says the filter is over-confident where the batch is not, amplified "
+        "(P_f − P_s is a small part of P_f).\n\n",
         n.matched, n.used);
     if (!n.note.empty()) md += n.note + ".\n\n";
+    if (!n.data_note.empty()) md += n.data_note + ".\n\n";
     md += "| block | dof | epochs | mean NEES | 95 % band of the mean | epochs inside the 95 % band | per-epoch band |\n";
     md += "|---|---|---|---|---|---|---|\n";
     for (const NeesBlock& b : n.blocks) {
@@ -205,6 +212,10 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
       if (p.t >= rc.t0_ns && p.t <= t1) rc.reference_xy.emplace_back(p.p.x(), p.p.y());
     rc.differences = filter_differences(run, rc.t0_ns);
     rc.nees = filter_nees_against_batch(run, rc.t0_ns);
+    if (rc.nees.available) {
+      const nlohmann::json summary = read_summary(run);
+      if (summary.is_object()) rc.nees.data_note = robust_data_note(summary);
+    }
     if (!biases.empty()) {
       rc.bias_reference = biases.name;
       rc.biases = compare_biases(run, biases);

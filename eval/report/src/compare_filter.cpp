@@ -138,4 +138,21 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
   return r;
 }
 
+std::string robust_data_note(const nlohmann::json& s) {
+  if (!s.contains("fusion") || !s["fusion"].contains("counts")) return "";
+  const nlohmann::json& c = s["fusion"]["counts"];
+  const int rejected = c.value("rejected", 0), weighted = c.value("huber_weighted", 0), epochs = c.value("epochs", 0);
+  double graph_p = -1;  // unknown (a folder written before the graph recorded it)
+  if (s["fusion"].contains("graph")) graph_p = s["fusion"]["graph"].value("huber_probability", -1.0);
+  if (rejected + weighted == 0 && graph_p <= 0) return "";
+  const std::string graph = graph_p > 0   ? fmt::format("by its own Huber loss on its residuals (p = {:g})", graph_p)
+                            : graph_p == 0 ? std::string("as they are (no robust loss)")
+                                           : std::string("by its own robust loss, if any");
+  return fmt::format(
+      "The filter rejected {} and down-weighted {} of its {} epochs (by its NIS); the batch weighed the same "
+      "measurements {}. P_f − P_s holds for the same data in both: where they weighed a measurement differently, the "
+      "NEES mixes that disagreement with the filter's consistency",
+      rejected, weighted, epochs, graph);
+}
+
 }  // namespace vinav

@@ -193,10 +193,12 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   if (fo.smooth)
     write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
                          "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");
-  // The graph smoothers see exactly what the filter saw: samples, applied measurements, x0, P0 and noise model.
+  // The graph smoothers see exactly what the filter saw: samples, measurements, x0, P0 and noise model; the batch
+  // starts from the filter's epoch states.
   const nlohmann::json graph = cfg.graph.smoother.empty()
                                    ? nlohmann::json()
-                                   : run_graph_smoothers(cfg.graph, fo, log.samples, to_apply, x0, P0, out_dir, say);
+                                   : run_graph_smoothers(cfg.graph, fo, log.samples, to_apply, x0, P0,
+                                                         out.epoch_states, out_dir, say);
 
   sum.plot_title =
       fmt::format("vinav fusion: {}, fading {}, coupling {}",

@@ -27,22 +27,25 @@ nlohmann::json counts_json(const GraphCounts& c) {
 
 nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions& filter,
                                    const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
-                                   const NavState& x0, const Mat15& P0, const std::filesystem::path& out_dir,
+                                   const NavState& x0, const Mat15& P0, const std::vector<NavState>& filter_states,
+                                   const std::filesystem::path& out_dir,
                                    const std::function<void(const std::string&)>& say) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
   GraphOptions g = graph_options_for(filter);
   g.estimate_td = o.estimate_td;
   g.td_sigma_s = o.td_sigma_s;
+  if (o.huber_probability >= 0) g.huber_probability = o.huber_probability;
   g.keyframe_covariances = true;  // batch_covariance.csv: the filter's NEES against the batch (vinav compare)
   if (!g.IsValid(&why)) throw std::invalid_argument("graph smoother: " + why);
-  nlohmann::json j = {{"sparse_backend", sparse_backend().empty() ? "none" : sparse_backend()}};
+  nlohmann::json j = {{"sparse_backend", sparse_backend().empty() ? "none" : sparse_backend()},
+                      {"huber_probability", g.huber_probability}};
   if (g.estimate_td)
     j["time_offset"] = {{"td0_s", g.coupling.td_s}, {"prior_sigma_s", g.td_sigma_s}, {"bound_s", g.td_bound_s}};
   const std::string frame = "body (IMU) B in world W";
   if (o.batch()) {
     say("graph: batch over the whole run ...");
-    const BatchOutput b = run_batch(imu, measurements, g, x0, P0);
+    const BatchOutput b = run_batch(imu, measurements, g, x0, P0, &filter_states);
     if (!b.ok) throw std::runtime_error("batch smoother not solved: " + b.report.message);
     write_tum_trajectory(out_dir / "batch.tum", b.body, frame,
                          "vinav Ceres full batch (IMU preintegration, " + b.report.linear_solver + "), IMU rate");

@@ -32,12 +32,18 @@ struct BatchOutput {
 
 /// Builds the batch graph of a plan into an empty graph and solves it, with options.repreintegration_passes
 /// rebuilds at the solved states and biases (IMU factors preintegrated there). Returns the last solve's report.
+/// start (optional, sorted by t): a keyframe with a state within 1 ms of its stamp starts from that state instead of
+/// the IMU prediction from the previous keyframe (the filter's posterior at its epochs: with relative measurements
+/// only, the prediction is dead reckoning over the whole run, far from the solution).
 GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan, const std::vector<ImuSample>& imu,
-                                   const GraphOptions& options, const NavState& x0, const Mat15& P0);
+                                   const GraphOptions& options, const NavState& x0, const Mat15& P0,
+                                   const std::vector<NavState>* start = nullptr);
 
-/// Solves the run from x0 (prior N(x0, P0), the gauge) over the measurements and the IMU log. A degenerate plan
-/// (see plan_degeneracy) is reported, not solved. Throws std::invalid_argument for invalid options.
+/// Solves the run from x0 (prior N(x0, P0), the gauge) over the measurements and the IMU log, the keyframes started
+/// from `start` where it has a state (solve_batch_graph). A degenerate plan (see plan_degeneracy) is reported, not
+/// solved. Throws std::invalid_argument for invalid options.
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
-                      const GraphOptions& options, const NavState& x0, const Mat15& P0);
+                      const GraphOptions& options, const NavState& x0, const Mat15& P0,
+                      const std::vector<NavState>* start = nullptr);
 
 }  // namespace vinav

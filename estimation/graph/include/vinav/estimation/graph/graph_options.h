@@ -47,7 +47,8 @@ struct GraphOptions {
 };
 
 /// The graph's options for a filter's model: the same IMU noise and scales (q_scale folded into both), SINS and
-/// coupling (T_b_c, td), so that filter and graph solve the same problem.
+/// coupling (T_b_c, td), and robust loss (none when the filter's robust mode is off, else Huber at its
+/// huber_probability), so that filter and graph solve the same problem.
 GraphOptions graph_options_for(const FusionOptions& filter);
 
 }  // namespace vinav

@@ -40,6 +40,9 @@ struct GraphRunOptions {
   int window_size = 10;  ///< N keyframes of the window
   bool estimate_td = false;  ///< estimate the camera-IMU offset td from the configured one (`--estimate-td`)
   double td_sigma_s = 0.02;  ///< its prior σ (`--td-sigma`)
+  /// Huber threshold of the graph's pose factors, √χ²(6, p) σ (`--graph-huber P`; 0: no robust loss); negative:
+  /// the filter's robust model (graph_options_for: none when filter.robust.mode is off, else its huber_probability).
+  double huber_probability = -1.0;
   bool IsValid(std::string* error) const;
   bool window() const { return smoother == "window" || smoother == "both"; }
   bool batch() const { return smoother == "batch" || smoother == "both"; }

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -45,7 +46,15 @@ struct FilterNees {
   double min_fraction = 0.01;
   std::vector<NeesBlock> blocks;            ///< pose 6-D, position 3-D, attitude 3-D, full 15-D
   std::vector<Eigen::Vector2d> pose_series;  ///< (t − t0 in s, pose NEES) per epoch used
+  /// Non-empty when the filter and the batch did not weigh the same measurements alike (robust_data_note).
+  std::string data_note;
 };
+
+/// What P_f − P_s assumes and a run may break: the same data in both estimators. From summary.json's
+/// fusion.counts (the filter's rejected and Huber-weighted epochs, by its NIS) and fusion.graph.huber_probability
+/// (the graph's own Huber loss on its residuals): a sentence saying how their data differed, or empty when the filter
+/// applied every epoch as is and the graph had no loss (or the summary does not say).
+std::string robust_data_note(const nlohmann::json& summary);
 
 /// The differences of fused.tum against batch.tum and window_lag.tum, for those the folder has (empty otherwise).
 /// t0: the stamp the series count from.

@@ -19,12 +19,15 @@
 namespace vinav {
 
 
-/// Runs the asked smoothers from x0 / P0 over the measurements (those the filter applied) and writes their files
-/// into out_dir; returns summary.json["graph"]. Throws std::runtime_error when a solve is unusable or the problem is
-/// degenerate (the message says which), std::invalid_argument for measurements the graph cannot take (absolute VO).
+/// Runs the asked smoothers from x0 / P0 over the measurements (those given to the filter) and writes their files
+/// into out_dir; returns summary.json["graph"]. filter_states (the filter's posterior at its epochs, sorted by t;
+/// may be empty) start the batch's keyframes (run_batch). Throws std::runtime_error when a solve is unusable or the
+/// problem is degenerate (the message says which), std::invalid_argument for measurements the graph cannot take
+/// (absolute VO).
 nlohmann::json run_graph_smoothers(const GraphRunOptions& options, const FusionOptions& filter,
                                    const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
-                                   const NavState& x0, const Mat15& P0, const std::filesystem::path& out_dir,
+                                   const NavState& x0, const Mat15& P0, const std::vector<NavState>& filter_states,
+                                   const std::filesystem::path& out_dir,
                                    const std::function<void(const std::string&)>& say);
 
 }  // namespace vinav

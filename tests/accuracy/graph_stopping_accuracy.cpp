@@ -2,7 +2,8 @@
 // −5.4 µm) is the solver's stopping: the batch (keyframes every 50 ms, start from state_20hz at the first fix) solved
 // with Ceres' default-like tolerances of GraphSolverOptions, with tolerances at machine precision and more
 // iterations, and with 0 / 1 / 3 re-preintegration passes; ATE against state_20hz minus the RTS's, the RMS distance
-// to the RTS trajectory, the cost and the CPU time of each against the default in the same process.
+// to the RTS trajectory, the cost and the CPU time of each against the default in the same process. And whether a
+// longer window (N = 2 ... 40) moves its newest state at the fixes away from the forward EKF's.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include "state_errors.h"
 #include "vinav/estimation/fusion.h"
 #include "vinav/estimation/graph/batch_smoother.h"
+#include "vinav/estimation/graph/sliding_window.h"
 
 namespace vinav {
 namespace {
@@ -90,6 +92,43 @@ TEST(GraphStopping, BatchAgainstRtsUnderTighterStopping) {
   EXPECT_LT(1e6 * worst_change, 0.1) << "measured < 0.01 um";
   EXPECT_GT(1e6 * distance_min, 20.0) << "measured 55.6 um";
   EXPECT_GT(cpu[1] / cpu[0], 1.3) << "measured 2.10";
+}
+
+// The window's newest state at the fix epochs against the forward EKF's posterior there (graph_accuracy: 1.59 cm,
+// goal 1.55): whether relinearising the IMU factors over more keyframes moves the causal estimate.
+TEST(GraphStopping, WindowNewestAtTheFixesAgainstTheFilter) {
+  const test::EurocData& d = test::euroc_data();
+  const int sizes[] = {2, 5, 10, 20, 40};
+  double filter_sum = 0, window_sum[5] = {0};
+  for (int s = 0; s < 3; ++s) {
+    const auto meas = pose_fixes(d.fixes[s], 0.01, 0.5 * kDeg);
+    const FusionOptions fo = test::euroc_fix_options();
+    const FusionOutput filt = test::run_from_first_fix(d.imu, meas, &d.states, fo);
+    const NavState x0 = test::start_at_first_fix(meas, &d.states);
+    const Mat15 P0 = initial_covariance(0.01, 0.02, 0.5 * kDeg, fo.filter.imu);
+    const std::vector<PoseMeasurement> rest(meas.begin() + 1, meas.end());
+    const double f = test::ate_of_states(filt.epoch_states, d.states);
+    filter_sum += f;
+    std::printf("seed %d: EKF posterior at the fixes %.4f cm; window newest:", s + 1, 100 * f);
+    for (int i = 0; i < 5; ++i) {
+      WindowOptions w;
+      w.size = sizes[i];
+      const WindowOutput out = run_window(d.imu, rest, graph_options_for(fo), w, x0, P0);
+      ASSERT_TRUE(out.ok) << out.message;
+      const double a = test::ate_of_states(std::vector<NavState>(out.newest.begin() + 1, out.newest.end()), d.states);
+      window_sum[i] += a;
+      std::printf(" N=%d %.4f", sizes[i], 100 * a);
+    }
+    std::printf(" cm\n");
+  }
+  std::printf("CLAIM mean of seeds 1-3 at the fix epochs: EKF %.4f cm; window newest", 100 * filter_sum / 3);
+  for (int i = 0; i < 5; ++i) std::printf(" N=%d %.4f", sizes[i], 100 * window_sum[i] / 3);
+  std::printf(" cm\n");
+  // Measured: EKF 1.5924 cm, the window 1.5921 cm for every N from 2 to 40: relinearising more keyframes moves the
+  // causal estimate by < 1 µm here (the problem is close to linear), so 1.55 cm stays out of reach of both.
+  EXPECT_LT(std::abs(window_sum[4] - window_sum[0]) / 3, 1e-5) << "measured < 1e-6 m";
+  EXPECT_LT(std::abs(window_sum[2] - filter_sum) / 3, 5e-5) << "measured 3e-6 m";
+  EXPECT_GT(window_sum[2] / 3, 0.0155) << "measured 1.5921 cm: the goal of 1.55 cm is missed";
 }
 
 }  // namespace

@@ -199,6 +199,49 @@ TEST(KinectDepth, DisparityQuantisationPutsDepthsOnTheInverseDepthGrid) {
   }
 }
 
+TEST(KinectDepth, TheFrameDisparityErrorIsOneOffsetAndTiltPerFrame) {
+  CameraModel cam = simulated_kinect_v1();
+  RenderOptions o = exact_depth();
+  const cv::Mat z(480, 640, CV_32FC1, cv::Scalar(2.0f));
+  // Off by default (existing worlds stay as they were).
+  EXPECT_EQ(RenderOptions{}.frame_disparity_offset_sigma, 0.0);
+  EXPECT_EQ(RenderOptions{}.frame_disparity_tilt_x_sigma, 0.0);
+  EXPECT_EQ(RenderOptions{}.frame_disparity_tilt_y_sigma, 0.0);
+  o.frame_disparity_offset_sigma = 2e-3;
+  o.frame_disparity_tilt_x_sigma = 1e-3;
+  o.frame_disparity_tilt_y_sigma = 3e-3;
+  // Per frame, 1/z' − 1/z is exactly b0 + b1 x + b2 y (to the 16-bit depth's ±0.1 mm, ±2.5e-5 1/m here): fit it on
+  // a few pixels, check it everywhere else; across frames, b0, b1 and b2 have the configured σ.
+  std::vector<double> b0s, b1s, b2s;
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    const cv::Mat d = kinect_depth(z, cv::Mat(), cam, o, seed);
+    const auto dw = [&](int u, int v) { return cam.depth_scale / d.at<std::uint16_t>(v, u) - 0.5; };
+    const auto x = [&](int u) { return (u - cam.cx) / cam.fx; };
+    const auto y = [&](int v) { return (v - cam.cy) / cam.fy; };
+    const double b1 = (dw(600, 240) - dw(40, 240)) / (x(600) - x(40));
+    const double b2 = (dw(320, 460) - dw(320, 20)) / (y(460) - y(20));
+    const double b0 = dw(320, 240) - b1 * x(320) - b2 * y(240);
+    if (seed <= 3) {
+      for (int v = 0; v < 480; v += 37)
+        for (int u = 0; u < 640; u += 41)
+          EXPECT_NEAR(dw(u, v), b0 + b1 * x(u) + b2 * y(v), 1e-4) << "seed " << seed << " pixel " << u << "," << v;
+    }
+    b0s.push_back(b0), b1s.push_back(b1), b2s.push_back(b2);
+  }
+  const auto sd = [](const std::vector<double>& v) {
+    double s = 0, s2 = 0;
+    for (double x : v) s += x, s2 += x * x;
+    return std::sqrt(s2 / v.size() - (s / v.size()) * (s / v.size()));
+  };
+  EXPECT_NEAR(sd(b0s) / 2e-3, 1.0, 0.12);  // 300 draws: the sd's own spread is 4 %
+  EXPECT_NEAR(sd(b1s) / 1e-3, 1.0, 0.12);
+  EXPECT_NEAR(sd(b2s) / 3e-3, 1.0, 0.12);
+  o.frame_disparity_tilt_y_sigma = -1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("frame_disparity_tilt_y_sigma"), std::string::npos);
+}
+
 TEST(KinectDepth, DropsEdgesAndTheProjectorShadow) {
   CameraModel cam = simulated_kinect_v1();
   RenderOptions o = exact_depth();

@@ -52,6 +52,9 @@ bool RenderOptions::IsValid(std::string* error) const {
       .number("projector_baseline_m", projector_baseline_m, Bounds::closed_open(0, 1))
       .number("grazing_cos_min", grazing_cos_min, Bounds::closed_open(0, 1))
       .number("dropout", dropout, Bounds::closed_open(0, 1))
+      .number("frame_disparity_offset_sigma", frame_disparity_offset_sigma, Bounds::closed_open(0, 0.1), "1/m")
+      .number("frame_disparity_tilt_x_sigma", frame_disparity_tilt_x_sigma, Bounds::closed_open(0, 0.1), "1/m")
+      .number("frame_disparity_tilt_y_sigma", frame_disparity_tilt_y_sigma, Bounds::closed_open(0, 0.1), "1/m")
       .ok();
 }
 
@@ -211,6 +214,12 @@ cv::Mat kinect_depth(const cv::Mat& z_true, const cv::Mat& cosi, const CameraMod
   const int W = z_true.cols, H = z_true.rows;
   cv::Mat out(H, W, CV_16UC1);
   const double fb = camera.fx * opt.projector_baseline_m;
+  // The frame's disparity error (RenderOptions::frame_disparity_*): three draws of its own stream.
+  const std::uint64_t field_seed = splitmix(seed ^ 0xF1E1DB1A5ull);
+  const double b0 = opt.frame_disparity_offset_sigma * gauss(field_seed, 0);
+  const double b1 = opt.frame_disparity_tilt_x_sigma * gauss(field_seed, 1);
+  const double b2 = opt.frame_disparity_tilt_y_sigma * gauss(field_seed, 2);
+  const bool field = b0 != 0 || b1 != 0 || b2 != 0;
   tbb::parallel_for(tbb::blocked_range<int>(0, H, 16), [&](const tbb::blocked_range<int>& rows) {
     std::vector<unsigned char> drop(W);
     for (int v = rows.begin(); v < rows.end(); ++v) {
@@ -245,6 +254,10 @@ cv::Mat kinect_depth(const cv::Mat& z_true, const cv::Mat& cosi, const CameraMod
             (opt.dropout > 0 && uniform_of(splitmix(seed ^ splitmix(idx ^ 0xD5011ull))) < opt.dropout)) {
           o[u] = 0;
           continue;
+        }
+        if (field) {
+          const double w = 1.0 / z + b0 + b1 * (u - camera.cx) / camera.fx + b2 * (v - camera.cy) / camera.fy;
+          z = w > 0 ? 1.0 / w : 0.0;
         }
         if (opt.depth_noise) z += camera.depth_sigma(z) * gauss(seed, idx);
         if (opt.disparity_step > 0 && z > 0) {

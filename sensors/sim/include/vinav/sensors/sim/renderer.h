@@ -28,6 +28,15 @@ struct RenderOptions {
   double projector_baseline_m = 0.075;///< IR projector offset (to the camera's +x), sets the shadow width
   double grazing_cos_min = 0.1;       ///< |cos(incidence)| below this gives no depth (~84°); 0 = off
   double dropout = 0.001;             ///< probability of a random missing depth pixel
+  /// A depth error the whole frame shares (off by default, so existing worlds and figures stay): per frame, an error
+  /// of the disparity that is an offset and a tilt over the image, δ(1/z) = b0 + b1·x + b2·y with x = (u − cx)/fx,
+  /// y = (v − cy)/fy, each b_k ~ N(0, σ_k²) drawn from the frame's seed and added to 1/z before the noise and the
+  /// quantisation. What a frame-to-frame drift of the Kinect v1's disparity reference does; its size on the real TUM
+  /// fr1 frames is measured without ground truth by tests/accuracy/vo_depth_error_accuracy.cpp (README "What the VO's
+  /// covariance misses"). Unlike the per-pixel noise it does not average out over a frame's keypoints.
+  double frame_disparity_offset_sigma = 0.0;  ///< σ of b0, 1/m (0 = off)
+  double frame_disparity_tilt_x_sigma = 0.0;  ///< σ of b1, 1/m per unit of x (0 = off)
+  double frame_disparity_tilt_y_sigma = 0.0;  ///< σ of b2, 1/m per unit of y (0 = off)
   bool IsValid(std::string* error) const;
 };
 

@@ -273,6 +273,7 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   KeyframeChain chain;
   const VoFrameResult* ref = nullptr;
   for (const VoFrameResult& f : frames) {
+    const size_t given = m.size();
     if (v.coupling == CouplingOptions::Mode::Relative && interval_s > 0) {
       if (!f.ok()) continue;
       const Pose T_w_c(f.absolute.q, f.absolute.p);
@@ -312,8 +313,9 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
     } else {
       m.push_back(f.absolute);
     }
-    // Every VO covariance is linear in the frame-to-keyframe ones, so a variance factor scales them all alike.
-    if (!m.empty()) m.back().cov *= v.r_scale * extra_scale();
+    // Every VO covariance is linear in the frame-to-keyframe ones, so a variance factor scales them all alike; only
+    // a measurement this frame gave (a frame without a relative motion must not scale the last one again).
+    if (m.size() > given) m.back().cov *= v.r_scale * extra_scale();
   }
   const FusionRunSummary s = run_fusion(cli, out, &m);
   Fused r;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "vinav/sensors/field_check.h"
+#include "vinav/sensors/pixel_rays.h"
 
 namespace vinav {
 
@@ -32,13 +33,7 @@ DepthPairResiduals::DepthPairResiduals(const CameraModel& camera, const DepthPai
   std::string why;
   if (!camera.IsValid(&why)) throw std::invalid_argument("camera model: " + why);
   if (!options.IsValid(&why)) throw std::invalid_argument("depth pair options: " + why);
-  rays_.resize(static_cast<size_t>(camera.width) * camera.height);
-  for (int v = 0; v < camera.height; ++v)
-    for (int u = 0; u < camera.width; ++u) {
-      const Eigen::Vector2d und = camera.undistort(Eigen::Vector2d(u, v));
-      rays_[static_cast<size_t>(v) * camera.width + u] =
-          Eigen::Vector2d((und.x() - camera.cx) / camera.fx, (und.y() - camera.cy) / camera.fy);
-    }
+  rays_ = undistorted_pixel_rays(camera);
 }
 
 std::vector<DepthResidual> DepthPairResiduals::operator()(const cv::Mat& depth_a, const cv::Mat& depth_b,

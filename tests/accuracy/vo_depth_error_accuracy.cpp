@@ -309,15 +309,22 @@ TEST(VoDepthError, ResidualStructureWithoutGroundTruth) {
       100 * real.plane);
 }
 
-/// Mean NEES over runs of the VO's 1 s relative motions and absolute poses at a total variance factor.
+/// Mean NEES over runs of the VO's 1 s relative motions and absolute poses at a total variance factor on each
+/// frame-to-keyframe covariance, plus a floor (a structured term: σ floor_m per axis of translation, floor_rad of
+/// rotation, added to every frame-to-keyframe edge whatever its number of points).
 struct NeesAt {
   double rel = 0, abs = 0, rel_in = 0, abs_in = 0;
 };
-NeesAt nees_at(const std::vector<VoOnData>& runs, double factor) {
+NeesAt nees_at(const std::vector<VoOnData>& runs, double factor, double floor_m = 0, double floor_rad = 0) {
   NeesAt n;
   const double built_in = VoOptions{}.covariance_scale;  // what the VO's frame-to-keyframe covariances carry
+  Mat6 floor = Mat6::Zero();
+  floor.diagonal() << Vec3::Constant(floor_m * floor_m), Vec3::Constant(floor_rad * floor_rad);
   for (const VoOnData& d : runs) {
-    const VoConsistency c = vo_consistency(d.vo.frames, d.ds.groundtruth->poses, 1.0, factor / built_in);
+    std::vector<VoFrameResult> frames = d.vo.frames;
+    for (VoFrameResult& f : frames)
+      if (f.link.keyframe >= 0) f.link.cov_kf_c = f.link.cov_kf_c * (factor / built_in) + floor;
+    const VoConsistency c = vo_consistency(frames, d.ds.groundtruth->poses, 1.0, 1.0);
     n.rel += c.relative.mean / runs.size(), n.abs += c.absolute.mean / runs.size();
     n.rel_in += c.relative.inside_band / runs.size(), n.abs_in += c.absolute.inside_band / runs.size();
   }
@@ -394,6 +401,38 @@ TEST(VoDepthError, VarianceFactorFromWorldsWithTheErrorCheckedOnFr1) {
       "absolute %.2f)\n",
       f_error, today.at_error.rel, today.at_error.abs);
   EXPECT_LT(today.at_error.rel, 1.0);
+
+  // A structured term instead: today's factor for the white part plus a per-edge floor, chosen on the worlds with
+  // the disparity error so that relative and absolute NEES are both near 6 (grid, least squared log ratio).
+  double best = INFINITY, best_m = 0, best_rad = 0;
+  for (double mm : {0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0})
+    for (double deg : {0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.8, 1.2, 2.0}) {
+      const NeesAt x = nees_at(with_error, 5.5, mm * 1e-3, deg * M_PI / 180);
+      const double cost = std::pow(std::log(x.rel / 6), 2) + std::pow(std::log(x.abs / 6), 2);
+      if (cost < best) best = cost, best_m = mm * 1e-3, best_rad = deg * M_PI / 180;
+    }
+  std::printf(
+      "\nper-edge floor estimated on the worlds with the disparity error: σ %.1f mm, %.2f deg (with the factor "
+      "5.5)\n| data | rel NEES (in band) / abs NEES (in band) |\n|---|---|\n",
+      1e3 * best_m, best_rad * 180 / M_PI);
+  const auto floor_row = [&](const char* name, const std::vector<VoOnData>& runs) {
+    const NeesAt x = nees_at(runs, 5.5, best_m, best_rad);
+    std::printf("| %s | %.1f (%.0f %%) / %.1f (%.0f %%) |\n", name, x.rel, 100 * x.rel_in, x.abs, 100 * x.abs_in);
+    return x;
+  };
+  const NeesAt floor_error = floor_row("simulated worlds (9) with the disparity error", with_error);
+  const NeesAt floor_plain = floor_row("simulated worlds (9), as rendered today", plain);
+  floor_row("simulated worlds (9) with the error matched at the median depth", matched);
+  const NeesAt floor_real = floor_row("fr1_xyz (300 frames)", fr1);
+  std::printf(
+      "CLAIM no per-edge floor up to the grid's largest (24 mm, 2 deg) makes the worlds with the error "
+      "consistent (relative NEES %.1f, absolute %.1f at %.1f mm, %.2f deg), and that floor makes fr1_xyz "
+      "under-confident (%.2f / %.2f) and the worlds without the error too (%.2f / %.2f)\n",
+      floor_error.rel, floor_error.abs, 1e3 * best_m, best_rad * 180 / M_PI, floor_real.rel, floor_real.abs,
+      floor_plain.rel, floor_plain.abs);
+  EXPECT_GT(floor_error.rel, 14.45);
+  EXPECT_LT(floor_real.rel, 1.24);
+  EXPECT_LT(floor_plain.rel, 1.24);
 }
 
 }  // namespace

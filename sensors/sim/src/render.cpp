@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "vinav/sensors/field_check.h"
+#include "vinav/sensors/pixel_rays.h"
 #include "vinav/sensors/sim/renderer.h"
 
 namespace vinav::sim {
@@ -63,13 +64,7 @@ Renderer::Renderer(const RoomScene& scene, const CameraModel& camera, const Rend
   std::string why;
   if (!camera.IsValid(&why)) throw std::invalid_argument("camera model: " + why);
   if (!options.IsValid(&why)) throw std::invalid_argument("render options: " + why);
-  rays_.resize(static_cast<size_t>(camera.width) * camera.height);
-  for (int v = 0; v < camera.height; ++v)
-    for (int u = 0; u < camera.width; ++u) {
-      const Eigen::Vector2d und = camera.undistort(Eigen::Vector2d(u, v));
-      rays_[static_cast<size_t>(v) * camera.width + u] =
-          Eigen::Vector2d((und.x() - camera.cx) / camera.fx, (und.y() - camera.cy) / camera.fy);
-    }
+  rays_ = undistorted_pixel_rays(camera);
 }
 
 RenderedFrame Renderer::Render(const Pose& T_w_c, std::uint64_t frame_seed, const Lighting& lighting) const {

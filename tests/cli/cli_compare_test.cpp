@@ -45,7 +45,7 @@ TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_EQ(slurp(md), c.out);
   for (const char* f : {"| batch.tum |", "| window_lag.tum |", "| smoothed.tum |", "alignment none",
-                        "### the filter against the smoothers", "filter NEES against batch.tum",
+                        "### the filter against the smoothers", "filter NEES against the batch at the",
                         "| pose [dp, dtheta] | 6 |"})
     EXPECT_NE(c.out.find(f), std::string::npos) << f << "\n" << c.out;
   // The plots beside compare.md, named after it.

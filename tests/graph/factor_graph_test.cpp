@@ -174,6 +174,28 @@ TEST(BatchSmoother, KeyframesStartFromTheGivenStates) {
               dead_reckoned.report.initial_cost, 1e-6 * dead_reckoned.report.initial_cost);
 }
 
+TEST(KeyframePlan, WeightsScaleTheInformationAndZeroKeepsTheKeyframeOnly) {
+  const World w = test::moving_world(5.0);
+  const auto relative = exact_relative(w, 200);  // 1 Hz: 5 motions
+  ASSERT_EQ(relative.size(), 5u);
+  const GraphOptions o = test_options();
+  const std::vector<double> weights = {1.0, 0.0, 0.5, 1.0, 1.0};
+  const KeyframePlan plan = plan_keyframes(relative, w.truth[0].t, w.imu.back().t, o, &weights);
+  // A rejected motion (weight 0) keeps its keyframe, so the next motion, from that frame, still has its reference.
+  ASSERT_EQ(plan.keyframes.size(), 6u);
+  EXPECT_EQ(plan.relative, 4);
+  EXPECT_EQ(plan.weighted_out, 1);
+  EXPECT_TRUE(plan.keyframes[2].measurements.empty());
+  ASSERT_EQ(plan.keyframes[3].measurements.size(), 1u);
+  const KeyframePlan plain = plan_keyframes(relative, w.truth[0].t, w.imu.back().t, o);
+  EXPECT_EQ(plain.relative, 5);
+  EXPECT_LT((plan.keyframes[3].measurements[0].cov - 2.0 * plain.keyframes[3].measurements[0].cov).norm(), 1e-15);
+  EXPECT_LT((plan.keyframes[4].measurements[0].cov - plain.keyframes[4].measurements[0].cov).norm(), 1e-15);
+  const std::vector<double> short_list = {1.0}, negative = {1.0, -1.0, 1.0, 1.0, 1.0};
+  EXPECT_THROW(plan_keyframes(relative, w.truth[0].t, w.imu.back().t, o, &short_list), std::invalid_argument);
+  EXPECT_THROW(plan_keyframes(relative, w.truth[0].t, w.imu.back().t, o, &negative), std::invalid_argument);
+}
+
 TEST(GraphOptions, TheRobustLossFollowsTheFilters) {
   FusionOptions f;
   EXPECT_EQ(graph_options_for(f).huber_probability, f.filter.robust.huber_probability);

@@ -104,6 +104,21 @@ TEST(CompareFilter, DifferencesAndNeesOfAKnownFolder) {
   for (const char* s : {"| batch.tum | 101 | 0.0200 |", "| pose [dp, dtheta] | 6 | 8 | 2.00 |",
                         "![cmp_1_filter_vs_batch.png](cmp_1_filter_vs_batch.png)"})
     EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
+  EXPECT_EQ(runs[0].nees.batch_table, "batch_covariance.csv");
+
+  // A batch over the filter's own data, when the folder has one, is the table the NEES takes (here the batch's
+  // covariance halved: P_f − P_s grows by P_s / 2, so the last epoch, P_f = P_s before, is no longer left out).
+  auto rows = read_state_covariance_csv(run / "batch_covariance.csv");
+  for (auto& r : rows) r.P *= 0.5;
+  write_state_covariance_csv(run / "batch_filter_data_covariance.csv", rows, {"same data"});
+  const FilterNees same = filter_nees_against_batch(run, kT0);
+  ASSERT_TRUE(same.available) << same.note;
+  EXPECT_EQ(same.batch_table, "batch_filter_data_covariance.csv");
+  EXPECT_EQ(same.used, 9);
+  // Epochs 1-8: (2 cm)² / ((2 cm)² + P_s/2) + (1°)² / ((1°)² + P_s/2); epoch 9: (2 cm)² / (P_s/2) + (1°)² / (P_s/2).
+  const double h = 0.5e-4, d2 = kDeg * kDeg;
+  const double expected_mean = (8 * (4e-4 / (4e-4 + h) + d2 / (d2 + h)) + (4e-4 / h + d2 / h)) / 9;
+  EXPECT_NEAR(same.blocks[0].mean, expected_mean, 1e-3 * expected_mean);
 }
 
 TEST(CompareFilter, SaysWhenTheFilterAndTheBatchWeighedTheDataDifferently) {

@@ -19,6 +19,7 @@ GraphCounts GraphCounts::of(const KeyframePlan& plan) {
   c.relative = plan.relative;
   c.skipped_status = plan.skipped_status;
   c.skipped_outside = plan.skipped_outside;
+  c.weighted_out = plan.weighted_out;
   return c;
 }
 
@@ -76,12 +77,13 @@ GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan,
 }
 
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
-                      const GraphOptions& o, const NavState& x0, const Mat15& P0, const std::vector<NavState>* start) {
+                      const GraphOptions& o, const NavState& x0, const Mat15& P0, const std::vector<NavState>* start,
+                      const std::vector<double>* weights) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument("GraphOptions: " + why);
   if (imu.empty()) throw std::invalid_argument("run_batch: empty IMU log");
   BatchOutput out;
-  const KeyframePlan plan = plan_keyframes(measurements, x0.t, imu.back().t, o);
+  const KeyframePlan plan = plan_keyframes(measurements, x0.t, imu.back().t, o, weights);
   out.counts = GraphCounts::of(plan);
   out.report.message = plan_degeneracy(plan, o);
   if (!out.report.message.empty()) return out;

@@ -82,7 +82,12 @@ Factor absolute_factor(const FactorGraph& graph, std::int64_t k, const BodyPoseM
 }  // namespace
 
 KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Timestamp t0, Timestamp t_end,
-                            const GraphOptions& o) {
+                            const GraphOptions& o, const std::vector<double>* weights) {
+  if (weights && weights->size() != measurements.size())
+    throw std::invalid_argument("graph: " + std::to_string(weights->size()) + " measurement weights for " +
+                                std::to_string(measurements.size()) + " measurements");
+  if (weights && !std::all_of(weights->begin(), weights->end(), [](double w) { return w >= 0 && w <= 1; }))
+    throw std::invalid_argument("graph: measurement weights must be in [0, 1]");
   KeyframePlan plan;
   plan.keyframes.push_back({t0, {}});
   const Timestamp td = ns(o.coupling.td_s), gap = ns(o.min_keyframe_gap_s), period = ns(o.keyframe_period_s);
@@ -99,6 +104,7 @@ KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Ti
       ++plan.skipped_outside;
       continue;
     }
+    const double weight = weights ? (*weights)[static_cast<size_t>(m - measurements.data())] : 1.0;
     BodyPoseMeasurement b;
     b.t_cur = t;
     b.t_ref = m->t_ref + td;
@@ -120,6 +126,11 @@ KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Ti
       while (plan.keyframes.back().t + period <= t - std::max(gap, period / 2))
         plan.keyframes.push_back({plan.keyframes.back().t + period, {}});
     if (t - plan.keyframes.back().t >= gap) plan.keyframes.push_back({t, {}});
+    if (weight == 0) {
+      ++plan.weighted_out;
+      continue;
+    }
+    b.cov /= weight;
     plan.keyframes.back().measurements.push_back(b);
     ++(b.absolute() ? plan.absolute : plan.relative);
   }

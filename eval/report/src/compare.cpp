@@ -140,12 +140,16 @@ std::string filter_markdown(const RunComparison& r) {
   const FilterNees& n = r.nees;
   if (n.available) {
     md += fmt::format(
-        "filter NEES against batch.tum at the {} epochs both tables hold ({} used), e = x_f ⊟ x_batch, covariance "
-        "P_f − P_batch (filter_covariance.csv, batch_covariance.csv: the smoother's correction is uncorrelated with "
+        "filter NEES against the batch at the {} epochs both tables hold ({} used), e = x_f ⊟ x_batch, covariance "
+        "P_f − P_batch (filter_covariance.csv, {}: the smoother's correction is uncorrelated with "
         "its own error, so cov(x_f − x_s) = P_f − P_s, for the same model and data). The mean's band treats the epochs "
         "as independent. A mean far above it says the filter is over-confident where the batch is not, amplified "
         "(P_f − P_s is a small part of P_f).\n\n",
-        n.matched, n.used);
+        n.matched, n.used, n.batch_table);
+    if (n.batch_table != "batch_covariance.csv")
+      md += n.batch_table + " is the batch over the filter's own data (its Huber weights, its rejected epochs left "
+                            "out, no robust loss of its own), as P_f − P_s assumes; batch.tum keeps the batch's own "
+                            "robust loss.\n\n";
     if (!n.note.empty()) md += n.note + ".\n\n";
     if (!n.data_note.empty()) md += n.data_note + ".\n\n";
     md += "| block | dof | epochs | mean NEES | 95 % band of the mean | epochs inside the 95 % band | per-epoch band |\n";
@@ -212,7 +216,7 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
       if (p.t >= rc.t0_ns && p.t <= t1) rc.reference_xy.emplace_back(p.p.x(), p.p.y());
     rc.differences = filter_differences(run, rc.t0_ns);
     rc.nees = filter_nees_against_batch(run, rc.t0_ns);
-    if (rc.nees.available) {
+    if (rc.nees.available && rc.nees.batch_table == "batch_covariance.csv") {
       const nlohmann::json summary = read_summary(run);
       if (summary.is_object()) rc.nees.data_note = robust_data_note(summary);
     }

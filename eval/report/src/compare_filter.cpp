@@ -78,8 +78,10 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
       r.note = std::string("no ") + f + " in the folder (vinav run --smoother batch writes it)";
       return r;
     }
+  r.batch_table = std::filesystem::exists(run / "batch_filter_data_covariance.csv") ? "batch_filter_data_covariance.csv"
+                                                                                  : "batch_covariance.csv";
   const auto filter = read_state_covariance_csv(run / "filter_covariance.csv");
-  const auto batch = read_state_covariance_csv(run / "batch_covariance.csv");
+  const auto batch = read_state_covariance_csv(run / r.batch_table);
   const auto pairs = same_stamps(filter, batch, [](const StateWithCovariance& s) { return s.x.t; },
                                  [](const StateWithCovariance& s) { return s.x.t; });
   r.matched = static_cast<int>(pairs.size());

@@ -194,11 +194,22 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     write_tum_trajectory(out_dir / "smoothed.tum", out.smoothed_body, "body (IMU) B in world W",
                          "vinav smoothed trajectory, IMU rate, RTS smoother over the forward filter (not causal)");
   // The graph smoothers see exactly what the filter saw: samples, measurements, x0, P0 and noise model; the batch
-  // starts from the filter's epoch states.
+  // starts from the filter's epoch states. How the filter applied each measurement (epochs by camera stamp; one not
+  // reached keeps weight 1): 0 rejected, its Huber weight, 1 as is.
+  std::vector<double> weights(to_apply.size(), 1.0);
+  for (size_t e = 0, i = 0; e < out.epochs.size(); ++e) {
+    while (i < to_apply.size() && to_apply[i].t_cur < out.epoch_camera_t[e]) ++i;
+    if (i == to_apply.size()) break;
+    if (to_apply[i].t_cur != out.epoch_camera_t[e]) continue;
+    const EpochReport& r = out.epochs[e];
+    weights[i++] = r.outcome == EpochReport::Outcome::Rejected ? 0.0
+                   : r.outcome == EpochReport::Outcome::HuberWeighted ? r.weight
+                                                                       : 1.0;
+  }
   const nlohmann::json graph = cfg.graph.smoother.empty()
                                    ? nlohmann::json()
                                    : run_graph_smoothers(cfg.graph, fo, log.samples, to_apply, x0, P0,
-                                                         out.epoch_states, out_dir, say);
+                                                         out.epoch_states, weights, out_dir, say);
 
   sum.plot_title =
       fmt::format("vinav fusion: {}, fading {}, coupling {}",

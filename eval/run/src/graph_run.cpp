@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -28,7 +29,7 @@ nlohmann::json counts_json(const GraphCounts& c) {
 nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions& filter,
                                    const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
                                    const NavState& x0, const Mat15& P0, const std::vector<NavState>& filter_states,
-                                   const std::filesystem::path& out_dir,
+                                   const std::vector<double>& filter_weights, const std::filesystem::path& out_dir,
                                    const std::function<void(const std::string&)>& say) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
@@ -73,6 +74,23 @@ nlohmann::json run_graph_smoothers(const GraphRunOptions& o, const FusionOptions
     say(fmt::format("graph: batch {} keyframes, {} iterations, cost {:.4g} -> {:.4g}, {:.2f} s ({})",
                     b.counts.keyframes, b.report.iterations, b.report.initial_cost, b.report.final_cost,
                     b.report.seconds, b.report.linear_solver));
+    const bool reweighted = std::any_of(filter_weights.begin(), filter_weights.end(), [](double w) { return w < 1; });
+    if (!b.covariances.empty() && filter_weights.size() == measurements.size() &&
+        (reweighted || g.huber_probability > 0)) {
+      GraphOptions same = g;
+      same.huber_probability = 0;
+      const BatchOutput s = run_batch(imu, measurements, same, x0, P0, &filter_states, &filter_weights);
+      if (s.ok && !s.covariances.empty()) {
+        std::vector<StateWithCovariance> rows;
+        for (size_t k = 0; k < s.keyframes.size(); ++k) rows.push_back({s.keyframes[k], s.covariances[k]});
+        write_state_covariance_csv(out_dir / "batch_filter_data_covariance.csv", rows,
+                                   {"vinav Ceres full batch over the filter's data (its Huber weights, its rejections "
+                                    "left out, no robust loss of its own): solution and marginal covariance at each "
+                                    "keyframe, for the filter's NEES against the batch"});
+        j["batch_filter_data"] = {{"weighted_out", s.counts.weighted_out}, {"iterations", s.report.iterations},
+                                  {"final_cost", s.report.final_cost}, {"solve_s", s.report.seconds}};
+      }
+    }
   }
   if (o.window()) {
     WindowOptions w;

@@ -11,7 +11,7 @@ namespace vinav {
 
 struct GraphCounts {
   int keyframes = 0, imu_factors = 0, absolute = 0, relative = 0;
-  int skipped_status = 0, skipped_outside = 0;
+  int skipped_status = 0, skipped_outside = 0, weighted_out = 0;
   /// The measurement counts of a plan and its keyframes.
   static GraphCounts of(const KeyframePlan& plan);
 };
@@ -40,10 +40,11 @@ GraphSolveReport solve_batch_graph(FactorGraph& graph, const KeyframePlan& plan,
                                    const std::vector<NavState>* start = nullptr);
 
 /// Solves the run from x0 (prior N(x0, P0), the gauge) over the measurements and the IMU log, the keyframes started
-/// from `start` where it has a state (solve_batch_graph). A degenerate plan (see plan_degeneracy) is reported, not
-/// solved. Throws std::invalid_argument for invalid options.
+/// from `start` where it has a state (solve_batch_graph), each measurement weighted by `weights` when given
+/// (plan_keyframes). A degenerate plan (see plan_degeneracy) is reported, not solved. Throws std::invalid_argument for
+/// invalid options.
 BatchOutput run_batch(const std::vector<ImuSample>& imu, const std::vector<PoseMeasurement>& measurements,
                       const GraphOptions& options, const NavState& x0, const Mat15& P0,
-                      const std::vector<NavState>* start = nullptr);
+                      const std::vector<NavState>* start = nullptr, const std::vector<double>* weights = nullptr);
 
 }  // namespace vinav

@@ -27,12 +27,16 @@ struct KeyframePlan {
   int absolute = 0, relative = 0;          ///< measurements used
   int skipped_status = 0;                  ///< not Ok (failed VO frames)
   int skipped_outside = 0;                 ///< outside the IMU span or before the start
+  int weighted_out = 0;                    ///< given weight 0: their keyframe planned, their factor left out
 };
 
 /// Keyframes at the start t0, at every usable measurement (camera stamp + td), and every keyframe_period_s in
-/// between. Throws std::invalid_argument for absolute camera poses not in W (they need the filter's anchoring).
+/// between. weights (optional, one per measurement): the information of measurement i is taken × weights[i]
+/// (its covariance ÷ it), and a weight of 0 keeps its keyframe but leaves its factor out — a measurement as the
+/// filter applied it (Huber-weighted, or rejected while its clone was still taken). Throws std::invalid_argument for
+/// absolute camera poses not in W (they need the filter's anchoring) and weights of another size or not in [0, 1].
 KeyframePlan plan_keyframes(const std::vector<PoseMeasurement>& measurements, Timestamp t0, Timestamp t_imu_end,
-                            const GraphOptions& options);
+                            const GraphOptions& options, const std::vector<double>* weights = nullptr);
 
 /// Starts a graph: keyframe 0 at x0 (x0.t = plan.keyframes[0].t), its Gaussian prior N(x0, P0) — the gauge — and
 /// the factors of measurements attached to it; with options.estimate_td, the td variable and its prior.

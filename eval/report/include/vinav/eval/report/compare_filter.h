@@ -46,7 +46,11 @@ struct FilterNees {
   double min_fraction = 0.01;
   std::vector<NeesBlock> blocks;            ///< pose 6-D, position 3-D, attitude 3-D, full 15-D
   std::vector<Eigen::Vector2d> pose_series;  ///< (t − t0 in s, pose NEES) per epoch used
-  /// Non-empty when the filter and the batch did not weigh the same measurements alike (robust_data_note).
+  /// The batch table used: batch_filter_data_covariance.csv (the batch over the filter's own data, as P_f − P_s
+  /// assumes) when the folder has it, else batch_covariance.csv.
+  std::string batch_table;
+  /// Non-empty when the batch table is batch_covariance.csv and the filter and the batch did not weigh the same
+  /// measurements alike (robust_data_note).
   std::string data_note;
 };
 
@@ -59,7 +63,8 @@ std::string robust_data_note(const nlohmann::json& summary);
 /// The differences of fused.tum against batch.tum and window_lag.tum, for those the folder has (empty otherwise).
 /// t0: the stamp the series count from.
 std::vector<FilterDifference> filter_differences(const std::filesystem::path& run, std::int64_t t0_ns);
-/// The NEES of the filter against the batch; available = false (with a note) when a table is missing.
+/// The NEES of the filter against the batch (batch_filter_data_covariance.csv if the folder has it, else
+/// batch_covariance.csv); available = false (with a note) when a table is missing.
 FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int64_t t0_ns, double min_fraction = 0.01);
 
 }  // namespace vinav

@@ -22,6 +22,7 @@ struct SimWorldCli {
   double td = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t seed = 1;
   bool lighting_changes = false, no_imu_noise = false, no_depth_noise = false, quiet = false;
+  std::vector<double> frame_disparity_sigma;  ///< σ of the per-frame disparity offset, x tilt, y tilt (1/m); empty: off
 };
 
 nlohmann::json pose_json(const Pose& T) {
@@ -70,6 +71,11 @@ void run(const SimWorldCli& c) {
     o.render.dropout = 0;
     o.render.grazing_cos_min = 0;
   }
+  if (!c.frame_disparity_sigma.empty()) {
+    o.render.frame_disparity_offset_sigma = c.frame_disparity_sigma[0];
+    o.render.frame_disparity_tilt_x_sigma = c.frame_disparity_sigma[1];
+    o.render.frame_disparity_tilt_y_sigma = c.frame_disparity_sigma[2];
+  }
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
 
@@ -109,7 +115,11 @@ void run(const SimWorldCli& c) {
       {"depth_model",
        {{"noise", o.render.depth_noise}, {"disparity_step", o.render.disparity_step}, {"edges", o.render.depth_edges},
         {"projector_baseline_m", o.render.projector_baseline_m}, {"grazing_cos_min", o.render.grazing_cos_min},
-        {"dropout", o.render.dropout}, {"valid_fraction_mean", r.valid_depth_fraction}}},
+        {"dropout", o.render.dropout},
+        {"frame_disparity_sigma",
+         {o.render.frame_disparity_offset_sigma, o.render.frame_disparity_tilt_x_sigma,
+          o.render.frame_disparity_tilt_y_sigma}},
+        {"valid_fraction_mean", r.valid_depth_fraction}}},
       {"lighting_changes", o.lighting_changes},
       {"imu",
        {{"name", n.name}, {"rate_hz", o.imu_synth.rate_hz}, {"gravity_mps2", o.imu_synth.gravity_mps2},
@@ -198,6 +208,12 @@ void add_simulate_world_command(CLI::App& simulate) {
   cmd->add_option("--td", c->td, "Camera-IMU time offset, s (t_imu = t_cam + td); overrides the calibration file");
   cmd->add_flag("--no-imu-noise", c->no_imu_noise, "Exact IMU: no white noise, no biases");
   cmd->add_flag("--no-depth-noise", c->no_depth_noise, "Exact depth: no noise, quantisation, edges or dropouts");
+  cmd->add_option("--frame-disparity-sigma", c->frame_disparity_sigma,
+                  "OFFSET,TILT_X,TILT_Y: a depth error each frame shares, sigma of its disparity offset and tilts, 1/m "
+                  "(off by default; fr1_xyz measured without ground truth: 7.6e-3,6.5e-3,14.9e-3, README \"What the "
+                  "VO's covariance misses\")")
+      ->expected(3)
+      ->delimiter(',');
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
 }
 

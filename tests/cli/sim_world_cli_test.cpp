@@ -1,6 +1,8 @@
 // End-to-end tests of `vinav simulate world` and `vinav simulate imu`: the data set reads back as a TUM folder
 // with an EuRoC IMU log, ground truth agrees with the IMU, runs repeat for a seed, bad input fails clearly.
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -91,6 +93,29 @@ TEST_F(SimCli, WorldIsDeterministicForASeed) {
     EXPECT_EQ(bytes(e.path()), bytes(dir_ / "b" / "rgb" / e.path().filename())) << e.path();
   for (const auto& e : fs::directory_iterator(dir_ / "a" / "depth"))
     EXPECT_EQ(bytes(e.path()), bytes(dir_ / "b" / "depth" / e.path().filename())) << e.path();
+}
+
+TEST_F(SimCli, WorldWithTheFrameDisparityErrorRecordsItAndChangesOnlyTheDepth) {
+  const std::string common = "simulate world --scenario line --duration 1 --camera-hz 1 --quiet --seed 5 --out ";
+  ASSERT_EQ(run(common + (dir_ / "a").string()).code, 0);
+  const CommandResult r = run(common + (dir_ / "e").string() + " --frame-disparity-sigma 7.6e-3,6.5e-3,14.9e-3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(dir_ / "e" / "parameters.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["depth_model"]["frame_disparity_sigma"], nlohmann::json({7.6e-3, 6.5e-3, 14.9e-3}));
+  auto bytes = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  int depth_differs = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "a" / "rgb"))
+    EXPECT_EQ(bytes(e.path()), bytes(dir_ / "e" / "rgb" / e.path().filename())) << e.path();
+  for (const auto& e : fs::directory_iterator(dir_ / "a" / "depth"))
+    depth_differs += bytes(e.path()) != bytes(dir_ / "e" / "depth" / e.path().filename());
+  EXPECT_GT(depth_differs, 0);
+  const CommandResult bad = run(common + (dir_ / "x").string() + " --frame-disparity-sigma 1e-3,-1e-3,0");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("frame_disparity_tilt_x_sigma"), std::string::npos) << bad.output;
 }
 
 TEST_F(SimCli, WorldRejectsBadInputWithAClearMessage) {

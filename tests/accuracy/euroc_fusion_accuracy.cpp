@@ -223,8 +223,8 @@ TEST(EurocFusion, WhereTheForwardErrorComesFrom) {
       const StateRecord &A = d.states[i], &B = d.states[i + 20];
       while (k < d.imu.size() && d.imu[k].t < A.t) ++k;
       if (k >= d.imu.size() || std::llabs(d.imu[k].t - A.t) > 100'000) continue;
-      NavState x;
-      x.t = d.imu[k].t, x.q = A.q, x.p = A.p, x.v = A.v, x.bg = A.bg, x.ba = A.ba;
+      NavState x{A};  // the row's state, at the IMU sample's stamp
+      x.t = d.imu[k].t;
       for (size_t m = k; m + 1 < d.imu.size() && d.imu[m + 1].t <= B.t + 100'000; ++m) {
         ImuSample a = d.imu[m], b = d.imu[m + 1];
         a.accel += x.q.conjugate() * c_w;  // a world-frame offset seen in the body frame

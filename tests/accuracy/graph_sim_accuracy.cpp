@@ -50,10 +50,7 @@ RunFigures run_one(const std::string& scenario, std::uint64_t seed) {
   const test::SimPolygonRun run(seed, noise, scenario);
   const std::vector<ImuSample>& imu = run.imu;
   std::vector<StateRecord> truth(imu.size());
-  for (size_t k = 0; k < imu.size(); ++k) {
-    const NavState x = run.truth(k);
-    truth[k] = {x.t, x.p, x.q, x.v, x.bg, x.ba};
-  }
+  for (size_t k = 0; k < imu.size(); ++k) truth[k] = run.truth(k);  // the state's fields (NavState is a StateRecord)
   std::mt19937_64 rng(seed * 7919 + 11);
   std::normal_distribution<double> n01;
   std::vector<StampedPose> poses;

@@ -39,21 +39,22 @@ double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-struct Queued {
-  LiveFrame frame;
-  Clock::time_point arrival;
-};
-
-struct Extracted {
-  Queued q;
-  FeatureSet features;
-  double ms_queue = 0, ms_features = 0;
-  Clock::time_point ready;
-};
-
 }  // namespace
 
 struct LivePipeline::Impl {
+  // Members of Impl rather than of the anonymous namespace: a field of Impl (external linkage) may not have a type
+  // with internal linkage (-Wsubobject-linkage in a unity build).
+  struct Queued {
+    LiveFrame frame;
+    Clock::time_point arrival;
+  };
+  struct Extracted {
+    Queued q;
+    FeatureSet features;
+    double ms_queue = 0, ms_features = 0;
+    Clock::time_point ready;
+  };
+
   LivePipelineOptions o;
   Callbacks cb;
   VisualOdometry vo;
@@ -336,7 +337,7 @@ void LivePipeline::push_frame(LiveFrame frame) {
       dropped = s.queue.front().frame.t_rgb;
       s.queue.pop_front();
     }
-    s.queue.push_back(Queued{std::move(frame), Clock::now()});
+    s.queue.push_back(Impl::Queued{std::move(frame), Clock::now()});
   }
   s.q_cv.notify_one();
   if (dropped) {

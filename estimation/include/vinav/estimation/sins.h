@@ -33,15 +33,9 @@ using Mat15 = Eigen::Matrix<double, 15, 15>;
 /// Offsets of the error-state blocks.
 enum ErrorIndex : int { kDp = 0, kDv = 3, kPhi = 6, kBg = 9, kBa = 12, kErrorDim = 15 };
 
-/// The nominal navigation state of the body B in the world W (gravity along −z).
-struct NavState {
-  Timestamp t = 0;
-  Quat q = Quat::Identity();  ///< R_w_b
-  Vec3 v = Vec3::Zero();      ///< m/s in W
-  Vec3 p = Vec3::Zero();      ///< m in W
-  Vec3 bg = Vec3::Zero();     ///< gyro bias, rad/s
-  Vec3 ba = Vec3::Zero();     ///< accel bias, m/s²
-
+/// The nominal navigation state of the body B in the world W (gravity along −z): the state's fields (t, q = R_w_b,
+/// v and p in W, gyro and accel biases; sensors' StateRecord, also a state CSV row) with the error-state operations.
+struct NavState : StateRecord {
   Pose pose() const { return Pose(q, p); }
   /// Applies an error x = [δp, δv, φ, δb_g, δb_a]: p + δp, v + δv, q·Exp(φ), b + δb.
   NavState boxplus(const Vec15& x) const;

@@ -11,16 +11,6 @@
 
 namespace vinav {
 
-/// One row: pose of the body B in W (q = R_w_b, Hamilton; the file stores w first), velocity in W, biases.
-struct StateRecord {
-  Timestamp t = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< gyro bias, rad/s
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();  ///< accel bias, m/s²
-};
-
 /// '#' lines are comments, CRLF tolerated. Throws InputError (file, line, column) on a missing file, a row without
 /// 17 numeric fields, NaN/inf, a quaternion whose norm is not within 1 ± 1e-3 (renormalised otherwise), or stamps
 /// not strictly increasing; with policy.skip_bad, skips and counts such rows (report in *skipped).

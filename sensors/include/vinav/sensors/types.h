@@ -26,6 +26,17 @@ struct StampedPose {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
 };
 
+/// The navigation state of the body B in the world W: a row of the 17-column state CSV (state_csv.h) and the
+/// fields of the estimators' nominal state (estimation's NavState adds the error-state operations to these).
+struct StateRecord {
+  Timestamp t = 0;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< R_w_b (Hamilton; the CSV stores w first)
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();             ///< m/s in W
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();             ///< m in W
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();            ///< gyro bias, rad/s
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();            ///< accel bias, m/s²
+};
+
 /// An associated colour/depth pair. The images are decoded by the front end (vinav/frontend/rgbd_images.h:
 /// load_rgb, load_depth), so that this contract and every library below the front end need no image codec.
 struct RgbdFrame {

@@ -156,6 +156,9 @@ fusion:                                       # the fusion driver (estimation/fu
   zupt: false                                 # zero-velocity updates while the IMU detects standstill
   zupt_sigma_mps: 0.01                        # sigma of the zero-velocity update per axis, m/s
   zupt_period_s: 0.1                          # at most one zero-velocity update per period, s
+  ground_vehicle: false                       # a wheeled robot: no sideways or vertical body velocity
+  ground_vehicle_sigma_mps: 0.02              # sigma of each zero body-velocity component, m/s
+  ground_vehicle_period_s: 0.1                # one motion-constraint update per period, s
   standstill:                                 # the zero-velocity updates' standstill detector
     window_s: 0.5                             # sliding window, s
     gyro_std_max: 0.01                        # rad/s, per-axis std over the window

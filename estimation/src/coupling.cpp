@@ -46,6 +46,19 @@ LinearMeasurement zero_velocity_measurement(const NavState& x, int n, double sig
   return m;
 }
 
+LinearMeasurement ground_vehicle_measurement(const NavState& x, int n, double sigma) {
+  // v_b = R_w_bᵀ v. With v = v̂ + δv and R_w_b = R̂ Exp(φ): v_b ≈ v̂_b + [v̂_b]× φ + R̂ᵀ δv.
+  const Mat3 Rt = x.q.toRotationMatrix().transpose();
+  const Vec3 v_b = Rt * x.v;
+  LinearMeasurement m;
+  m.r = -v_b.tail<2>();
+  m.H = Eigen::MatrixXd::Zero(2, n);
+  m.H.block<2, 3>(0, kDv) = Rt.bottomRows<2>();
+  m.H.block<2, 3>(0, kPhi) = skew(v_b).bottomRows<2>();
+  m.R = Eigen::MatrixXd::Identity(2, 2) * sigma * sigma;
+  return m;
+}
+
 void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b) {
   const Pose T_c_b = T_b_c.inverse();
   *T_w_b = T_w_c * T_c_b;

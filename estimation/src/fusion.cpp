@@ -1,4 +1,5 @@
-// Loose-coupling driver: IMU-rate propagation, measurements at their own stamps, zero-velocity updates.
+// Loose-coupling driver: IMU-rate propagation, measurements at their own stamps, zero-velocity updates and the
+// ground-vehicle motion constraint.
 #include "vinav/estimation/fusion.h"
 
 #include <chrono>
@@ -17,6 +18,8 @@ bool FusionOptions::IsValid(std::string* error) const {
       .member("standstill", standstill)
       .number("zupt_sigma_mps", zupt_sigma_mps, Bounds::positive())
       .number("zupt_period_s", zupt_period_s, Bounds::non_negative())
+      .number("ground_vehicle_sigma_mps", ground_vehicle_sigma_mps, Bounds::positive())
+      .number("ground_vehicle_period_s", ground_vehicle_period_s, Bounds::positive())
       .rule("smooth", !smooth || coupling.mode != CouplingOptions::Mode::Relative,
             "needs absolute coupling (the smoother does not carry stochastic clones)")
       .ok();
@@ -125,6 +128,8 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
   while (mi < meas.size() && coupling.imu_stamp(meas[mi]) < x0.t) ++mi, ++out.counts.skipped_measurements;
   const Timestamp zupt_period = static_cast<Timestamp>(options.zupt_period_s * 1e9);
   Timestamp last_zupt = x0.t - zupt_period, last_progress = x0.t;
+  const Timestamp ground_period = static_cast<Timestamp>(options.ground_vehicle_period_s * 1e9);
+  Timestamp last_ground = x0.t;
   detector.push(first);
 
   auto record_epoch = [&](const EpochReport& r, Timestamp t_cam) {
@@ -161,6 +166,12 @@ FusionOutput run_loose_fusion(const std::vector<ImuSample>& imu, const std::vect
       out.zupt_epochs.push_back(r);
       ++out.counts.zupts;
       last_zupt = s.t;
+    }
+    if (options.ground_vehicle && s.t - last_ground >= ground_period) {
+      check(filter.update_auxiliary(
+          ground_vehicle_measurement(filter.state(), filter.error_dim(), options.ground_vehicle_sigma_mps)));
+      ++out.counts.ground_vehicle_updates;
+      last_ground = s.t;
     }
     if (options.record_imu_rate) out.body.push_back(StampedPose{s.t, filter.state().q, filter.state().p});
     if (observer.body_pose) observer.body_pose(StampedPose{s.t, filter.state().q, filter.state().p});

@@ -73,7 +73,10 @@ void run_live_command(const LiveCliOptions& a) {
   ro.pipeline.features = p.features;
   ro.pipeline.vo = p.vo;
   ro.pipeline.fusion = p.fusion;  // its coupling carries the calibration (load_run_config keeps them equal)
+  if (p.fusion.zupt || p.fusion.ground_vehicle)
+    std::cerr << "vinav live: fusion.zupt and fusion.ground_vehicle are offline-only (vinav run); not applied live\n";
   ro.pipeline.fusion.zupt = false;
+  ro.pipeline.fusion.ground_vehicle = false;
   ro.pipeline.fusion.smooth = false;
   ro.pipeline.alignment = p.alignment;
   ro.calibration = p.calibration;

@@ -30,6 +30,8 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
   run.add_option("--td", o.td_s, "camera-IMU time offset td (s): t_imu = t_cam + td; beats the calibration's td_s");
   run.add_flag("!--no-robust", o.robust, "apply every epoch as is (no Huber weighting, no outlier rejection)");
   run.add_flag("--zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");
+  run.add_flag("--ground-vehicle", o.ground_vehicle,
+               "a wheeled robot on a floor: no sideways or vertical body velocity (fusion.ground_vehicle_*)");
   run.add_flag("--smooth", o.smooth,
                "also write smoothed.tum: an RTS smoother over the forward run (a batch check; absolute coupling)");
   run.add_option("--smoother", o.graph.smoother,
@@ -72,6 +74,7 @@ void apply_fusion_flags(const CLI::App& run, const FusionFlags& o, RunConfig& c)
   if (given("--coupling")) parse_coupling_mode(o.coupling, &f.coupling.mode);
   if (given("--no-robust")) f.filter.robust.mode = RobustOptions::Mode::Off;
   if (given("--zupt")) f.zupt = true;
+  if (given("--ground-vehicle")) f.ground_vehicle = true;
   if (given("--smooth")) f.smooth = true;
   if (given("--td")) c.pipeline.calibration.td_s = o.td_s;
   c.graph = o.graph;

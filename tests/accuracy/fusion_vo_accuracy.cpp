@@ -228,6 +228,7 @@ struct Variant {
   FadingOptions::Mode fading = FadingOptions::Mode::Off;
   double q_scale = 1.0;       ///< process mismatch: 0.01 = IMU noise told 10× smaller (σ), Q 100× smaller
   double r_scale = 1.0;       ///< measurement mismatch: 0.01 = VO σ told 10× smaller
+  bool ground_vehicle = false;  ///< the wheeled robot's motion constraint (FusionOptions::ground_vehicle)
 };
 
 /// VINAV_FUSION_SCALE: a variance factor on top of the VO's own (for trying factors without re-running the VO).
@@ -245,6 +246,7 @@ RunConfig fusion_config(const Inputs& in, const Variant& v) {
   fo.filter.q_scale = v.q_scale;
   fo.coupling.mode = v.coupling;
   fo.coupling.td_s = in.calibration.td_s;
+  fo.ground_vehicle = v.ground_vehicle;
   RunConfig cli = default_run_config();
   cli.imu = in.imu;
   cli.pipeline.fusion = fo;
@@ -350,6 +352,8 @@ const std::vector<Variant>& variants() {
       {"AFEKF abs Q/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Single, 0.01},
       {"EKF abs R/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off, 1.0, 0.01},
       {"AFEKF abs R/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Single, 1.0, 0.01},
+      {"EKF rel GV", CouplingOptions::Mode::Relative, FadingOptions::Mode::Off, 1.0, 1.0, true},
+      {"EKF abs GV", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off, 1.0, 1.0, true},
   };
   return v;
 }
@@ -506,7 +510,8 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
   std::vector<PoseMeasurement> before;
   for (const PoseMeasurement& m : all)
     if (m.t_cur < t0) before.push_back(m);
-  const std::string tag = v.coupling == CouplingOptions::Mode::Absolute ? "abs" : "auto";
+  const std::string tag =
+      std::string(v.coupling == CouplingOptions::Mode::Absolute ? "abs" : "auto") + (v.ground_vehicle ? "_gv" : "");
   const FusionRunSummary fused = run_fusion(cfg, dir / ("fused_" + tag), &all);
   const FusionRunSummary imu_only = run_fusion(cfg, dir / ("imu_only_" + tag), &before);
 
@@ -564,9 +569,18 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
                                         {"EKF auto", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off});
   const OutageResult fast_abs = outage_case({"polygon", 30, 1}, {5.0, 10.0},
                                             {"EKF abs", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off});
+  // The same three with the wheeled robot's motion constraint (FusionOptions::ground_vehicle).
+  const Variant gv_auto{"EKF auto GV", CouplingOptions::Mode::Auto, FadingOptions::Mode::Off, 1.0, 1.0, true};
+  const Variant gv_abs{"EKF abs GV", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off, 1.0, 1.0, true};
+  const OutageResult slow_gv = outage_case({"polygon", 1, 1}, {20.0, 25.0}, gv_auto);
+  const OutageResult fast_gv = outage_case({"polygon", 30, 1}, {5.0, 10.0}, gv_auto);
+  const OutageResult fast_abs_gv = outage_case({"polygon", 30, 1}, {5.0, 10.0}, gv_abs);
   for (const auto& [name, o] : {std::pair<const char*, OutageResult>{"1 Hz", slow},
                                 {"30 Hz", fast},
-                                {"30 Hz absolute", fast_abs}}) {
+                                {"30 Hz absolute", fast_abs},
+                                {"1 Hz, ground vehicle", slow_gv},
+                                {"30 Hz, ground vehicle", fast_gv},
+                                {"30 Hz absolute, ground vehicle", fast_abs_gv}}) {
     std::printf("CLAIM outage %s: after it the VO %s and tracks %d of %d frames; the filter bridges 5 s on the "
                 "IMU with a max error of %.1f cm; at the first frame after it %.1f cm (target <= 5 cm %s); from there "
                 "to the end the fused error stays at most %.1f cm against %.1f cm on the IMU alone\n",

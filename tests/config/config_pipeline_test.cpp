@@ -67,7 +67,7 @@ TEST(DefaultPipeline, OptionsStructsHaveNotGrownUnnoticed) {
   EXPECT_EQ(sizeof(FadingOptions), 40u) << "FadingOptions changed";
   EXPECT_EQ(sizeof(RobustOptions), 32u) << "RobustOptions changed";
   EXPECT_EQ(sizeof(CouplingOptions), 96u) << "CouplingOptions changed";
-  EXPECT_EQ(sizeof(FusionOptions), 464u) << "FusionOptions changed";
+  EXPECT_EQ(sizeof(FusionOptions), 480u) << "FusionOptions changed";
   EXPECT_EQ(sizeof(AlignmentOptions), 64u) << "AlignmentOptions changed";
   EXPECT_EQ(sizeof(StandstillOptions), 40u) << "StandstillOptions changed";
 }
@@ -102,6 +102,8 @@ TEST(PipelineConfig, ToYamlRoundTripsEveryEnumAndNonDefaultValues) {
   c.alignment.standstill.window_s = 0.75;
   c.fusion.zupt = true;
   c.fusion.zupt_sigma_mps = 0.02;
+  c.fusion.ground_vehicle = true;
+  c.fusion.ground_vehicle_sigma_mps = 0.05;
   c.fusion.standstill.accel_std_max = 0.123;
   c.fusion.record_imu_rate = false;
   c.alignment.yaw_rad = -1.5;
@@ -119,6 +121,8 @@ TEST(PipelineConfig, ToYamlRoundTripsEveryEnumAndNonDefaultValues) {
   EXPECT_EQ(back.fusion.filter.imu.name, "xsens_mti");
   EXPECT_EQ(back.fusion.filter.imu.gyro_bias_tau, c.imu.gyro_bias_tau);
   EXPECT_EQ(back.fusion.coupling.td_s, 0.0125);
+  EXPECT_TRUE(back.fusion.ground_vehicle);
+  EXPECT_EQ(back.fusion.ground_vehicle_sigma_mps, 0.05);
   EXPECT_LT((back.fusion.coupling.T_b_c.p - Vec3(0.05, -0.02, 0.10)).norm(), 1e-15);
   EXPECT_TRUE(back.fusion.coupling.T_b_c.q.isApprox(c.calibration.T_b_c.q, 1e-15));
 }

@@ -73,6 +73,23 @@ TEST(Coupling, ZeroVelocityJacobian) {
   EXPECT_LT((m.r + x.v).norm(), 1e-15);
 }
 
+TEST(Coupling, GroundVehicleJacobian) {
+  NavState x;
+  x.q = so3_exp(Vec3(0.05, -0.1, 0.8));
+  x.v = Vec3(0.2, 0.15, -0.03);
+  const LinearMeasurement m = ground_vehicle_measurement(x, 21, 0.02);  // with one clone: its columns stay zero
+  std::function<Eigen::VectorXd(const NavState&)> h = [](const NavState& s) -> Eigen::VectorXd {
+    return (s.q.conjugate() * s.v).tail<2>();
+  };
+  std::function<NavState(const NavState&, const Eigen::VectorXd&)> plus = [](const NavState& s,
+                                                                             const Eigen::VectorXd& d) {
+    return s.boxplus(d.head<15>());
+  };
+  test::expect_jacobian_near("H_ground_vehicle", m.H, test::numeric_jacobian<NavState>(h, plus, x, 21), 1e-8);
+  EXPECT_LT((m.r + h(x)).norm(), 1e-15);
+  EXPECT_NEAR(m.R(1, 1), 0.02 * 0.02, 1e-18);
+}
+
 TEST(Coupling, CameraToBodyConversionsAndTheirCovariances) {
   const Pose T_b_c(so3_exp(Vec3(1.2, -0.3, 0.4)), Vec3(0.05, -0.02, 0.1));
   const Pose T_w_c(so3_exp(Vec3(0.1, 0.7, -0.2)), Vec3(1, 2, 3));

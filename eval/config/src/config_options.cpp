@@ -269,6 +269,9 @@ void visit_fusion_rest(V& v, FusionOptions& o) {
   v.value("zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");
   v.value("zupt_sigma_mps", o.zupt_sigma_mps, "sigma of the zero-velocity update per axis, m/s");
   v.value("zupt_period_s", o.zupt_period_s, "at most one zero-velocity update per period, s");
+  v.value("ground_vehicle", o.ground_vehicle, "a wheeled robot: no sideways or vertical body velocity");
+  v.value("ground_vehicle_sigma_mps", o.ground_vehicle_sigma_mps, "sigma of each zero body-velocity component, m/s");
+  v.value("ground_vehicle_period_s", o.ground_vehicle_period_s, "one motion-constraint update per period, s");
   v.section("standstill", "the zero-velocity updates' standstill detector", [&](auto& s) { visit(s, o.standstill); });
   v.value("record_imu_rate", o.record_imu_rate, "keep the body pose after every IMU sample (fused.tum)");
   v.value("record_covariance", o.record_covariance, "keep the 15x15 posterior of every epoch (NEES studies)");

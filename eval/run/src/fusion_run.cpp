@@ -223,6 +223,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   sum.rejected = out.counts.rejected;
   sum.coasting = out.counts.coasting;
   sum.zupts = out.counts.zupts;
+  sum.ground_vehicle_updates = out.counts.ground_vehicle_updates;
   sum.reanchors = out.reanchors;
   sum.nis_mean = nis_n ? nis_sum / nis_n : 0.0;
   sum.lambda_mean = out.epochs.empty() ? 1.0 : lambda_sum / out.epochs.size();
@@ -239,6 +240,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
       {"coupling_reason", coupling_why},
       {"robust", fo.filter.robust.mode != RobustOptions::Mode::Off},
       {"zupt", fo.zupt},
+      {"ground_vehicle", fo.ground_vehicle},
       {"smoothed", fo.smooth},
       {"td_s", fo.coupling.td_s},
       {"gyro_noise_scale", fo.filter.gyro_noise_scale},
@@ -246,7 +248,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
       {"counts",
        {{"imu_samples", sum.imu_samples}, {"epochs", sum.epochs}, {"applied", sum.applied},
         {"huber_weighted", sum.huber_weighted}, {"rejected", sum.rejected}, {"coasting", sum.coasting},
-        {"zupts", sum.zupts}, {"reanchors", sum.reanchors}, {"skipped_measurements", out.counts.skipped_measurements},
+        {"zupts", sum.zupts}, {"ground_vehicle_updates", sum.ground_vehicle_updates}, {"reanchors", sum.reanchors}, {"skipped_measurements", out.counts.skipped_measurements},
         {"measurements_outside_imu", outside},
         {"imu_bad_records_skipped", log.skipped.skipped},
         {"fix_bad_records_skipped", fixes_skipped.skipped}}},

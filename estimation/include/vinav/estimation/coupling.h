@@ -22,6 +22,9 @@ LinearMeasurement absolute_pose_measurement(const NavState& x, int error_dim, co
 LinearMeasurement relative_pose_measurement(const NavState& x, const StampedPose& clone, int clone_index,
                                             int error_dim, const Pose& T_bref_bcur, const Mat6& cov);
 LinearMeasurement zero_velocity_measurement(const NavState& x, int error_dim, double sigma_mps);
+/// A wheeled robot's motion constraint (non-holonomic): the body B (x forward, y left, z up; B on the drive axle)
+/// moves neither sideways nor up in its own frame. z = 0 for [v_b.y, v_b.z], v_b = R_w_bᵀ v; σ per component.
+LinearMeasurement ground_vehicle_measurement(const NavState& x, int error_dim, double sigma_mps);
 
 /// T_w_b = T_w_c · T_b_c⁻¹ and its [dp; dθ] covariance from that of T_w_c.
 void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b);

@@ -1,5 +1,6 @@
 // The loose-coupling driver: IMU samples and pose measurements (sorted) through the filter, each measurement
-// applied at its own stamp (IMU interpolated), zero-velocity updates on standstill; in-memory, no files.
+// applied at its own stamp (IMU interpolated), zero-velocity updates on standstill, the ground-vehicle motion
+// constraint; in-memory, no files.
 #pragma once
 
 #include <functional>
@@ -20,6 +21,11 @@ struct FusionOptions {
   double zupt_sigma_mps = 0.01;      ///< σ of the zero-velocity pseudo-measurement per axis
   double zupt_period_s = 0.1;        ///< at most one zero-velocity update per period
   StandstillOptions standstill;      ///< the detector of the zero-velocity updates
+  /// A wheeled robot on a floor: no sideways or vertical body velocity (ground_vehicle_measurement), applied once
+  /// per period whatever the camera does. Off by default: a hand-held camera (fr1_xyz) does not obey it.
+  bool ground_vehicle = false;
+  double ground_vehicle_sigma_mps = 0.02;  ///< σ of each of the two zero components (slip, bumps, jitter)
+  double ground_vehicle_period_s = 0.1;    ///< one constraint update per period
   bool record_imu_rate = true;       ///< keep the body pose after every IMU sample (fused.tum)
   bool record_covariance = false;    ///< keep the 15×15 posterior of every epoch (NEES studies)
   bool smooth = false;               ///< also run the RTS smoother (absolute coupling only): smoothed_body, ...
@@ -28,6 +34,7 @@ struct FusionOptions {
 
 struct FusionCounts {
   int imu_samples = 0, epochs = 0, applied = 0, huber_weighted = 0, rejected = 0, coasting = 0, zupts = 0;
+  int ground_vehicle_updates = 0;  ///< motion-constraint updates (FusionOptions::ground_vehicle)
   int skipped_measurements = 0;  ///< outside the IMU span or before the start
 };
 

@@ -25,6 +25,7 @@ namespace vinav {
 /// What a fusion run did; also written as summary.json["fusion"].
 struct FusionRunSummary {
   int imu_samples = 0, epochs = 0, applied = 0, huber_weighted = 0, rejected = 0, coasting = 0, zupts = 0;
+  int ground_vehicle_updates = 0;
   int reanchors = 0;
   double nis_mean = 0.0;       ///< over applied epochs (NIS after fading, before the Huber weight)
   double lambda_mean = 1.0;    ///< mean over epochs of the largest fading factor applied

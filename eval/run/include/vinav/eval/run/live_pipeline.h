@@ -47,7 +47,7 @@ struct LivePipelineOptions {
   VoOptions vo;
   std::size_t frame_queue = 2;       ///< frames waiting for the front end; full: the oldest is dropped
   bool fuse = false;                 ///< an IMU is pushed: run the filter
-  FusionOptions fusion;              ///< filter, coupling (T_b_c, td); zupt and smooth are not used live
+  FusionOptions fusion;              ///< filter, coupling (T_b_c, td); zupt, ground_vehicle and smooth are not used live
   AlignmentOptions alignment;        ///< initial attitude and gyro bias from a static start, when there is one
   double max_lag_s = 2.0;            ///< the lagged filter waits at most this long for a visual update
   bool IsValid(std::string* error) const;

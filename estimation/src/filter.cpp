@@ -113,8 +113,15 @@ EpochReport::CovarianceStatus StateCovariance::symmetrize_and_check() {
   P_ = (0.5 * (P_ + P_.transpose())).eval();
   if (!P_.allFinite()) return EpochReport::CovarianceStatus::NotFinite;
   const Eigen::LLT<Eigen::MatrixXd> llt(P_);
-  if (llt.info() != Eigen::Success) return EpochReport::CovarianceStatus::NotPositiveDefinite;
-  return EpochReport::CovarianceStatus::Ok;
+  if (llt.info() == Eigen::Success) return EpochReport::CovarianceStatus::Ok;
+  // Right after a clone the augmented P is singular by construction (the clone's rows copy the pose's), and an update
+  // before any process noise has entered (e.g. a pseudo-measurement at the clone's own stamp) keeps it so: positive
+  // semi-definite to rounding is a valid covariance. A pivot below −1e-12 × the largest variance is not.
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(P_);
+  const double floor = -1e-12 * P_.diagonal().cwiseAbs().maxCoeff();
+  return ldlt.vectorD().allFinite() && ldlt.vectorD().minCoeff() >= floor
+             ? EpochReport::CovarianceStatus::Ok
+             : EpochReport::CovarianceStatus::NotPositiveDefinite;
 }
 
 // ---------------------------------------------------------------------------------------------------------------

@@ -103,6 +103,14 @@ TEST(Filter, JosephUpdateKeepsPositiveDefinite) {
   B(3, 3) = -1;
   bad.reset(B);
   EXPECT_EQ(bad.symmetrize_and_check(), EpochReport::CovarianceStatus::NotPositiveDefinite);
+  // A fresh clone's covariance is singular by construction: semi-definite is accepted, to rounding.
+  StateCovariance cloned;
+  cloned.reset(Mat15::Identity() * 0.01);
+  cloned.add_clone();
+  EXPECT_EQ(cloned.symmetrize_and_check(), EpochReport::CovarianceStatus::Ok);
+  B(3, 3) = -1e-6;  // a small but real negative variance is still refused
+  bad.reset(B);
+  EXPECT_EQ(bad.symmetrize_and_check(), EpochReport::CovarianceStatus::NotPositiveDefinite);
   B(3, 3) = std::nan("");
   bad.reset(B);
   EXPECT_EQ(bad.symmetrize_and_check(), EpochReport::CovarianceStatus::NotFinite);

@@ -601,6 +601,14 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   EXPECT_LT(fast.fused_first, 0.34);
   EXPECT_LT(fast_abs.during_max, 0.23);
   EXPECT_LT(fast_abs.fused_first, 0.16);
+  // With the ground-vehicle constraint (measured: 13.8, 22.8 and 4.1 cm at the first frame after the outage; in it
+  // 14.6, 22.5 and 5.6 cm): better than without in each case, and the 30 Hz absolute one meets the 5 cm target.
+  EXPECT_LT(slow_gv.fused_first, 0.5 * slow.fused_first);
+  EXPECT_LT(fast_gv.fused_first, fast.fused_first);
+  EXPECT_LT(fast_abs_gv.fused_first, 0.05);
+  EXPECT_LT(slow_gv.during_max, 0.18);
+  EXPECT_LT(fast_gv.during_max, 0.26);
+  EXPECT_LT(fast_abs_gv.during_max, 0.07);
 }
 
 }  // namespace

@@ -31,10 +31,13 @@ test: build
 demo: build
 	bash eval/cli/demo.sh $(BUILD_DIR) $(SHARED_DATA)
 
+# The accuracy runs and benchmarks are not in the default build (make test does not run them).
 accuracy: build
+	cmake --build $(BUILD_DIR) --target accuracy_programs -j$(JOBS)
 	cd $(BUILD_DIR) && ctest --output-on-failure -L accuracy
 
 bench: build
+	cmake --build $(BUILD_DIR) --target bench_programs -j$(JOBS)
 	cd $(BUILD_DIR) && ctest --output-on-failure -L bench -V
 
 clean:

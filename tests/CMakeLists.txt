@@ -64,11 +64,18 @@ if(VINAV_HAVE_LIBFUZZER)
   target_link_libraries(xsens_mt_fuzz PRIVATE vinav_sensors)
 endif()
 
-option(VINAV_BUILD_SLOW_CHECKS "Build the accuracy runs and benchmarks" ON)
+option(VINAV_BUILD_SLOW_CHECKS "Define the accuracy runs and benchmarks" ON)
 if(VINAV_BUILD_SLOW_CHECKS)
+  # Not part of the default build, so that `make test` compiles only what it runs: `make accuracy` / `make bench`
+  # build them (targets accuracy_programs, bench_programs; check_programs = both, which .ci/run compiles too).
+  add_custom_target(accuracy_programs)
+  add_custom_target(bench_programs)
+  add_custom_target(check_programs)
+  add_dependencies(check_programs accuracy_programs bench_programs)
   # vinav_check_program(kind name library...): tests/<kind>/<name>.cpp, labelled <kind>, linking the given libraries.
   function(vinav_check_program kind name)
-    add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/${name}.cpp)
+    add_executable(${name} EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/${name}.cpp)
+    add_dependencies(${kind}_programs ${name})
     target_link_libraries(${name} PRIVATE ${ARGN} vinav_test_support)
     if(kind STREQUAL "bench")
       target_link_libraries(${name} PRIVATE benchmark::benchmark benchmark::benchmark_main)

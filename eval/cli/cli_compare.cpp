@@ -18,7 +18,7 @@ namespace {
 
 struct CompareCliOptions {
   std::vector<std::string> runs;
-  std::string gt, gt_biases, out = "compare.md", align = "se3";
+  std::string gt, gt_biases, out = "compare.md", align = "se3", nees_gauge = "auto";
   double delta_s = 1.0, max_dt = 0.02;
   bool quiet = false, no_plots = false;
 };
@@ -31,6 +31,9 @@ void run_compare(const CompareCliOptions& o) {
   const auto align = parse_align_mode(o.align);
   if (!align) throw std::invalid_argument("--align must be se3, sim3, posyaw or none, got '" + o.align + "'");
   c.align = *align;
+  const auto gauge = parse_truth_gauge(o.nees_gauge);
+  if (!gauge) throw std::invalid_argument("--nees-gauge must be auto, start or none, got '" + o.nees_gauge + "'");
+  c.nees_gauge = *gauge;
   c.rpe_delta_s = o.delta_s;
   c.max_difference_s = o.max_dt;
   if (!o.no_plots) {
@@ -53,6 +56,7 @@ void add_compare_command(CLI::App& app) {
       "against groundtruth — --gt, else the folder's groundtruth.txt, else its batch.tum — one table per folder and "
       "a study table; with the filter and a batch (or window) solution in a folder, the filter-minus-smoother "
       "difference over time and the filter's NEES against the batch (covariance P_filter - P_batch, chi2 bounds); "
+      "against a body-frame groundtruth, the pose NEES of the filter and the batch (their covariance tables); "
       "printed and written as Markdown, with PNG plots beside it.");
   cmd->add_option("RUN_DIR", o->runs, "run folders written by `vinav run`")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--gt", o->gt, "reference for every folder: TUM file, or a state CSV (EuRoC state_20hz.csv)")
@@ -63,6 +67,11 @@ void add_compare_command(CLI::App& app) {
                   "(batch_covariance.csv)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--align", o->align, "ATE alignment: se3 (TUM protocol) | sim3 | posyaw | none")
+      ->capture_default_str();
+  cmd->add_option("--nees-gauge", o->nees_gauge,
+                  "how the reference enters the estimators' world for their NEES against it: start (yaw and position "
+                  "of each estimator's first row, 4-DOF: the world of a visual-odometry run), none (pose fixes "
+                  "already in the world), auto (start for visual odometry, else none, from summary.json)")
       ->capture_default_str();
   cmd->add_option("--delta", o->delta_s, "RPE delta in seconds")->capture_default_str();
   cmd->add_option("--max-dt", o->max_dt, "association window (s)")->capture_default_str();

@@ -4,7 +4,8 @@
 // then `vinav compare`'s figures (compare_runs): ATE RMSE, SE(3) alignment, camera-frame trajectories against
 // groundtruth.txt, body-frame ones against the body groundtruth. PIPE: tum_fr1 camera, xsens_mti IMU (its Gauss-Markov
 // biases, τ = 100 s), the world's calibration. One world again with the biases modelled as random walks (τ = 0), the
-// model that made the window drift before the graph took Gauss-Markov biases. Prints the table, asserts its claims.
+// model that made the window drift before the graph took Gauss-Markov biases. The pose NEES of the filter and the batch
+// against the body groundtruth (vinav compare, the 4-DOF start gauge). Prints the tables, asserts their claims.
 //
 // Worlds and runs go under ./graph_vo_worlds (kept between runs; delete it to run everything again).
 #include <gtest/gtest.h>
@@ -95,7 +96,23 @@ std::map<std::string, double> ate_cm(const fs::path& run_dir, const fs::path& gt
 struct Row {
   std::string name, model;
   double vo = NAN, ekf_frames = NAN, ekf = NAN, rts = NAN, newest = NAN, lag = NAN, batch = NAN;
+  // Pose NEES against the body groundtruth (vinav compare, the 4-DOF start gauge): filter, batch, batch over the
+  // filter's data; NAN where not computed (fr1: its groundtruth is not the body's).
+  double nees_filter = NAN, nees_batch = NAN, nees_batch_same = NAN;
 };
+
+// The pose NEES against the body groundtruth of each covariance table of a run folder (vinav compare's figures).
+std::map<std::string, double> truth_nees(const fs::path& run_dir, const fs::path& gt) {
+  CompareOptions o;
+  o.runs = {run_dir};
+  o.gt = gt;
+  std::map<std::string, double> out;
+  const TruthNees n = compare_runs(o).at(0).truth_nees;
+  if (!n.available) return out;
+  EXPECT_EQ(n.gauge, TruthGauge::Start) << run_dir;  // auto: visual odometry
+  for (const EstimatorTruthNees& e : n.estimators) out[e.table] = e.blocks[0].mean;
+  return out;
+}
 
 Row measure(const World& w, const Inputs& in, const fs::path& dir, const std::string& model,
             const std::string& imu_config) {
@@ -105,6 +122,13 @@ Row measure(const World& w, const Inputs& in, const fs::path& dir, const std::st
   r.newest = body.at("window.tum");
   r.lag = body.at("window_lag.tum");
   r.batch = body.at("batch.tum");
+  const auto nees = truth_nees(graph, in.gt_body);
+  if (!nees.empty()) {
+    r.nees_filter = nees.at("filter_covariance.csv");
+    r.nees_batch = nees.at("batch_covariance.csv");
+    r.nees_batch_same = nees.count("batch_filter_data_covariance.csv") ? nees.at("batch_filter_data_covariance.csv")
+                                                                       : r.nees_batch;
+  }
   return r;
 }
 
@@ -143,6 +167,13 @@ TEST(GraphVo, SimulatedWorldsAndFr1) {
   for (const Row& r : rows)
     std::printf("%-12s %-5s %7.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", r.name.c_str(), r.model.c_str(), r.vo,
                 r.ekf_frames, r.ekf, r.rts, r.newest, r.lag, r.batch);
+  std::printf("\npose NEES (6-D) against groundtruth_body.tum, 4-DOF start gauge (vinav compare)\n%-12s %-5s %9s %9s "
+              "%12s\n",
+              "world", "model", "filter", "batch", "batch same");
+  for (const Row& r : rows)
+    if (!std::isnan(r.nees_filter))
+      std::printf("%-12s %-5s %9.2f %9.2f %12.2f\n", r.name.c_str(), r.model.c_str(), r.nees_filter, r.nees_batch,
+                  r.nees_batch_same);
 
   // Claims (Gauss-Markov model, the simulated loops): the window and the batch do not drift.
   double sim_lag = 0, sim_batch = 0, sim_ekf = 0, sim_newest = 0;
@@ -169,6 +200,27 @@ TEST(GraphVo, SimulatedWorldsAndFr1) {
   EXPECT_LT(sim_lag, 1.5) << "measured 1.09 cm";
   EXPECT_LT(sim_batch, 0.5 * sim_ekf);
   EXPECT_LT(sim_lag, 0.5 * sim_ekf);
+  // Claims on the NEES against the truth (GM, the simulated loops): the batch over the filter's data is near its band,
+  // the filter over-confident after its moving VO start; ellipse s1 and polygon s1 as the first script measured them.
+  double nees_filter = 0, nees_same = 0;
+  for (const Row& r : rows) {
+    if (r.model != "GM" || r.name.rfind("fr1", 0) == 0) continue;
+    EXPECT_FALSE(std::isnan(r.nees_filter)) << r.name << ": no NEES against the truth";
+    nees_filter += r.nees_filter / 6, nees_same += r.nees_batch_same / 6;
+    EXPECT_LT(r.nees_batch_same, r.nees_filter) << r.name;
+  }
+  std::printf("CLAIM simulated loops (6 runs), pose NEES against the body truth: filter %.2f, batch over the filter's "
+              "data %.2f (against 6); ellipse s1 filter %.2f / batch %.2f, polygon s1 %.2f / %.2f\n",
+              nees_filter, nees_same, rows[0].nees_filter, rows[0].nees_batch_same, rows[3].nees_filter,
+              rows[3].nees_batch_same);
+  EXPECT_LT(nees_same, 9.0);
+  EXPECT_GT(nees_filter, 1.5 * nees_same);
+  ASSERT_EQ(rows[0].name, "ellipse_s1");
+  ASSERT_EQ(rows[3].name, "polygon_s1");
+  EXPECT_NEAR(rows[0].nees_filter, 11.53, 0.1) << "measured 11.53";
+  EXPECT_NEAR(rows[0].nees_batch_same, 7.73, 0.1) << "measured 7.73";
+  EXPECT_NEAR(rows[3].nees_filter, 29.24, 0.2) << "measured 29.24";
+  EXPECT_NEAR(rows[3].nees_batch_same, 4.72, 0.1) << "measured 4.72";
   const Row& gm = rows.front();
   const Row& rw = rows.back();
   std::printf("CLAIM %s: the random-walk model (tau 0) against the simulator's Gauss-Markov biases costs the window "

@@ -46,11 +46,14 @@ TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
   EXPECT_EQ(slurp(md), c.out);
   for (const char* f : {"| batch.tum |", "| window_lag.tum |", "| smoothed.tum |", "alignment none",
                         "### the filter against the smoothers", "filter NEES against the batch at the",
-                        "| pose [dp, dtheta] | 6 |"})
+                        "| pose [dp, dtheta] | 6 |", "### NEES against the reference",
+                        "alignment: no alignment (the reference is taken as in the estimators' world) (auto: pose fixes",
+                        "| filter (posterior after each epoch) | filter_covariance.csv |",
+                        "| batch (keyframes) | batch_covariance.csv |"})
     EXPECT_NE(c.out.find(f), std::string::npos) << f << "\n" << c.out;
   // The plots beside compare.md, named after it.
   auto png = [&](const char* what) { return md.parent_path() / (md.stem().string() + "_1_" + what + ".png"); };
-  for (const char* what : {"trajectories", "error", "filter_vs_batch"}) {
+  for (const char* what : {"trajectories", "error", "filter_vs_batch", "nees_truth"}) {
     EXPECT_TRUE(std::filesystem::exists(png(what))) << png(what);
     EXPECT_NE(c.out.find(png(what).filename().string()), std::string::npos) << what;
     std::filesystem::remove(png(what));
@@ -67,6 +70,25 @@ TEST(CliCompare, SmootherWritesWindowAndBatchAndCompareTablesThem) {
   EXPECT_NE(two.out.find("## study"), std::string::npos);
   EXPECT_NE(two.out.find("filter pose NEES vs batch"), std::string::npos) << two.out;
   EXPECT_FALSE(std::filesystem::exists(png("trajectories")));
+  std::filesystem::remove_all(run);
+  std::filesystem::remove(md);
+}
+
+TEST(CliCompare, AFusedRunWithoutSmootherHasTheFiltersNeesAgainstTheTruth) {
+  const auto run = temp("filter_only");
+  const test::CliRun r = vinav(fixes_run(run, ""));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(run / "filter_covariance.csv"));  // every fused run writes it
+  const auto md = temp("filter_only.md");
+  const std::string gt = test::data_path("euroc_30s/state_20hz.csv").string();
+  const test::CliRun c = vinav("compare " + run.string() + " --gt " + gt + " --no-plots --nees-gauge start --out " +
+                               md.string());
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_NE(c.out.find("4-DOF start gauge"), std::string::npos) << c.out;  // as asked, not auto
+  EXPECT_NE(c.out.find("| filter (posterior after each epoch) | filter_covariance.csv |"), std::string::npos);
+  const test::CliRun bad = vinav("compare " + run.string() + " --gt " + gt + " --nees-gauge se3 --out " + md.string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("--nees-gauge must be auto, start or none, got 'se3'"), std::string::npos) << bad.err;
   std::filesystem::remove_all(run);
   std::filesystem::remove(md);
 }

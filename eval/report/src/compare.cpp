@@ -34,20 +34,20 @@ const std::vector<std::string>& run_trajectory_files() {
 
 namespace {
 
-struct Reference {
-  std::string name;
-  std::vector<StampedPose> poses;
-};
+using Reference = TruthReference;
 
 Reference read_reference(const std::filesystem::path& path) {
   Reference r;
   r.name = path.string();
   if (path.extension() == ".csv") {
+    r.state_csv = true;
     for (const StateRecord& s : read_state_csv(path)) r.poses.push_back({s.t, s.q, s.p});
   } else {
     TumReadOptions o;
     o.tum_tool_semantics = true;
-    r.poses = read_tum_trajectory(path, o).poses;
+    TumTrajectory t = read_tum_trajectory(path, o);
+    r.frame = t.frame;
+    r.poses = std::move(t.poses);
   }
   if (r.poses.size() < 2) throw InputError(path, 0, "the reference holds fewer than two poses");
   return r;
@@ -99,6 +99,45 @@ TrajectoryComparison compare_one(const std::filesystem::path& file, const Refere
     c.note = e.what();
   }
   return c;
+}
+
+// The NEES of the estimators against the reference (empty when the reference is the folder's batch).
+std::string truth_nees_markdown(const RunComparison& r) {
+  const TruthNees& n = r.truth_nees;
+  if (n.estimators.empty() && n.note.empty()) return "";
+  if (!n.available) return "NEES against the reference: not computed (" + n.note + ").\n\n";
+  const NeesBlock& b0 = n.estimators.front().blocks[0];
+  const NeesBlock& b1 = n.estimators.front().blocks[1];
+  std::string md = fmt::format(
+      "### NEES against the reference\n\nalignment: {}. At every row of each covariance table: e = x_ref ⊟ x_est "
+      "(vinav error state, R = R_ref·Exp(φ)), the reference interpolated to the row's stamp, against the estimator's "
+      "own covariance. Per-epoch 95 % bands: χ²(6) [{:.2f}, {:.2f}], χ²(3) [{:.2f}, {:.2f}]; the mean's band treats "
+      "the epochs as independent.\n\n",
+      n.gauge_text, b0.lo, b0.hi, b1.lo, b1.hi);
+  md += "| estimator | table | epochs | pose NEES (6-D) mean | 95 % band of the mean | inside | position (3-D) mean | "
+        "inside | attitude (3-D) mean | inside |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const EstimatorTruthNees& e : n.estimators) {
+    const NeesBlock &p = e.blocks[0], &x = e.blocks[1], &a = e.blocks[2];
+    if (p.used == 0) {
+      md += fmt::format("| {} | {} | 0 of {} | – | – | – | – | – | – | – |\n", e.estimator, e.table, e.rows);
+      continue;
+    }
+    md += fmt::format("| {} | {} | {} of {} | {:.2f} | [{:.2f}, {:.2f}] | {:.0f} % | {:.2f} | {:.0f} % | {:.2f} | "
+                      "{:.0f} % |\n",
+                      e.estimator, e.table, p.used, e.rows, p.mean, p.mean_lo, p.mean_hi, 100 * p.inside, x.mean,
+                      100 * x.inside, a.mean, 100 * a.inside);
+  }
+  std::string left;
+  if (!n.gauge_table.empty())
+    left += fmt::format("Gauge from the first row of {}: yaw {:.3f}°, shift ({:.4f}, {:.4f}, {:.4f}) m. ", n.gauge_table,
+                        n.gauge_yaw_shift[0] * 180.0 / M_PI, n.gauge_yaw_shift[1], n.gauge_yaw_shift[2],
+                        n.gauge_yaw_shift[3]);
+  for (const EstimatorTruthNees& e : n.estimators) {
+    if (e.gauge_rows > 0) left += fmt::format("{}: {} row(s) at the start left out. ", e.table, e.gauge_rows);
+    if (e.outside > 0) left += fmt::format("{}: {} rows without a reference pose at their stamp. ", e.table, e.outside);
+  }
+  if (!left.empty()) md += "\n" + left.substr(0, left.size() - 1) + "\n";
+  return md + "\n";
 }
 
 // The bias errors of the estimates that carry biases (empty without reference biases or bias tables).
@@ -214,6 +253,7 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
       for (Eigen::Vector2d& e : c.error) e.x() -= rc.t0_ns * 1e-9, t1 = std::max(t1, rc.t0_ns + from_seconds(e.x()));
     for (const StampedPose& p : ref.poses)
       if (p.t >= rc.t0_ns && p.t <= t1) rc.reference_xy.emplace_back(p.p.x(), p.p.y());
+    if (!reference_is_batch) rc.truth_nees = nees_against_truth(run, ref, o.nees_gauge, read_summary(run), rc.t0_ns);
     rc.differences = filter_differences(run, rc.t0_ns);
     rc.nees = filter_nees_against_batch(run, rc.t0_ns);
     if (rc.nees.available && rc.nees.batch_table == "batch_covariance.csv") {
@@ -248,6 +288,7 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
                         c.pairs, c.ate_rmse, c.ate_max, c.rpe_trans_rmse, c.rpe_rot_rmse_deg);
     }
     md += "\n";
+    md += truth_nees_markdown(r);
     md += bias_markdown(r);
     md += filter_markdown(r);
     for (const std::string& png : r.plots) md += fmt::format("![{}]({})\n", png, png);
@@ -261,6 +302,8 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
         for (const TrajectoryComparison& c : r.rows)
           if (c.file == f && std::find(cols.begin(), cols.end(), f) == cols.end()) cols.push_back(f);
     const bool nees = std::any_of(runs.begin(), runs.end(), [](const RunComparison& r) { return r.nees.available; });
+    const bool truth =
+        std::any_of(runs.begin(), runs.end(), [](const RunComparison& r) { return r.truth_nees.available; });
     // One bias column per estimate with biases that any run has (gyro mrad/s / accel m/s²).
     std::vector<std::string> bias_cols;
     for (const RunComparison& r : runs)
@@ -270,9 +313,10 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
     md += "## study: ATE RMSE (m) per run\n\n| run |";
     for (const auto& c : cols) md += " " + c + " |";
     if (nees) md += " filter − batch position RMSE (m) | filter pose NEES vs batch: mean (% inside) |";
+    if (truth) md += " filter pose NEES vs reference: mean (% inside) | batch pose NEES vs reference |";
     for (const auto& c : bias_cols) md += " " + c + ": bias RMSE gyro (mrad/s) / accel (m/s²) |";
     md += "\n|---|";
-    for (size_t i = 0; i < cols.size() + (nees ? 2 : 0) + bias_cols.size(); ++i) md += "---|";
+    for (size_t i = 0; i < cols.size() + (nees ? 2 : 0) + (truth ? 2 : 0) + bias_cols.size(); ++i) md += "---|";
     md += "\n";
     for (const RunComparison& r : runs) {
       md += "| " + r.run.string() + " |";
@@ -290,6 +334,14 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
                   ? fmt::format(" {:.2f} ({:.0f} %) |", r.nees.blocks[0].mean, 100 * r.nees.blocks[0].inside)
                   : std::string(" – |");
       }
+      if (truth)
+        for (const char* table : {"filter_covariance.csv", "batch_covariance.csv"}) {
+          std::string cell = " – |";
+          for (const EstimatorTruthNees& e : r.truth_nees.estimators)
+            if (e.table == table && e.blocks[0].used > 0)
+              cell = fmt::format(" {:.2f} ({:.0f} %) |", e.blocks[0].mean, 100 * e.blocks[0].inside);
+          md += cell;
+        }
       for (const auto& col : bias_cols) {
         std::string cell = " – |";
         for (const BiasComparison& b : r.biases)

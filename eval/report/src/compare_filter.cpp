@@ -120,24 +120,26 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
                          left_out[0], r.matched, 100 * min_fraction);
   if (r.used == 0) return r;
   r.available = true;
-  for (size_t s = 0; s < specs.size(); ++s) {
-    NeesBlock b;
-    b.name = specs[s].name;
-    b.dof = static_cast<int>(specs[s].idx.size());
-    b.used = static_cast<int>(values[s].size());
-    const Chi2Band one = chi2_band_of_mean(b.dof);
-    b.lo = one.lo, b.hi = one.hi;
-    if (b.used > 0) {
-      const Chi2Band mean = chi2_band_of_mean(b.dof, b.used);
-      b.mean_lo = mean.lo, b.mean_hi = mean.hi;
-      int inside = 0;
-      for (double v : values[s]) b.mean += v, inside += one.contains(v);
-      b.mean /= b.used;
-      b.inside = static_cast<double>(inside) / b.used;
-    }
-    r.blocks.push_back(b);
-  }
+  for (size_t s = 0; s < specs.size(); ++s)
+    r.blocks.push_back(nees_block(specs[s].name, static_cast<int>(specs[s].idx.size()), values[s]));
   return r;
+}
+
+NeesBlock nees_block(const std::string& name, int dof, const std::vector<double>& values) {
+  NeesBlock b;
+  b.name = name;
+  b.dof = dof;
+  b.used = static_cast<int>(values.size());
+  const Chi2Band one = chi2_band_of_mean(b.dof);
+  b.lo = one.lo, b.hi = one.hi;
+  if (b.used == 0) return b;
+  const Chi2Band mean = chi2_band_of_mean(b.dof, b.used);
+  b.mean_lo = mean.lo, b.mean_hi = mean.hi;
+  int inside = 0;
+  for (double v : values) b.mean += v, inside += one.contains(v);
+  b.mean /= b.used;
+  b.inside = static_cast<double>(inside) / b.used;
+  return b;
 }
 
 std::string robust_data_note(const nlohmann::json& s) {

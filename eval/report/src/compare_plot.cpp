@@ -77,6 +77,35 @@ std::string error_png(const RunComparison& r, const std::filesystem::path& png) 
   return png.filename().string();
 }
 
+// One series of NEES values per estimator over time, on a log axis with the χ² band of `band` (red) and its dof
+// (grey).
+struct NeesSeries {
+  const std::vector<Eigen::Vector2d>& points;
+  std::string label;
+  cv::Scalar colour;
+};
+void nees_panel(cv::Mat& img, int y, double t1, const NeesBlock& band, const std::vector<NeesSeries>& series) {
+  double lo = band.lo, hi = band.hi;
+  for (const NeesSeries& s : series)
+    for (const Eigen::Vector2d& p : s.points)
+      if (p.y() > 0) lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
+  const Axes ax{cv::Rect(kLeft, y, kWidth - kLeft - 30, kPanelH), 0.0, t1, std::floor(std::log10(lo)),
+                std::ceil(std::log10(hi)), true};
+  draw_frame(img, ax, "t - t0 [s]", "NEES", "");
+  hline(img, ax, band.lo, kRed);
+  hline(img, ax, band.hi, kRed);
+  hline(img, ax, band.dof, kGrey);
+  std::vector<std::pair<std::string, cv::Scalar>> items;
+  for (const NeesSeries& s : series) {
+    for (const Eigen::Vector2d& p : s.points)
+      if (p.y() > 0) cv::circle(img, ax.px(p.x(), p.y()), 2, s.colour, -1, cv::LINE_AA);
+    items.push_back({s.label, s.colour});
+  }
+  items.push_back({fmt::format("95 % band of chi2({}) [{:.2f}, {:.2f}], grey: its mean", band.dof, band.lo, band.hi),
+                   kRed});
+  legend(img, {kLeft + 10, y + kPanelH + 58}, items);
+}
+
 std::string filter_png(const RunComparison& r, const std::filesystem::path& png) {
   if (r.differences.empty()) return "";
   double t1 = 1e-3, p1 = 1e-4, a1 = 1e-4;
@@ -103,24 +132,36 @@ std::string filter_png(const RunComparison& r, const std::filesystem::path& png)
   series_panel(40 + kPanelH + kGap, 2, 1.0, a1, "angle [deg]", "", "attitude difference");
   if (nees) {
     const NeesBlock& b = r.nees.blocks.front();
-    double lo = b.lo, hi = b.hi;
-    for (const Eigen::Vector2d& p : r.nees.pose_series)
-      if (p.y() > 0) lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
-    const int y = 40 + 2 * (kPanelH + kGap);
-    const Axes ax{cv::Rect(kLeft, y, kWidth - kLeft - 30, kPanelH), 0.0, t1, std::floor(std::log10(lo)),
-                  std::ceil(std::log10(hi)), true};
-    draw_frame(img, ax, "t - t0 [s]", "NEES", "");
-    hline(img, ax, b.lo, kRed);
-    hline(img, ax, b.hi, kRed);
-    hline(img, ax, b.dof, kGreen);
-    for (const Eigen::Vector2d& p : r.nees.pose_series)
-      if (p.y() > 0) cv::circle(img, ax.px(p.x(), p.y()), 2, kBlue, -1, cv::LINE_AA);
-    legend(img, {kLeft + 10, y + kPanelH + 58},
-           {{fmt::format("filter pose NEES against batch.tum, covariance P_f - P_s (mean {:.2f}, {:.0f} % inside)",
-                         b.mean, 100 * b.inside),
-             kBlue},
-            {fmt::format("95 % band of chi2({}) [{:.2f}, {:.2f}], green: its mean", b.dof, b.lo, b.hi), kRed}});
+    nees_panel(img, 40 + 2 * (kPanelH + kGap), t1, b,
+               {{r.nees.pose_series,
+                 fmt::format("filter pose NEES against batch.tum, covariance P_f - P_s (mean {:.2f}, {:.0f} % inside)",
+                             b.mean, 100 * b.inside),
+                 kBlue}});
   }
+  save_png(png, img);
+  return png.filename().string();
+}
+
+// The pose NEES of every covariance table against the reference over time (one panel).
+std::string truth_nees_png(const RunComparison& r, const std::filesystem::path& png) {
+  const TruthNees& n = r.truth_nees;
+  if (!n.available) return "";
+  double t1 = 1e-3;
+  std::vector<NeesSeries> series;
+  for (const EstimatorTruthNees& e : n.estimators) {
+    if (e.pose_series.empty()) continue;
+    for (const Eigen::Vector2d& p : e.pose_series) t1 = std::max(t1, p.x());
+    series.push_back({e.pose_series,
+                      fmt::format("{} ({}): pose NEES mean {:.2f}, {:.0f} % inside", e.estimator, e.table,
+                                  e.blocks[0].mean, 100 * e.blocks[0].inside),
+                      e.table == "filter_covariance.csv" ? kGreen
+                      : e.table == "batch_covariance.csv" ? kMagenta
+                                                          : kOrange});
+  }
+  cv::Mat img(40 + kPanelH + kGap + 22 * static_cast<int>(series.size()) + 30, kWidth, CV_8UC3,
+              cv::Scalar(255, 255, 255));
+  text(img, "pose NEES against the reference: " + r.run.filename().string(), {kLeft, 25}, 0.55);
+  nees_panel(img, 40, t1, n.estimators.front().blocks[0], series);
   save_png(png, img);
   return png.filename().string();
 }
@@ -132,7 +173,8 @@ std::vector<std::string> write_compare_plots(const RunComparison& run, const std
   std::vector<std::string> out;
   for (const std::string& f : {trajectories_png(run, dir / (prefix + "_trajectories.png")),
                                error_png(run, dir / (prefix + "_error.png")),
-                               filter_png(run, dir / (prefix + "_filter_vs_batch.png"))})
+                               filter_png(run, dir / (prefix + "_filter_vs_batch.png")),
+                               truth_nees_png(run, dir / (prefix + "_nees_truth.png"))})
     if (!f.empty()) out.push_back(f);
   return out;
 }

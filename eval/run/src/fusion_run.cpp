@@ -180,8 +180,9 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
     lambda_sum += r.lambdas.maxCoeff();  // the largest factor applied at the epoch
   };
-  // With the batch, the posterior covariance of every epoch too (filter_covariance.csv: NEES against the batch).
-  if (cfg.graph.batch()) fo.record_covariance = true;
+  // The posterior covariance of every epoch (filter_covariance.csv, ~2.2 kB an epoch): the filter's NEES against the
+  // truth and against the batch (vinav compare).
+  fo.record_covariance = true;
   const FusionOutput out = run_loose_fusion(log.samples, to_apply, fo, x0, P0, observer);
   if (!out.epoch_covariances.empty()) {
     std::vector<StateWithCovariance> rows;

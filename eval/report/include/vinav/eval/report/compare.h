@@ -6,7 +6,8 @@
 // and window against the batch solution; the table says so). ATE as evaluate_ate.py (association 0.02 s, the stated
 // alignment), RPE as evaluate_rpe.py --fixed_delta with a delta in seconds. A folder with the filter and a batch
 // (or window) solution also gets the filter-minus-smoother difference over time and the filter's NEES against the
-// batch (compare_filter.h); with a plot folder, PNGs of the trajectories (top-down), the error over time and the
+// batch (compare_filter.h). Against a body-frame ground truth, every covariance table's pose NEES
+// (compare_truth_nees.h). With a plot folder, PNGs of the trajectories (top-down), the error over time and the
 // filter against the batch (compare_plot.h).
 #pragma once
 
@@ -18,6 +19,7 @@
 #include "vinav/eval/metrics/metrics.h"
 #include "vinav/eval/report/compare_biases.h"
 #include "vinav/eval/report/compare_filter.h"
+#include "vinav/eval/report/compare_truth_nees.h"
 
 namespace vinav {
 
@@ -30,6 +32,7 @@ struct CompareOptions {
   AlignMode align = AlignMode::SE3;    ///< ATE alignment (TUM protocol: se3)
   double rpe_delta_s = 1.0;            ///< RPE over this many seconds
   double max_difference_s = 0.02;      ///< association window
+  TruthGauge nees_gauge = TruthGauge::Auto;  ///< how the reference enters the estimators' world for their NEES
   std::filesystem::path plot_dir;      ///< where the PNGs go (empty: none)
   std::string plot_prefix = "compare"; ///< <prefix>_<run number>_<what>.png
   bool IsValid(std::string* error) const;
@@ -59,6 +62,7 @@ struct RunComparison {
   std::vector<Eigen::Vector2d> reference_xy;   ///< over the span the trajectories cover (plots)
   std::vector<FilterDifference> differences;   ///< fused.tum minus batch.tum / window_lag.tum
   FilterNees nees;                             ///< the filter against the batch
+  TruthNees truth_nees;                        ///< every covariance table against the reference (compare_truth_nees.h)
   std::string bias_reference;                  ///< empty: no reference biases given
   std::vector<BiasComparison> biases;          ///< per estimate with biases (filter, batch)
   std::vector<std::string> plots;              ///< file names written into plot_dir

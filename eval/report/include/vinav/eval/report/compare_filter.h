@@ -39,6 +39,9 @@ struct NeesBlock {
   double inside = 0;                ///< fraction of the epochs inside [lo, hi]
 };
 
+/// The block of NEES values (one per epoch) of dimension dof: mean, bands, share inside the per-epoch band.
+NeesBlock nees_block(const std::string& name, int dof, const std::vector<double>& values);
+
 struct FilterNees {
   bool available = false;
   std::string note;            ///< why not available, or what was left out

@@ -55,7 +55,8 @@ void add_compare_command(CLI::App& app) {
       "ATE/RPE of every trajectory in one or more run folders (vo, fused, smoothed, window, window_lag, batch) "
       "against groundtruth — --gt, else the folder's groundtruth.txt, else its batch.tum — one table per folder and "
       "a study table; with the filter and a batch (or window) solution in a folder, the filter-minus-smoother "
-      "difference over time and the filter's NEES against the batch (covariance P_filter - P_batch, chi2 bounds); "
+      "difference over time and the filter's NEES against the batch (covariance P_filter - P_batch, chi2 bounds; and "
+      "over every epoch in the directions P_filter - P_batch informs, naming those dropped); "
       "against a body-frame groundtruth, the pose NEES of the filter and the batch (their covariance tables); "
       "printed and written as Markdown, with PNG plots beside it.");
   cmd->add_option("RUN_DIR", o->runs, "run folders written by `vinav run`")->required()->check(CLI::ExistingDirectory);

@@ -6,6 +6,7 @@
 // every figure; asserts the claims the README makes of them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "test_utils.h"
@@ -21,6 +22,9 @@ struct SeedNees {
   // Against state_20hz (no alignment: the fixes are in its world): pose, position, attitude; filter and batch.
   double truth_filter[3] = {NAN, NAN, NAN}, truth_batch[3] = {NAN, NAN, NAN};
   std::string truth_alignment;
+  // The informed-subspace NEES per direction (pose, 15-D) and its epochs.
+  double sub_pose = NAN, sub_full = NAN;
+  int sub_full_epochs = 0, full_epochs = 0;
 };
 
 SeedNees run_seed(int seed, bool euroc_noise) {
@@ -57,6 +61,15 @@ SeedNees run_seed(int seed, bool euroc_noise) {
     if (d.smoother == "batch.tum") s.diff_m = d.pos_rmse;
   for (const TrajectoryComparison& c : r.rows)
     if (c.file == "batch.tum") s.batch_ate = c.ate_rmse;
+  s.sub_pose = r.nees.subspace[0].per_dof;
+  s.sub_full = r.nees.subspace[3].per_dof;
+  s.sub_full_epochs = r.nees.subspace[3].epochs;
+  s.full_epochs = r.nees.blocks[3].used;
+  std::printf("seed %d, %-10s: informed-subspace NEES per direction: pose %.2f (%d epochs, %.2f directions), 15-D "
+              "%.2f (%d epochs, %.2f directions)\n",
+              seed, euroc_noise ? "EuRoC x3/x10" : "datasheet", s.sub_pose, r.nees.subspace[0].epochs,
+              static_cast<double>(r.nees.subspace[0].dof_kept) / std::max(1, r.nees.subspace[0].epochs), s.sub_full,
+              s.sub_full_epochs, static_cast<double>(r.nees.subspace[3].dof_kept) / std::max(1, s.sub_full_epochs));
   EXPECT_TRUE(r.truth_nees.available) << r.truth_nees.note;
   s.truth_alignment = r.truth_nees.gauge_text;
   for (const EstimatorTruthNees& e : r.truth_nees.estimators)
@@ -95,6 +108,17 @@ TEST(CompareNees, EurocFilterAgainstTheBatch) {
               e[2].truth_filter[2], e[0].truth_batch[2], e[1].truth_batch[2], e[2].truth_batch[2],
               e[0].truth_filter[0], e[1].truth_filter[0], e[2].truth_filter[0], e[0].truth_batch[0],
               e[1].truth_batch[0], e[2].truth_batch[0]);
+  std::printf("CLAIM the informed-subspace NEES keeps the 15-D check on %d / %d / %d epochs (the full-rank one on %d / %d "
+              "/ %d), %.2f / %.2f / %.2f per direction (pose %.2f / %.2f / %.2f; 1 is consistent)\n",
+              e[0].sub_full_epochs, e[1].sub_full_epochs, e[2].sub_full_epochs, e[0].full_epochs, e[1].full_epochs,
+              e[2].full_epochs, e[0].sub_full, e[1].sub_full, e[2].sub_full, e[0].sub_pose, e[1].sub_pose,
+              e[2].sub_pose);
+  for (int s = 0; s < 3; ++s) {
+    // Measured 142 epochs (126), 1.34 / 1.40 / 1.37 per direction; pose 1.15 / 1.34 / 1.26 (= the 6-D mean / 6).
+    EXPECT_GT(e[s].sub_full_epochs, e[s].full_epochs);
+    EXPECT_NEAR(e[s].sub_full, 1.37, 0.15);
+    EXPECT_NEAR(e[s].sub_pose * 6, e[s].pose, 0.05 * e[s].pose);
+  }
   for (int s = 0; s < 3; ++s) {
     // Measured (vinav compare --gt state_20hz.csv): position 2.58 / 2.93 / 2.90 (filter), 2.53 / 2.95 / 2.98 (batch);
     // attitude 13.26 / 13.97 / 11.41 (filter), 30.87 / 30.80 / 29.52 (batch); pose 16.12 / 17.02 / 14.48 and 33.36 /

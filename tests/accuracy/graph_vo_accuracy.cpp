@@ -10,6 +10,7 @@
 // Worlds and runs go under ./graph_vo_worlds (kept between runs; delete it to run everything again).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -99,15 +100,26 @@ struct Row {
   // Pose NEES against the body groundtruth (vinav compare, the 4-DOF start gauge): filter, batch, batch over the
   // filter's data; NAN where not computed (fr1: its groundtruth is not the body's).
   double nees_filter = NAN, nees_batch = NAN, nees_batch_same = NAN;
+  // The filter against the batch: the pose NEES (epochs with every direction informed) and the informed-subspace NEES
+  // per direction over every epoch (compare_filter.h).
+  double fb_pose = NAN, fb_sub = NAN, fb_sub_dirs = NAN;
+  int fb_epochs = 0, fb_sub_epochs = 0;
 };
 
 // The pose NEES against the body groundtruth of each covariance table of a run folder (vinav compare's figures).
-std::map<std::string, double> truth_nees(const fs::path& run_dir, const fs::path& gt) {
+std::map<std::string, double> truth_nees(const fs::path& run_dir, const fs::path& gt, Row* r) {
   CompareOptions o;
   o.runs = {run_dir};
   o.gt = gt;
   std::map<std::string, double> out;
-  const TruthNees n = compare_runs(o).at(0).truth_nees;
+  const RunComparison c = compare_runs(o).at(0);
+  if (c.nees.available) {
+    if (c.nees.blocks[0].used > 0) r->fb_pose = c.nees.blocks[0].mean;
+    r->fb_epochs = c.nees.blocks[0].used;
+    const SubspaceNees& s = c.nees.subspace[0];
+    r->fb_sub = s.per_dof, r->fb_sub_epochs = s.epochs, r->fb_sub_dirs = static_cast<double>(s.dof_kept) / s.epochs;
+  }
+  const TruthNees& n = c.truth_nees;
   if (!n.available) return out;
   EXPECT_EQ(n.gauge, TruthGauge::Start) << run_dir;  // auto: visual odometry
   for (const EstimatorTruthNees& e : n.estimators) out[e.table] = e.blocks[0].mean;
@@ -122,7 +134,7 @@ Row measure(const World& w, const Inputs& in, const fs::path& dir, const std::st
   r.newest = body.at("window.tum");
   r.lag = body.at("window_lag.tum");
   r.batch = body.at("batch.tum");
-  const auto nees = truth_nees(graph, in.gt_body);
+  const auto nees = truth_nees(graph, in.gt_body, &r);
   if (!nees.empty()) {
     r.nees_filter = nees.at("filter_covariance.csv");
     r.nees_batch = nees.at("batch_covariance.csv");
@@ -174,6 +186,12 @@ TEST(GraphVo, SimulatedWorldsAndFr1) {
     if (!std::isnan(r.nees_filter))
       std::printf("%-12s %-5s %9.2f %9.2f %12.2f\n", r.name.c_str(), r.model.c_str(), r.nees_filter, r.nees_batch,
                   r.nees_batch_same);
+  std::printf("\nthe filter's pose NEES against the batch (vinav compare): full 6-D (epochs) and informed subspace per "
+              "direction (epochs, mean directions kept)\n");
+  for (const Row& r : rows)
+    if (!std::isnan(r.nees_filter))
+      std::printf("%-12s %-5s %9.2f (%3d) %9.2f (%3d, %.2f)\n", r.name.c_str(), r.model.c_str(), r.fb_pose,
+                  r.fb_epochs, r.fb_sub, r.fb_sub_epochs, r.fb_sub_dirs);
 
   // Claims (Gauss-Markov model, the simulated loops): the window and the batch do not drift.
   double sim_lag = 0, sim_batch = 0, sim_ekf = 0, sim_newest = 0;
@@ -221,6 +239,17 @@ TEST(GraphVo, SimulatedWorldsAndFr1) {
   EXPECT_NEAR(rows[0].nees_batch_same, 7.73, 0.1) << "measured 7.73";
   EXPECT_NEAR(rows[3].nees_filter, 29.24, 0.2) << "measured 29.24";
   EXPECT_NEAR(rows[3].nees_batch_same, 4.72, 0.1) << "measured 4.72";
+  // The informed-subspace NEES against the batch uses (nearly) every epoch where the full one uses 5-8, and reads the
+  // filter over-confident as the truth does (per direction well above 1): measured ellipse s1 6.42 (74 epochs),
+  // polygon s1 35.32 (47).
+  for (int i : {0, 3}) {
+    EXPECT_GT(rows[i].fb_sub_epochs, 5 * std::max(1, rows[i].fb_epochs)) << rows[i].name;
+    EXPECT_GT(rows[i].fb_sub, 3.0) << rows[i].name;
+  }
+  std::printf("CLAIM the filter against the batch on ellipse s1 / polygon s1: informed-subspace pose NEES %.2f / %.2f "
+              "per direction over %d / %d epochs (the full 6-D check: %d / %d epochs)\n",
+              rows[0].fb_sub, rows[3].fb_sub, rows[0].fb_sub_epochs, rows[3].fb_sub_epochs, rows[0].fb_epochs,
+              rows[3].fb_epochs);
   const Row& gm = rows.front();
   const Row& rw = rows.back();
   std::printf("CLAIM %s: the random-walk model (tau 0) against the simulator's Gauss-Markov biases costs the window "

@@ -8,6 +8,7 @@
 
 #include "temp_files.h"
 #include "vinav/eval/report/compare.h"
+#include "vinav/estimation/chi2.h"
 #include "vinav/eval/run/state_covariance_csv.h"
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/tum_trajectory.h"
@@ -119,6 +120,56 @@ TEST(CompareFilter, DifferencesAndNeesOfAKnownFolder) {
   const double h = 0.5e-4, d2 = kDeg * kDeg;
   const double expected_mean = (8 * (4e-4 / (4e-4 + h) + d2 / (d2 + h)) + (4e-4 / h + d2 / h)) / 9;
   EXPECT_NEAR(same.blocks[0].mean, expected_mean, 1e-3 * expected_mean);
+}
+
+// A folder where the later data taught the filter nothing about its heading (P_f − P_s zero in dθ_z) while the two
+// disagree there by 5° (a linearisation difference, not in C): the full-block NEES leaves every epoch out of the pose,
+// the informed-subspace NEES keeps the other five pose directions at every epoch and names the one it dropped.
+TEST(CompareFilter, InformedSubspaceNeesUsesEveryEpochAndNamesTheDroppedDirections) {
+  const test::TempDir tmp;
+  const Vec15 off = (Vec15() << 0.02, 0, 0, 0, 0, 0, 1.0 * kDeg, 0, 5.0 * kDeg, 0, 0, 0, 0, 0, 0).finished();
+  Mat15 Ps = Mat15::Identity() * 1e-4, C = Mat15::Identity() * 1e-5;
+  C.block<3, 3>(0, 0) = Mat3::Identity() * 0.02 * 0.02;
+  C(6, 6) = C(7, 7) = kDeg * kDeg;
+  C(8, 8) = 0;
+  std::vector<StateWithCovariance> f, b;
+  for (int s = 1; s <= 6; ++s) {
+    const NavState xs = batch_state(kT0 + s * 1'000'000'000LL);
+    b.push_back({xs, Ps});
+    f.push_back({xs.boxplus(off), Mat15(Ps + C)});
+  }
+  write_state_covariance_csv(tmp.path() / "filter_covariance.csv", f, {"synthetic filter"});
+  write_state_covariance_csv(tmp.path() / "batch_covariance.csv", b, {"synthetic batch"});
+  const FilterNees n = filter_nees_against_batch(tmp.path(), kT0);
+  ASSERT_TRUE(n.available) << n.note;
+  EXPECT_EQ(n.used, 0);  // every epoch has a direction of the pose with no share
+  EXPECT_EQ(n.blocks[1].used, 6);  // position alone is well conditioned
+  ASSERT_EQ(n.subspace.size(), 4u);
+  const SubspaceNees& pose = n.subspace[0];
+  EXPECT_EQ(pose.epochs, 6);
+  EXPECT_EQ(pose.dof_kept, 30);  // 5 of 6 directions at each epoch
+  // Kept: (2 cm)² / (2 cm)² + (1°)² / (1°)² = 2 over 5 directions; the 5° in dθ_z is not counted.
+  EXPECT_NEAR(pose.per_dof, 0.4, 1e-6);
+  ASSERT_EQ(pose.dropped.size(), 1u);
+  EXPECT_EQ(pose.dropped[0].first, "dtheta_z");
+  EXPECT_EQ(pose.dropped[0].second, 6);
+  EXPECT_NEAR(pose.per_dof_lo, chi2_quantile(0.025, 30) / 30, 1e-9);
+  EXPECT_DOUBLE_EQ(pose.inside, 1.0);  // 2 is inside χ²(5)'s [0.83, 12.83]
+  const SubspaceNees& full = n.subspace[3];
+  EXPECT_EQ(full.dof_kept, 6 * 14);
+  EXPECT_NEAR(full.per_dof, 2.0 / 14, 1e-6);
+  // The Markdown says what was dropped.
+  CompareOptions o;
+  o.runs = {tmp.path()};
+  std::vector<StampedPose> traj;
+  for (const auto& r : f) traj.push_back({r.x.t, r.x.q, r.x.p});
+  write_tum_trajectory(tmp.path() / "fused.tum", traj, "body (IMU) B in world W", "synthetic filter");
+  traj.clear();
+  for (const auto& r : b) traj.push_back({r.x.t, r.x.q, r.x.p});
+  write_tum_trajectory(tmp.path() / "batch.tum", traj, "body (IMU) B in world W", "synthetic batch");
+  const std::string md = compare_markdown(compare_runs(o), o);
+  EXPECT_NE(md.find("| pose [dp, dtheta] | 6 | 6 | 5.00 | 0.40 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("dtheta_z 6 |"), std::string::npos) << md;
 }
 
 TEST(CompareFilter, SaysWhenTheFilterAndTheBatchWeighedTheDataDifferently) {

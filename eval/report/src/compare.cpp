@@ -164,6 +164,34 @@ std::string bias_markdown(const RunComparison& r) {
   return md + "\n";
 }
 
+// The informed-subspace NEES table (compare_filter.h SubspaceNees): every epoch, each in the directions P_f − P_s
+// informs, and the directions dropped named.
+std::string subspace_markdown(const FilterNees& n) {
+  if (n.subspace.empty()) return "";
+  std::string md = fmt::format(
+      "informed-subspace NEES over all {} epochs: at each, only the directions of the block (eigenvectors of "
+      "P_f^-½ (P_f − P_s) P_f^-½) where P_f − P_s holds at least {:.0f} % of the filter's variance, the NEES there "
+      "χ²(d) for the d directions kept (chosen from the covariances alone, never from the error); pooled as "
+      "Σ NEES / Σ d against χ²(Σ d) / Σ d. The directions dropped are counted by the error-state component that "
+      "dominates each (in units of the filter's σ).\n\n"
+      "| block | dof | epochs | directions kept (mean of dof) | NEES per direction | 95 % band | epochs inside "
+      "their χ²(d) band | directions dropped |\n|---|---|---|---|---|---|---|---|\n",
+      n.matched, 100 * n.min_fraction);
+  for (const SubspaceNees& s : n.subspace) {
+    std::string dropped;
+    for (const auto& [name, count] : s.dropped) dropped += fmt::format("{}{} {}", dropped.empty() ? "" : ", ", name, count);
+    if (dropped.empty()) dropped = "none";
+    if (s.epochs == 0) {
+      md += fmt::format("| {} | {} | 0 | – | – | – | – | {} |\n", s.name, s.dof, dropped);
+      continue;
+    }
+    md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | [{:.2f}, {:.2f}] | {:.0f} % | {} |\n", s.name, s.dof,
+                      s.epochs, static_cast<double>(s.dof_kept) / s.epochs, s.per_dof, s.per_dof_lo, s.per_dof_hi,
+                      100 * s.inside, dropped);
+  }
+  return md + "\n";
+}
+
 // The filter against the smoothers: the difference table and the NEES table (empty without a smoother).
 std::string filter_markdown(const RunComparison& r) {
   std::string md;
@@ -202,6 +230,7 @@ std::string filter_markdown(const RunComparison& r) {
                         b.dof, b.used, b.mean, b.mean_lo, b.mean_hi, 100 * b.inside, b.lo, b.hi);
     }
     md += "\n";
+    md += subspace_markdown(n);
   } else if (!r.differences.empty() && !n.note.empty()) {
     md += "filter NEES against the batch: not computed (" + n.note + ").\n\n";
   }
@@ -330,7 +359,7 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
         const auto d = std::find_if(r.differences.begin(), r.differences.end(),
                                     [](const FilterDifference& x) { return x.smoother == "batch.tum"; });
         md += d == r.differences.end() ? " – |" : fmt::format(" {:.4f} |", d->pos_rmse);
-        md += r.nees.available
+        md += r.nees.available && r.nees.blocks[0].used > 0
                   ? fmt::format(" {:.2f} ({:.0f} %) |", r.nees.blocks[0].mean, 100 * r.nees.blocks[0].inside)
                   : std::string(" – |");
       }

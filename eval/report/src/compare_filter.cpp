@@ -49,15 +49,69 @@ FilterDifference difference(const std::vector<StampedPose>& filter, const std::f
   return d;
 }
 
-// The smallest eigenvalue of P_f^-½ C P_f^-½ (C's share of the filter's variance in its weakest direction).
-double min_share(const Eigen::MatrixXd& Pf, const Eigen::MatrixXd& C) {
+// e and C seen from the filter: z = L⁻¹e with P_f = LLᵀ, decomposed along the eigenvectors v_k of W = L⁻¹ C L⁻ᵀ
+// (ascending shares λ_k: C's part of the filter's variance in that direction), and each direction L·v_k in the
+// state's coordinates scaled by the filter's σ per component (to name the component that dominates it).
+struct Whitened {
+  bool ok = false;  ///< P_f positive definite
+  Eigen::VectorXd share, comp;
+  Eigen::MatrixXd dir;
+};
+Whitened whiten(const Eigen::MatrixXd& Pf, const Eigen::MatrixXd& C, const Eigen::VectorXd& e) {
+  Whitened w;
   const Eigen::LLT<Eigen::MatrixXd> L(Pf);
-  if (L.info() != Eigen::Success) return -1;
+  if (L.info() != Eigen::Success) return w;
   const Eigen::MatrixXd Li = L.matrixL().solve(Eigen::MatrixXd::Identity(Pf.rows(), Pf.cols()));
   const Eigen::MatrixXd W = Li * C * Li.transpose();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (W + W.transpose()), Eigen::EigenvaluesOnly)
-      .eigenvalues()[0];
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (W + W.transpose()));
+  w.ok = true;
+  w.share = es.eigenvalues();
+  w.comp = es.eigenvectors().transpose() * (Li * e);
+  w.dir = Pf.diagonal().cwiseSqrt().cwiseInverse().asDiagonal() * (Eigen::MatrixXd(L.matrixL()) * es.eigenvectors());
+  return w;
 }
+
+const char* const kComponentNames[15] = {"dp_x",    "dp_y",    "dp_z",    "dv_x",    "dv_y",
+                                         "dv_z",    "dtheta_x", "dtheta_y", "dtheta_z", "dbg_x",
+                                         "dbg_y",   "dbg_z",   "dba_x",   "dba_y",   "dba_z"};
+
+// Accumulates one block's informed-subspace NEES over the epochs.
+struct SubspaceSum {
+  double nees = 0;
+  int epochs = 0, dof = 0, inside = 0;
+  std::vector<int> dropped = std::vector<int>(15, 0);  // by state component
+  void add(const Whitened& w, const std::vector<int>& idx, double min_fraction) {
+    double sum = 0;
+    int d = 0;
+    for (int k = 0; k < w.share.size(); ++k) {
+      if (w.share[k] >= min_fraction) {
+        sum += w.comp[k] * w.comp[k] / w.share[k], ++d;
+        continue;
+      }
+      Eigen::Index top = 0;
+      w.dir.col(k).cwiseAbs().maxCoeff(&top);
+      ++dropped[idx[top]];
+    }
+    if (d == 0) return;
+    nees += sum, dof += d, ++epochs;
+    inside += chi2_band_of_mean(d).contains(sum);
+  }
+  SubspaceNees result(const std::string& name, int block_dof) const {
+    SubspaceNees s;
+    s.name = name;
+    s.dof = block_dof;
+    s.epochs = epochs;
+    s.dof_kept = dof;
+    if (dof > 0) {
+      const Chi2Band band = chi2_band_of_mean(1, dof);  // χ²(Σd) / Σd
+      s.per_dof = nees / dof, s.per_dof_lo = band.lo, s.per_dof_hi = band.hi;
+      s.inside = static_cast<double>(inside) / epochs;
+    }
+    for (int i = 0; i < 15; ++i)
+      if (dropped[i] > 0) s.dropped.emplace_back(kComponentNames[i], dropped[i]);
+    return s;
+  }
+};
 
 }  // namespace
 
@@ -95,12 +149,15 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
                                    {"full state (15)", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14}}};
   std::vector<std::vector<double>> values(specs.size());
   std::vector<int> left_out(specs.size(), 0);
+  std::vector<SubspaceSum> subspace(specs.size());
   for (const auto& [i, j] : pairs) {
     const Vec15 e = filter[i].x.boxminus(batch[j].x);
     const Mat15 C = filter[i].P - batch[j].P;
     for (size_t s = 0; s < specs.size(); ++s) {
       const std::vector<int>& idx = specs[s].idx;
-      if (min_share(filter[i].P(idx, idx), C(idx, idx)) < min_fraction) {
+      const Whitened w = whiten(filter[i].P(idx, idx), C(idx, idx), e(idx));
+      if (w.ok) subspace[s].add(w, idx, min_fraction);
+      if (!w.ok || w.share[0] < min_fraction) {
         ++left_out[s];
         continue;
       }
@@ -109,6 +166,8 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
     }
   }
   r.used = static_cast<int>(values[0].size());
+  for (size_t s = 0; s < specs.size(); ++s)
+    r.subspace.push_back(subspace[s].result(specs[s].name, static_cast<int>(specs[s].idx.size())));
   if (r.matched == 0) {
     r.note = "no filter epoch has a batch keyframe at its stamp";
     return r;
@@ -118,7 +177,7 @@ FilterNees filter_nees_against_batch(const std::filesystem::path& run, std::int6
                          "filter's variance in some direction there (the later data hardly moved the estimate, e.g. "
                          "the last epoch)",
                          left_out[0], r.matched, 100 * min_fraction);
-  if (r.used == 0) return r;
+  if (r.used == 0 && r.subspace[0].epochs == 0) return r;
   r.available = true;
   for (size_t s = 0; s < specs.size(); ++s)
     r.blocks.push_back(nees_block(specs[s].name, static_cast<int>(specs[s].idx.size()), values[s]));

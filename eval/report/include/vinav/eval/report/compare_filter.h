@@ -9,7 +9,8 @@
 // hardly moved the estimate, C is near zero and only linearisation differences (not in C) remain — the last epoch,
 // where x_f = x_s in theory: epochs whose C has, in some direction, less than min_fraction of the filter's variance
 // (the smallest eigenvalue of P_f^-½ C P_f^-½ over the block's states) are left out of that block and counted. The mean's band assumes independent epochs
-// (they are not: consecutive corrections are correlated), the per-epoch band does not.
+// (they are not: consecutive corrections are correlated), the per-epoch band does not. The informed-subspace NEES
+// (SubspaceNees) keeps every epoch, each restricted to the directions that C informs.
 #pragma once
 
 #include <Eigen/Core>
@@ -42,12 +43,31 @@ struct NeesBlock {
 /// The block of NEES values (one per epoch) of dimension dof: mean, bands, share inside the per-epoch band.
 NeesBlock nees_block(const std::string& name, int dof, const std::vector<double>& values);
 
+/// The NEES of one block restricted at each epoch to its informed subspace: the eigenvectors of W = P_f^-½ C P_f^-½
+/// (C = P_f − P_s) whose eigenvalue, C's share of the filter's variance in that direction, is at least min_fraction.
+/// With z = P_f^-½ e ~ N(0, W) its components along W's eigenvectors are independent with variances λ_k, so the sum of
+/// c_k² / λ_k over the kept ones is χ²(d) for d kept directions: the choice reads the covariances only, never e. The
+/// epochs are pooled as Σ NEES / Σ d against χ²(Σ d) / Σ d (independent epochs assumed, as for the mean).
+struct SubspaceNees {
+  std::string name;
+  int dof = 0;                 ///< the block's dimension
+  int epochs = 0;              ///< epochs with at least one direction kept
+  int dof_kept = 0;            ///< Σ d over those epochs
+  double per_dof = 0;          ///< Σ NEES / Σ d
+  double per_dof_lo = 0, per_dof_hi = 0;  ///< 95 % band of that for Σ d independent unit χ²
+  double inside = 0;           ///< share of the epochs whose NEES lies in its own χ²(d) 95 % band
+  /// Directions dropped, counted by the error-state component that dominates each (in units of the filter's σ),
+  /// e.g. {"dtheta_z", 40}; in the order of the state.
+  std::vector<std::pair<std::string, int>> dropped;
+};
+
 struct FilterNees {
   bool available = false;
   std::string note;            ///< why not available, or what was left out
   int matched = 0, used = 0;   ///< epochs in both tables; those with a well-conditioned C for the pose
   double min_fraction = 0.01;
   std::vector<NeesBlock> blocks;            ///< pose 6-D, position 3-D, attitude 3-D, full 15-D
+  std::vector<SubspaceNees> subspace;       ///< the same blocks over every epoch, each in its informed subspace
   std::vector<Eigen::Vector2d> pose_series;  ///< (t − t0 in s, pose NEES) per epoch used
   /// The batch table used: batch_filter_data_covariance.csv (the batch over the filter's own data, as P_f − P_s
   /// assumes) when the folder has it, else batch_covariance.csv.

@@ -70,16 +70,17 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--align", o->align, "ATE alignment: se3 (TUM protocol) | sim3 | posyaw | none")
       ->capture_default_str();
   cmd->add_option("--nees-gauge", o->nees_gauge,
-                  "how the reference enters the estimators' world for their NEES against it: start (yaw and position "
-                  "of each estimator's first row, 4-DOF: the world of a visual-odometry run), none (pose fixes "
-                  "already in the world), auto (start for visual odometry, else none, from summary.json)")
+                  "how the reference enters the estimators' world for their NEES against it: start (the yaw and "
+                  "position of the run's start, the first row of filter_covariance.csv; 4-DOF, the tilt stays an "
+                  "error: the world of a visual-odometry run), none (pose fixes already in the world), auto (start "
+                  "for visual odometry, else none, from summary.json)")
       ->capture_default_str();
   cmd->add_option("--delta", o->delta_s, "RPE delta in seconds")->capture_default_str();
   cmd->add_option("--max-dt", o->max_dt, "association window (s)")->capture_default_str();
   cmd->add_option("--out", o->out, "the Markdown report")->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots,
-                "no PNGs (otherwise <out stem>_<run number>_trajectories.png, _error.png, _filter_vs_batch.png "
-                "beside --out)");
+                "no PNGs (otherwise <out stem>_<run number>_trajectories.png, _error.png, _filter_vs_batch.png, "
+                "_nees_truth.png beside --out)");
   cmd->add_flag("--quiet", o->quiet, "no notes on stderr");
 }
 

@@ -103,6 +103,7 @@ if(VINAV_BUILD_SLOW_CHECKS)
   vinav_check_program(accuracy graph_sim_accuracy vinav_graph vinav_sim)
   vinav_check_program(accuracy compare_nees_accuracy vinav_report)
   vinav_check_program(accuracy filter_batch_nees_accuracy vinav_report vinav_sim)
+  vinav_check_program(accuracy fusion_start_accuracy vinav_graph vinav_sim)
   vinav_check_program(accuracy graph_vo_accuracy vinav_report)
   # Benchmarks, each against its reference in the same process (make bench).
   vinav_check_program(bench backend_bench vinav_estimation)

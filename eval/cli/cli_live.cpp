@@ -82,6 +82,7 @@ void run_live_command(const LiveCliOptions& a) {
   ro.calibration = p.calibration;
   ro.pipeline.frame_queue = static_cast<std::size_t>(a.queue);
   ro.pipeline.max_lag_s = a.max_lag_s;
+  ro.pipeline.batch_start_span_s = config.init_span_s;
   ro.out = a.out;
   ro.record = a.record;
   ro.max_frames = a.max_frames;

@@ -51,8 +51,14 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
                  "Huber threshold of the graph smoothers' pose factors as a probability p (sqrt(chi2(6, p)) sigma; 0: "
                  "no robust loss); default: the filter's (none with --no-robust, else filter.robust.huber_probability)")
       ->check(CLI::Range(0.0, 0.999999));
-  run.add_option("--init", o.init, "initial state: auto | static (coarse alignment) | first-fix")
-      ->check(CLI::IsMember({"auto", "static", "first-fix"}))
+  run.add_option("--init", o.init,
+                 "initial state: auto | static (coarse alignment) | first-fix | level (the IMU's start alone) | batch "
+                 "(visual odometry moving at the start: the first --init-span s solved as a Ceres batch, the filter "
+                 "started from its last state; auto does this for the relative coupling when the IMU log has no static start)")
+      ->check(CLI::IsMember({"auto", "static", "first-fix", "level", "batch"}))
+      ->capture_default_str();
+  run.add_option("--init-span", o.init_span_s, "span of the batch start (s from the start)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   run.add_option("--init-state", o.init_state,
                  "state CSV (t,p,q_wxyz,v,bg,ba; e.g. EuRoC state_20hz.csv) to take the initial v and biases from")
@@ -67,6 +73,7 @@ void apply_fusion_flags(const CLI::App& run, const FusionFlags& o, RunConfig& c)
   c.pose_sigma_m = o.pose_sigma_m;
   c.pose_sigma_deg = o.pose_sigma_deg;
   parse_fusion_init(o.init, &c.init);
+  c.init_span_s = o.init_span_s;
   FusionOptions& f = c.pipeline.fusion;
   if (given("--gyro-noise-scale")) f.filter.gyro_noise_scale = o.gyro_noise_scale;
   if (given("--accel-noise-scale")) f.filter.accel_noise_scale = o.accel_noise_scale;

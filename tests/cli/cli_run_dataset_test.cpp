@@ -22,6 +22,12 @@ using test::temp_path;
 using test::vinav;
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
 
+// The measurements the batch start solved before the filter began (0 without one).
+int measurements_in_batch_start(const nlohmann::json& s) {
+  const nlohmann::json& b = s["fusion"]["batch_start"];
+  return b.is_null() ? 0 : b["measurements_used"].get<int>();
+}
+
 /// One small simulated world for the whole suite (4 s of the paper's line at 2 Hz: 9 frames, 100 Hz IMU).
 class RunOnSimWorld : public ::testing::Test {
  protected:
@@ -71,10 +77,13 @@ TEST_F(RunOnSimWorld, ReadsTheDataSetsFilesAndSaysWhichOnStderr) {
   std::ofstream(effective) << s["config"]["pipeline"].get<std::string>();
   EXPECT_EQ(load_pipeline(effective).calibration.T_b_c.p, load_calibration(world() / "calibration.yaml").T_b_c.p);
   // Every frame reaches the filter: the default coupling is relative for VO, so each frame after the first is one
-  // epoch (a motion from its predecessor); the first frame is only the reference of the second.
+  // epoch (a motion from its predecessor) or a motion of the batch start (the world moves from its first frame on);
+  // the first frame is only the reference of the second.
   const auto& counts = s["fusion"]["counts"];
   EXPECT_EQ(s["fusion"]["coupling"], "relative");
-  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 9 - 1) << counts.dump();
+  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>() + measurements_in_batch_start(s),
+            9 - 1)
+      << counts.dump();
   EXPECT_TRUE(s["fusion"]["metrics"].contains("ate")) << s["fusion"].dump();
   EXPECT_TRUE(fs::exists(out / "fused.tum"));
   fs::remove_all(out);
@@ -131,7 +140,9 @@ TEST_F(RunOnSimWorld, DroppedFramesAreAVisualOutage) {
   EXPECT_EQ(s["config"]["run"]["drop_frames_s"].size(), 2u);
   EXPECT_TRUE(fs::file_size(out / "trajectory.png") > 10000);  // truth, VO, fused, outages (looked at by eye)
   const auto& counts = s["fusion"]["counts"];
-  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>(), 6 - 1) << counts.dump();
+  EXPECT_EQ(counts["epochs"].get<int>() + counts["skipped_measurements"].get<int>() + measurements_in_batch_start(s),
+            6 - 1)
+      << counts.dump();
   EXPECT_NE(vinav("run --dataset " + world().string() + " --drop-frames 3:1 --out " + out.string()).err.find("3:1"),
             std::string::npos);
   fs::remove_all(out);

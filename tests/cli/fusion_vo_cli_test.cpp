@@ -64,14 +64,39 @@ TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
   const double nis = s["fusion"]["nis_mean"].get<double>();
   std::cout << coupling << ": VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
   EXPECT_LE(fused, vo) << coupling << ": fused ATE " << fused << " m, VO " << vo << " m";
-  // 6-D epochs, ~40 of them; measured 3.2 (VO 1.02 cm, fused 0.73 cm): within a factor of 2 of 6.
-  EXPECT_GT(nis, 2.5) << coupling;
+  // 6-D epochs after the batch start (3 of them over the last second; 10 from the levelled guess): measured 2.21 (VO
+  // 1.02 cm, fused 0.62 cm; from the levelled guess 3.23 and 0.73 cm). The VO's relative covariances are pessimistic
+  // for 0.33 s motions on this world (NIS 2-3.4 in every start mode and for 4-8 s worlds): a wide band.
+  EXPECT_GT(nis, 1.5) << coupling;
   EXPECT_LT(nis, 12.0) << coupling;
   EXPECT_EQ(s["fusion"]["counts"]["rejected"].get<int>(), 0) << coupling;
   EXPECT_EQ(s["fusion"]["coupling"], "relative");
   EXPECT_EQ(s["fusion"]["coupling_configured"], "auto");
   EXPECT_EQ(s["fusion"]["coupling_reason"], "auto: relative for visual odometry");
   EXPECT_NE(r.err.find("coupling relative (auto: relative for visual odometry)"), std::string::npos) << r.err;
+  // The simulated body moves from its first frame: the filter starts from the batch start over the first 3 s.
+  EXPECT_NE(s["fusion"]["init"].get<std::string>().find("then batch start: "), std::string::npos) << s["fusion"]["init"];
+  EXPECT_GE(s["fusion"]["batch_start"]["motions"].get<int>(), 2) << s["fusion"]["batch_start"];
+  EXPECT_EQ(s["config"]["run"]["init_span_s"].get<double>(), 3.0);
+}
+
+TEST_F(FusionCli, InitLevelKeepsTheGuessAndInitBatchIsForVisualOdometry) {
+  const fs::path out = FusionCli::world().parent_path() / "run_level";
+  const std::string common = " --config " + (FusionCli::world().parent_path() / "pipeline.yaml").string() +
+                             " --imu " + (FusionCli::world() / "imu.csv").string() + " --out " + out.string();
+  const auto level = test::run_vinav("run --dataset " + FusionCli::world().string() + " --init level" + common,
+                                     "fusion_cli");
+  ASSERT_EQ(level.status, 0) << level.err;
+  const nlohmann::json s = nlohmann::json::parse(test::slurp(out / "summary.json"));
+  EXPECT_TRUE(s["fusion"]["batch_start"].is_null());
+  EXPECT_EQ(s["fusion"]["init"], "level-from-mean-accel, start pose fixed (gauge)");
+  // Fixes start from the first fix: asking for the batch start there is refused, naming the flag.
+  const auto fixes = test::run_vinav("run --poses " + (FusionCli::world() / "groundtruth_body.tum").string() +
+                                         " --init batch" + common,
+                                     "fusion_cli");
+  EXPECT_NE(fixes.status, 0);
+  EXPECT_NE(fixes.err.find("batch start is for visual odometry"), std::string::npos) << fixes.err;
+  fs::remove_all(out);
 }
 
 }  // namespace

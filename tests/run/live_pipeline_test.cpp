@@ -90,6 +90,8 @@ void expect_online_equals_offline(CouplingOptions::Mode mode) {
   rc.pipeline.fusion = fusion_options(mode);
   rc.pipeline.calibration.T_b_c = sim::default_T_b_c();
   rc.has_calibration = true;
+  // The world is 2.4 s long: a batch start over 1 s (both sides alike) leaves the filter time to publish poses.
+  rc.init_span_s = 1.0;
   sync_run_config(rc);
   const VoRunResult offline_vo = run_visual_odometry(rc);
   const fs::path out = sim_world() / (std::string("offline_run_") + to_string(mode));
@@ -106,6 +108,7 @@ void expect_online_equals_offline(CouplingOptions::Mode mode) {
   o.fuse = true;
   o.fusion = fusion_options(mode);
   o.max_lag_s = 1000;
+  o.batch_start_span_s = rc.init_span_s;
   std::mutex m;
   std::vector<VoFrameResult> vo;
   std::vector<StampedPose> fused, published;
@@ -139,9 +142,15 @@ void expect_online_equals_offline(CouplingOptions::Mode mode) {
     worst = std::max(worst, (fused[i].p - offline_fused.poses[i].p).norm());
   }
   EXPECT_LT(worst, 2e-9) << "init " << live.init_used();
+  // A moving start: with the relative coupling both sides begin with the batch start, the absolute one does not.
+  EXPECT_EQ(live.init_used().find("batch start:") != std::string::npos, relative) << live.init_used();
   // The published pose runs at the IMU rate, ahead of the lagged filter (a prediction: it differs from the final
-  // trajectory where later updates corrected it).
-  EXPECT_GT(published.size(), 0.5 * l.imu.size());
+  // trajectory where later updates corrected it), from the filter's start on: after the batch start's span with
+  // the relative coupling.
+  const Timestamp t_start =
+      l.imu.front().t + (relative ? static_cast<Timestamp>((rc.init_span_s + 0.5) * 1e9) : Timestamp{0});
+  const auto after_start = std::count_if(l.imu.begin(), l.imu.end(), [&](const ImuSample& s) { return s.t > t_start; });
+  EXPECT_GT(published.size(), 0.5 * static_cast<double>(after_start));
   for (size_t i = 1; i < published.size(); ++i) ASSERT_GT(published[i].t, published[i - 1].t);
 }
 

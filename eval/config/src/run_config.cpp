@@ -38,13 +38,15 @@ const char* to_string(FusionInit init) {
   switch (init) {
     case FusionInit::Static: return "static";
     case FusionInit::FirstFix: return "first-fix";
+    case FusionInit::Level: return "level";
+    case FusionInit::Batch: return "batch";
     case FusionInit::Auto: break;
   }
   return "auto";
 }
 
 bool parse_fusion_init(const std::string& text, FusionInit* init) {
-  for (FusionInit i : {FusionInit::Auto, FusionInit::Static, FusionInit::FirstFix})
+  for (FusionInit i : {FusionInit::Auto, FusionInit::Static, FusionInit::FirstFix, FusionInit::Level, FusionInit::Batch})
     if (text == to_string(i)) {
       *init = i;
       return true;
@@ -79,6 +81,9 @@ bool RunConfig::IsValid(std::string* error) const {
       .integer("max_frames", max_frames, 0)
       .number("pose_sigma_m", pose_sigma_m, Bounds::positive())
       .number("pose_sigma_deg", pose_sigma_deg, Bounds::positive())
+      .number("init_span_s", init_span_s, Bounds::positive())
+      .rule("init", init != FusionInit::Batch || !dataset.empty(),
+            "the batch start is for visual odometry (fixes start from the first fix)")
       .rule("drop_frames", windows_ok, "each window needs 0 <= t0 <= t1")
       .member("", graph)
       .rule("poses", poses.empty() || !imu.empty(), "pose fixes are fused with an IMU log: no imu given")

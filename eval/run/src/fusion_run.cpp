@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "vinav/eval/config/config.h"
+#include "vinav/estimation/graph/batch_start.h"
 #include "vinav/eval/run/graph_run.h"
 #include "vinav/eval/run/state_covariance_csv.h"
 #include "vinav/estimation/fusion.h"
@@ -112,7 +113,9 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   double sigma_p = 0.01, sigma_v = 0.3, sigma_att = 2.0 * M_PI / 180.0;
   size_t first_meas = 0;
   if (cfg.init == FusionInit::Static && !align.ok) throw std::runtime_error("--init static: " + align.reason);
-  if (fixes && cfg.init != FusionInit::Static) {
+  if (cfg.init == FusionInit::Batch && fixes)
+    throw std::runtime_error("--init batch: the batch start is for visual odometry (fixes start from the first fix)");
+  if (fixes && cfg.init != FusionInit::Static && cfg.init != FusionInit::Level) {
     // The first fix gives the pose; velocity from the first two fixes; gyro bias from a static window if any.
     const PoseMeasurement& f0 = measurements.front();
     x0.t = f0.t_cur + td_ns;
@@ -148,6 +151,30 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     init_used += ", start pose fixed (gauge)";
   }
   std::vector<PoseMeasurement> to_apply(measurements.begin() + static_cast<long>(first_meas), measurements.end());
+  // A body moving at the start (no static window, no reference start) with the relative coupling: the first seconds
+  // solved as a batch, the filter started from its last state and marginal (estimation/graph/batch_start.h says
+  // why). Not by default for the absolute coupling: measured worse there at 30 Hz (README "The batch start").
+  BatchStart batch;
+  std::vector<Timestamp> batch_frames;  // camera stamps of the frames the batch start solved, before the filter's
+  const bool moving_vo_start = !fixes && !align.ok && cfg.init_state.empty();
+  if (cfg.init == FusionInit::Batch ||
+      (cfg.init == FusionInit::Auto && moving_vo_start && fo.coupling.mode == CouplingOptions::Mode::Relative)) {
+    BatchStartOptions bo;
+    bo.span_s = cfg.init_span_s;
+    batch = batch_start(log.samples, to_apply, fo, x0, P0, bo);
+    if (batch.ok) {
+      for (size_t i = 0; i < batch.first_measurement; ++i)
+        if (batch_frames.empty() || batch_frames.back() != to_apply[i].t_cur) batch_frames.push_back(to_apply[i].t_cur);
+      x0 = batch.x0;
+      P0 = batch.P0;
+      to_apply.erase(to_apply.begin(), to_apply.begin() + static_cast<long>(batch.first_measurement));
+      init_used += ", then " + batch.message;
+    } else if (cfg.init == FusionInit::Batch) {
+      throw std::runtime_error("--init batch: " + batch.message);
+    } else {
+      init_used += " (" + batch.message + ": the filter starts from the levelled guess)";
+    }
+  }
   say(fmt::format("fusion: {} IMU samples, {} {} , init {}, fading {}, coupling {} ({})", log.samples.size(),
                   to_apply.size(), fixes ? "fixes" : "visual measurements", init_used,
                   to_string(fo.filter.fading.mode), to_string(fo.coupling.mode), coupling_why));
@@ -162,6 +189,23 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   if (!filter_csv) throw InputError(out_dir / "filter.csv", 0, "cannot create the file");
   filter_csv << filter_csv_header() << std::flush;
   FusionRunSummary sum;
+  int batch_frames_written = 0;
+  if (batch.ok) {
+    // The batch's states before the filter's start: its body trajectory and the frames inside the span.
+    if (fo.record_imu_rate)
+      for (const StampedPose& p : batch.body)
+        if (p.t < x0.t) fused.append(p);
+    // A frame whose stamp the batch has a keyframe at (within 1 ms: the start sits 1 ns before the first frame).
+    for (const Timestamp t_cam : batch_frames)
+      for (const NavState& k : batch.keyframes)
+        if (std::llabs(k.t - (t_cam + td_ns)) <= 1'000'000 && k.t < x0.t) {
+          const Pose T_w_c = k.pose() * fo.coupling.T_b_c;
+          sum.fused_frames.push_back(StampedPose{t_cam, T_w_c.q, T_w_c.p});
+          fused_frames.append(sum.fused_frames.back());
+          ++batch_frames_written;
+          break;
+        }
+  }
   double nis_sum = 0, lambda_sum = 0;
   int nis_n = 0;
   const Timestamp t_begin = x0.t, t_end = log.samples.back().t;
@@ -235,6 +279,13 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
       {"imu_bytes", std::filesystem::file_size(cfg.imu)},
       {"measurements", fixes ? poses_path : std::string("visual odometry")},
       {"init", init_used},
+      {"batch_start",
+       batch.ok ? nlohmann::json{{"motions", batch.motions},
+                                 {"measurements_used", batch.first_measurement},
+                                 {"until_s", format_ns_as_seconds(x0.t)},
+                                 {"iterations", batch.iterations},
+                                 {"frames_written", batch_frames_written}}
+                : nlohmann::json(nullptr)},
       {"fading", to_string(fo.filter.fading.mode)},
       {"coupling", to_string(fo.coupling.mode)},
       {"coupling_configured", to_string(configured_coupling)},

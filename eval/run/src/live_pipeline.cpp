@@ -13,6 +13,7 @@
 
 #include "vinav/estimation/coupling.h"
 #include "vinav/estimation/filter.h"
+#include "vinav/estimation/graph/batch_start.h"
 #include "vinav/sensors/field_check.h"
 #include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/time.h"
@@ -26,7 +27,8 @@ bool LivePipelineOptions::IsValid(std::string* error) const {
       .member("features", features)
       .member("vo", vo)
       .integer("frame_queue", static_cast<long long>(frame_queue), 1)
-      .number("max_lag_s", max_lag_s, Bounds::positive());
+      .number("max_lag_s", max_lag_s, Bounds::positive())
+      .number("batch_start_span_s", batch_start_span_s, Bounds::non_negative());
   if (fuse) check.member("fusion", fusion).member("alignment", alignment);
   return check.ok();
 }
@@ -208,7 +210,8 @@ struct LivePipeline::Impl {
 
   /// Starts the filter as the offline run does (eval/run fusion_run.cpp, VO input): static coarse alignment when
   /// the log begins with a static window, else level from the mean specific force of the first 0.5 s, starting
-  /// just before the first visual measurement.
+  /// just before the first visual measurement; with the relative coupling then the batch start over the first
+  /// batch_start_span_s of measurements.
   void try_start() {
     if (init_buffer.size() < 2) return;
     const bool have_meas = !ready.empty() && coupling.imu_stamp(ready.front()) <= last_imu;
@@ -229,8 +232,30 @@ struct LivePipeline::Impl {
     const ImuStart start = start_from_imu(
         init_buffer, align,
         ready.empty() ? std::nullopt : std::optional<Timestamp>(coupling.imu_stamp(ready.front())));
-    const NavState& x0 = start.x0;
-    init_kind = start.kind;
+    NavState x0 = start.x0;
+    Mat15 P0 = initial_covariance(start.sigma_p, start.sigma_v, start.sigma_att, o.fusion.filter.imu);
+    const bool relative = o.fusion.coupling.mode == CouplingOptions::Mode::Relative;
+    if (relative) fix_start_gauge(x0.q, &P0);  // as run_fusion
+    std::string kind = start.kind + (relative ? ", start pose fixed (gauge)" : "");
+    BatchStart batch;
+    if (!align.ok && relative && o.batch_start_span_s > 0) {
+      // As run_fusion: the batch needs every measurement of its span and the IMU over it; wait for them.
+      const Timestamp span_end = x0.t + static_cast<Timestamp>(std::llround(o.batch_start_span_s * 1e9));
+      if (!drain_all && (gate() <= span_end || last_imu < span_end)) return;
+      BatchStartOptions bo;
+      bo.span_s = o.batch_start_span_s;
+      batch = batch_start(init_buffer, std::vector<PoseMeasurement>(ready.begin(), ready.end()), o.fusion, x0, P0, bo);
+      if (batch.ok) {
+        x0 = batch.x0;
+        P0 = batch.P0;
+        for (std::size_t i = 0; i < batch.first_measurement; ++i) ready.pop_front();
+        counts.measurements_in_batch_start += batch.first_measurement;
+        kind += ", then " + batch.message;
+      } else {
+        kind += " (" + batch.message + ": the filter starts from the levelled guess)";
+      }
+    }
+    init_kind = kind;
     // The first sample at or after x0.t (interpolated when x0.t falls between samples), as run_loose_fusion.
     while (!pending.empty() && pending.front().t < x0.t) pending.pop_front();
     ImuSample first = pending.front();
@@ -240,8 +265,6 @@ struct LivePipeline::Impl {
       pending.pop_front();
     }
     lagged.emplace(o.fusion.filter);
-    Mat15 P0 = initial_covariance(start.sigma_p, start.sigma_v, start.sigma_att, o.fusion.filter.imu);
-    if (o.fusion.coupling.mode == CouplingOptions::Mode::Relative) fix_start_gauge(x0.q, &P0);  // as run_fusion
     lagged->initialize(x0, P0, first);
     started = true;
     init_buffer.clear();
@@ -252,7 +275,11 @@ struct LivePipeline::Impl {
       ready.pop_front();
       ++counts.measurements_before_start;
     }
-    if (cb.on_fused) cb.on_fused(StampedPose{x0.t, x0.q, x0.p});
+    if (cb.on_fused) {
+      for (const StampedPose& p : batch.body)  // the batch's trajectory before the filter's start, as fused.tum
+        if (p.t < x0.t) cb.on_fused(p);
+      cb.on_fused(StampedPose{x0.t, x0.q, x0.p});
+    }
   }
 
   /// Moves the lagged filter over every IMU sample no pending visual measurement can still precede, applying the

@@ -134,7 +134,7 @@ nlohmann::json run_config_json(const RunConfig& c) {
             {"drop_frames_s", windows},
             {"pose_sigma_m", c.pose_sigma_m},
             {"pose_sigma_deg", c.pose_sigma_deg},
-            {"init", to_string(c.init)}}}};
+            {"init", to_string(c.init)}, {"init_span_s", c.init_span_s}}}};
 }
 
 nlohmann::json vo_summary_json(const VoRunResult& run, const RunConfig& c) {

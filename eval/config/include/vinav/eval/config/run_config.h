@@ -29,8 +29,13 @@ struct TimeWindow {
   bool contains(double t_s) const { return t_s >= t0_s && t_s <= t1_s; }
 };
 
-/// How the filter's initial state is found (`--init`).
-enum class FusionInit { Auto, Static, FirstFix };
+/// How the filter's initial state is found (`--init`). Auto: fixes start from the first fix; visual odometry from a
+/// static window when the IMU log begins with one, else (a body moving at the start) with the relative coupling by the
+/// batch start (estimation/graph/batch_start.h), falling back to the levelled guess when the first seconds have too
+/// few motions; with the absolute coupling from the levelled guess.
+/// Level: the IMU's own start (static window, or levelled from the mean specific force), never the batch start.
+/// Batch: the batch start or an error.
+enum class FusionInit { Auto, Static, FirstFix, Level, Batch };
 const char* to_string(FusionInit init);
 bool parse_fusion_init(const std::string& text, FusionInit* init);
 
@@ -79,6 +84,7 @@ struct RunConfig {
   double pose_sigma_m = 0.01;        ///< σ per axis of a --poses fix position (m)
   double pose_sigma_deg = 0.5;       ///< σ per axis of a --poses fix rotation (deg)
   FusionInit init = FusionInit::Auto;
+  double init_span_s = 3.0;          ///< the batch start's span: measurements within it of the start (`--init-span`)
   GraphRunOptions graph;             ///< smoothers beside the filter (none by default)
 
   std::vector<ConfigSource> sources;  ///< where camera, IMU noise, calibration and options came from, in order

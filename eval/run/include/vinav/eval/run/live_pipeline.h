@@ -50,6 +50,10 @@ struct LivePipelineOptions {
   FusionOptions fusion;              ///< filter, coupling (T_b_c, td); zupt, ground_vehicle and smooth are not used live
   AlignmentOptions alignment;        ///< initial attitude and gyro bias from a static start, when there is one
   double max_lag_s = 2.0;            ///< the lagged filter waits at most this long for a visual update
+  /// A body moving at the start with the relative coupling: the filter starts after this many seconds of
+  /// measurements, from the batch start over them (estimation/graph/batch_start.h), as `vinav run` does; 0: from the
+  /// levelled guess at once (`vinav run --init level`).
+  double batch_start_span_s = 3.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -69,6 +73,7 @@ struct LiveCounts {
   std::uint64_t frames_in = 0, frames_dropped = 0, frames_processed = 0, frames_failed = 0;
   std::uint64_t imu_in = 0, imu_out_of_order = 0;     ///< samples pushed / rejected (stamp not increasing)
   std::uint64_t epochs = 0, measurements_too_late = 0, measurements_before_start = 0;
+  std::uint64_t measurements_in_batch_start = 0;      ///< solved by the batch start before the filter began
   std::uint64_t forced_advances = 0;                  ///< times the lagged filter stopped waiting (max_lag_s)
 };
 

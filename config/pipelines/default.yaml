@@ -145,6 +145,7 @@ filter:                                       # error-state AFEKF (estimation/fi
     reject_probability: 0.999999999           # gross-outlier threshold chi2(dof, p)
     allow_consecutive_rejections: false       # false: never reject two epochs in a row
     gross_twice_is_mismatch: true             # two gross epochs in a row: apply as is until NIS <= c (model mismatch)
+    no_rejection_after_coast_s: 2.0           # no measurement update for longer (s): a gross epoch is Huber-weighted, not rejected (0: off)
   max_clones: 4                               # stochastic clones kept (relative coupling)
 
 coupling:                                     # loose coupling (estimation/coupling.h)

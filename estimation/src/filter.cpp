@@ -17,6 +17,7 @@ bool RobustOptions::IsValid(std::string* error) const {
       .number("huber_probability", huber_probability, Bounds::open(0.5, 1.0))
       .number("reject_probability", reject_probability, Bounds::open(huber_probability, 1.0),
               "above huber_probability")
+      .number("no_rejection_after_coast_s", no_rejection_after_coast_s, Bounds::non_negative())
       .ok();
 }
 
@@ -161,6 +162,7 @@ void ErrorStateFilter::initialize(const NavState& x0, const Mat15& P0, const Imu
   fading_aux_.reset();
   last_rejected_ = false;
   mismatch_ = false;
+  last_update_t_ = x_.t;
   initialized_ = true;
   if (log_) {
     log_->clear();
@@ -330,9 +332,12 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
       if (rep.nis > c_reject && last_rejected_ && options_.robust.gross_twice_is_mismatch) {
         mismatch_ = true;  // a second gross epoch in a row: the model is wrong, not the measurement
       }
+      const bool after_coast = use_fading && options_.robust.no_rejection_after_coast_s > 0 &&
+                               (x_.t - last_update_t_) * 1e-9 > options_.robust.no_rejection_after_coast_s;
       if (mismatch_) {
         // Applied as is until an epoch is consistent again: down-weighting would starve a too-small P.
-      } else if (rep.nis > c_reject && (options_.robust.allow_consecutive_rejections || !last_rejected_)) {
+      } else if (rep.nis > c_reject && !after_coast &&
+                 (options_.robust.allow_consecutive_rejections || !last_rejected_)) {
         reject = true;
       } else if (rep.nis > c_huber) {
         rep.weight = robust_weight(options_.robust, rep.nis, c_huber);
@@ -353,6 +358,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   }
 
   // 6. Joseph update, injection, reset, check.
+  if (use_fading) last_update_t_ = x_.t;
   const Eigen::VectorXd dx = cov_.joseph_update(m.r, m.H, R, S);
   x_ = x_.boxplus(dx.head<15>());
   for (size_t c = 0; c < clones_.size(); ++c) {

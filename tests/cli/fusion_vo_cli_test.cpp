@@ -65,7 +65,7 @@ TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
   std::cout << coupling << ": VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
   EXPECT_LE(fused, vo) << coupling << ": fused ATE " << fused << " m, VO " << vo << " m";
   // 6-D epochs after the batch start (3 of them over the last second; 10 from the levelled guess): measured 2.21 (VO
-  // 1.02 cm, fused 0.62 cm; from the levelled guess 3.23 and 0.73 cm). The VO's relative covariances are pessimistic
+  // 1.02 cm, fused 0.78 cm; from the levelled guess 3.23 and 0.73 cm). The VO's relative covariances are pessimistic
   // for 0.33 s motions on this world (NIS 2-3.4 in every start mode and for 4-8 s worlds): a wide band.
   EXPECT_GT(nis, 1.5) << coupling;
   EXPECT_LT(nis, 12.0) << coupling;

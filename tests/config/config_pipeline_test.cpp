@@ -62,10 +62,10 @@ TEST(DefaultPipeline, OptionsStructsHaveNotGrownUnnoticed) {
   EXPECT_EQ(sizeof(RansacOptions), 104u) << "RansacOptions changed";
   EXPECT_EQ(sizeof(AbsoluteOrientationOptions), 40u) << "AbsoluteOrientationOptions changed";
   EXPECT_EQ(sizeof(PoseRefinementOptions), 56u) << "PoseRefinementOptions changed";
-  EXPECT_EQ(sizeof(FilterOptions), 280u) << "FilterOptions changed";
+  EXPECT_EQ(sizeof(FilterOptions), 288u) << "FilterOptions changed";
   EXPECT_EQ(sizeof(SinsOptions), 72u) << "SinsOptions changed";
   EXPECT_EQ(sizeof(FadingOptions), 40u) << "FadingOptions changed";
-  EXPECT_EQ(sizeof(RobustOptions), 32u) << "RobustOptions changed";
+  EXPECT_EQ(sizeof(RobustOptions), 40u) << "RobustOptions changed";
   EXPECT_EQ(sizeof(CouplingOptions), 96u) << "CouplingOptions changed";
   EXPECT_EQ(sizeof(FusionOptions), 480u) << "FusionOptions changed";
   EXPECT_EQ(sizeof(AlignmentOptions), 64u) << "AlignmentOptions changed";

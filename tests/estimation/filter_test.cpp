@@ -119,8 +119,8 @@ TEST(Filter, JosephUpdateKeepsPositiveDefinite) {
 // A still, level filter fed position fixes; returns the epoch report of a fix displaced by `offset`.
 struct StillRig {
   explicit StillRig(FilterOptions o) : f(o) { f.initialize(NavState{}, initial_P(), level(0)); }
-  EpochReport fix(const Vec3& offset) {
-    for (int i = 0; i < 20; ++i) f.propagate(level(t += kStep));
+  EpochReport fix(const Vec3& offset, int steps = 20) {
+    for (int i = 0; i < steps; ++i) f.propagate(level(t += kStep));
     Mat6 cov = Mat6::Identity() * 1e-4;
     return f.update(absolute_pose_measurement(f.state(), f.error_dim(), Pose(Quat::Identity(), offset), cov));
   }
@@ -203,6 +203,26 @@ TEST(Filter, RobustRules) {
   const EpochReport applied = off.fix(Vec3(5, 0, 0));
   EXPECT_EQ(applied.outcome, EpochReport::Outcome::Applied);
   EXPECT_EQ(applied.weight, 1.0);
+}
+
+TEST(Filter, AGrossEpochAfterALongCoastIsWeightedNotRejected) {
+  FilterOptions o;  // Huber mode, no_rejection_after_coast_s = 2 by default
+  ASSERT_EQ(o.robust.no_rejection_after_coast_s, 2.0);
+  const int steps_per_s = static_cast<int>(std::llround(1e9 / kStep));
+  StillRig rig(o);
+  for (int i = 0; i < 5; ++i) rig.fix(Vec3::Zero());
+  // 3 s without a measurement (an outage), then a gross epoch: the measurement that bridges it is kept, weighted.
+  const EpochReport bridge = rig.fix(Vec3(5, 0, 0), 3 * steps_per_s);
+  EXPECT_EQ(bridge.outcome, EpochReport::Outcome::HuberWeighted) << "NIS " << bridge.nis;
+  EXPECT_GT(bridge.nis, chi2_quantile(1 - 1e-9, 6));
+  EXPECT_GT(rig.f.state().p.x(), 0.1);
+  // 1 s after it (not a long coast) a gross epoch is rejected as before.
+  EXPECT_EQ(rig.fix(Vec3(-5, 0, 0), steps_per_s).outcome, EpochReport::Outcome::Rejected);
+  // Off (0): rejected after the coast too.
+  o.robust.no_rejection_after_coast_s = 0;
+  StillRig off(o);
+  for (int i = 0; i < 5; ++i) off.fix(Vec3::Zero());
+  EXPECT_EQ(off.fix(Vec3(5, 0, 0), 3 * steps_per_s).outcome, EpochReport::Outcome::Rejected);
 }
 
 TEST(Filter, FadingOffIsThePlainEkf) {

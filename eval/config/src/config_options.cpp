@@ -231,6 +231,8 @@ void visit(V& v, RobustOptions& o) {
           "false: never reject two epochs in a row");
   v.value("gross_twice_is_mismatch", o.gross_twice_is_mismatch,
           "two gross epochs in a row: apply as is until NIS <= c (model mismatch)");
+  v.value("no_rejection_after_coast_s", o.no_rejection_after_coast_s,
+          "no measurement update for longer (s): a gross epoch is Huber-weighted, not rejected (0: off)");
 }
 
 template <typename V>

@@ -46,6 +46,11 @@ struct RobustOptions {
   /// weight 1 until one has NIS ≤ c again (Huber mode; measured on EuRoC: without it, a bias jump with Q/100 made
   /// the robust EKF diverge while the plain EKF did not).
   bool gross_twice_is_mismatch = true;
+  /// A gross epoch is Huber-weighted, not rejected, when the filter has had no measurement update for longer than
+  /// this (s; 0: always the rule above): after a visual outage the prediction has drifted, and the first measurement
+  /// across it (a motion from the last frame before it) is the one that bridges it (measured: the 30 Hz polygon's
+  /// motion across a 5 s outage had NIS 77 and was rejected). Zero-velocity and ground-vehicle updates do not count.
+  double no_rejection_after_coast_s = 2.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -175,6 +180,7 @@ class ErrorStateFilter {
   void log_posterior();
   bool last_rejected_ = false;
   bool mismatch_ = false;  ///< in a run of gross epochs (RobustOptions::gross_twice_is_mismatch)
+  Timestamp last_update_t_ = 0;  ///< the last measurement update applied (RobustOptions::no_rejection_after_coast_s)
   bool initialized_ = false;
 };
 

@@ -2,7 +2,8 @@
 // of the paper's path at 1 Hz: IMU/Kinect (EKF, relative coupling, the default) near the truth at the control
 // points and not worse than Kinect only, there and in ATE. Measured (seed 1, control points 2-9, the ones both
 // have: the relative filter starts at the first visual motion, t = 1 s): Kinect only 2.75 cm, IMU/Kinect EKF
-// relative 1.69 cm; ATE 2.09 / 0.72 cm; the absolute EKF 4.13 cm (README "The paper's experiment, reproduced").
+// relative 0.43 cm (1.69 from the levelled guess, before the batch start); ATE 2.09 / 0.59 cm; the absolute EKF
+// 4.13 cm (README "The paper's experiment, reproduced").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,9 +59,9 @@ TEST(ExperimentPolygon, ImuKinectIsNearTheControlPointsAndNotWorseThanKinectOnly
   std::printf("polygon s1, control points 2-9: mean distance Kinect only %.4f m, IMU/Kinect EKF relative %.4f m "
               "(absolute %.4f m over 1-9); ATE %.4f / %.4f m\n",
               kinect_cp, fused_cp, fused_abs.value("mean_dist_m", 1e9), kinect_ate, fused_ate);
-  EXPECT_LT(fused_cp, 0.03) << "IMU/Kinect farther than 3 cm from the control points (measured 1.69 cm)";
-  EXPECT_LE(fused_cp, kinect_cp) << "IMU/Kinect worse than Kinect only at the control points (measured 1.69 / 2.75)";
-  EXPECT_LE(fused_ate, kinect_ate) << "IMU/Kinect ATE above Kinect only's (measured 0.72 / 2.09 cm)";
+  EXPECT_LT(fused_cp, 0.01) << "IMU/Kinect farther than 1 cm from the control points (measured 0.43 cm)";
+  EXPECT_LE(fused_cp, kinect_cp) << "IMU/Kinect worse than Kinect only at the control points (measured 0.43 / 2.75)";
+  EXPECT_LE(fused_ate, kinect_ate) << "IMU/Kinect ATE above Kinect only's (measured 0.59 / 2.09 cm)";
   EXPECT_LT(kinect_cp, 0.05) << "Kinect only farther than 5 cm (measured 2.75 cm)";
   EXPECT_LT(fused_abs.value("mean_dist_m", 1e9), 0.10) << "IMU/Kinect EKF absolute farther than 10 cm (measured 4.13 cm)";
   EXPECT_FALSE(std::filesystem::exists(tmp.path() / "world")) << "the rendered world is removed after the job";

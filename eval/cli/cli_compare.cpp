@@ -71,7 +71,7 @@ void add_compare_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--nees-gauge", o->nees_gauge,
                   "how the reference enters the estimators' world for their NEES against it: start (the yaw and "
-                  "position of the run's start, the first row of filter_covariance.csv; 4-DOF, the tilt stays an "
+                  "position of the run's start, the first pose of fused.tum; 4-DOF, the tilt stays an "
                   "error: the world of a visual-odometry run), none (pose fixes already in the world), auto (start "
                   "for visual odometry, else none, from summary.json)")
       ->capture_default_str();

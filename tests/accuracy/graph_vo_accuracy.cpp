@@ -5,7 +5,8 @@
 // groundtruth.txt, body-frame ones against the body groundtruth. PIPE: tum_fr1 camera, xsens_mti IMU (its Gauss-Markov
 // biases, τ = 100 s), the world's calibration. One world again with the biases modelled as random walks (τ = 0), the
 // model that made the window drift before the graph took Gauss-Markov biases. The pose NEES of the filter and the batch
-// against the body groundtruth (vinav compare, the 4-DOF start gauge). Prints the tables, asserts their claims.
+// against the body groundtruth (vinav compare, the 4-DOF start gauge), also with `--init level` on ellipse s1 and
+// polygon s1 (the start before the batch start). Prints the tables, asserts their claims.
 //
 // Worlds and runs go under ./graph_vo_worlds (kept between runs; delete it to run everything again).
 #include <gtest/gtest.h>
@@ -212,44 +213,63 @@ TEST(GraphVo, SimulatedWorldsAndFr1) {
       EXPECT_LT(r.batch, r.ekf_frames) << r.name << ": on the real frames the batch is below the EKF (not below VO)";
   ASSERT_EQ(n, 6);
   std::printf("CLAIM simulated loops, Gauss-Markov biases (6 runs): mean ATE EKF %.2f, window newest %.2f, window lag "
-              "%.2f, batch %.2f cm: batch and window lag below half the EKF's\n",
+              "%.2f, batch %.2f cm: batch and window lag below the EKF's\n",
               sim_ekf, sim_newest, sim_lag, sim_batch);
-  EXPECT_LT(sim_batch, 1.5) << "measured 1.13 cm";
-  EXPECT_LT(sim_lag, 1.5) << "measured 1.09 cm";
-  EXPECT_LT(sim_batch, 0.5 * sim_ekf);
-  EXPECT_LT(sim_lag, 0.5 * sim_ekf);
-  // Claims on the NEES against the truth (GM, the simulated loops): the batch over the filter's data is near its band,
-  // the filter over-confident after its moving VO start; ellipse s1 and polygon s1 as the first script measured them.
+  // Measured 1.08 / 1.02 against the EKF's 1.39 cm (with the batch start; 1.13 / 1.09 against 3.26 before it).
+  EXPECT_LT(sim_batch, 1.5) << "measured 1.08 cm";
+  EXPECT_LT(sim_lag, 1.5) << "measured 1.02 cm";
+  EXPECT_LT(sim_batch, sim_ekf);
+  EXPECT_LT(sim_lag, sim_ekf);
+  // The two worlds again with the filter started as before the batch start (`--init level`: levelled, v = 0), the
+  // start the first NEES script measured.
+  std::vector<Row> level;
+  for (const World& w : {worlds[0], worlds[3]}) level.push_back(measure(w, make_inputs(w, root), root / w.name(), "LV",
+                                                                        " --init level"));
+  for (const Row& r : level)
+    std::printf("%-12s %-5s %9.2f %9.2f %12.2f   against the batch: %9.2f (%3d) %9.2f (%3d, %.2f)\n", r.name.c_str(),
+                r.model.c_str(), r.nees_filter, r.nees_batch, r.nees_batch_same, r.fb_pose, r.fb_epochs, r.fb_sub,
+                r.fb_sub_epochs, r.fb_sub_dirs);
+  // Claims on the NEES against the truth (GM, the simulated loops).
   double nees_filter = 0, nees_same = 0;
   for (const Row& r : rows) {
     if (r.model != "GM" || r.name.rfind("fr1", 0) == 0) continue;
     EXPECT_FALSE(std::isnan(r.nees_filter)) << r.name << ": no NEES against the truth";
     nees_filter += r.nees_filter / 6, nees_same += r.nees_batch_same / 6;
-    EXPECT_LT(r.nees_batch_same, r.nees_filter) << r.name;
   }
+  ASSERT_EQ(rows[0].name, "ellipse_s1");
+  ASSERT_EQ(rows[3].name, "polygon_s1");
   std::printf("CLAIM simulated loops (6 runs), pose NEES against the body truth: filter %.2f, batch over the filter's "
               "data %.2f (against 6); ellipse s1 filter %.2f / batch %.2f, polygon s1 %.2f / %.2f\n",
               nees_filter, nees_same, rows[0].nees_filter, rows[0].nees_batch_same, rows[3].nees_filter,
               rows[3].nees_batch_same);
-  EXPECT_LT(nees_same, 9.0);
-  EXPECT_GT(nees_filter, 1.5 * nees_same);
-  ASSERT_EQ(rows[0].name, "ellipse_s1");
-  ASSERT_EQ(rows[3].name, "polygon_s1");
-  EXPECT_NEAR(rows[0].nees_filter, 11.53, 0.1) << "measured 11.53";
-  EXPECT_NEAR(rows[0].nees_batch_same, 7.73, 0.1) << "measured 7.73";
-  EXPECT_NEAR(rows[3].nees_filter, 29.24, 0.2) << "measured 29.24";
-  EXPECT_NEAR(rows[3].nees_batch_same, 4.72, 0.1) << "measured 4.72";
-  // The informed-subspace NEES against the batch uses (nearly) every epoch where the full one uses 5-8, and reads the
-  // filter over-confident as the truth does (per direction well above 1): measured ellipse s1 6.42 (74 epochs),
-  // polygon s1 35.32 (47).
-  for (int i : {0, 3}) {
-    EXPECT_GT(rows[i].fb_sub_epochs, 5 * std::max(1, rows[i].fb_epochs)) << rows[i].name;
-    EXPECT_GT(rows[i].fb_sub, 3.0) << rows[i].name;
+  std::printf("CLAIM with --init level (the start before the batch start) the first script's figures: ellipse s1 filter "
+              "%.2f / batch %.2f, polygon s1 %.2f / %.2f (script 11.53 / 7.73, 29.24 / 4.72); the informed-subspace "
+              "NEES against the batch %.2f / %.2f per direction over %d / %d epochs (the full 6-D check: %d / %d)\n",
+              level[0].nees_filter, level[0].nees_batch_same, level[1].nees_filter, level[1].nees_batch_same,
+              level[0].fb_sub, level[1].fb_sub, level[0].fb_sub_epochs, level[1].fb_sub_epochs, level[0].fb_epochs,
+              level[1].fb_epochs);
+  EXPECT_NEAR(level[0].nees_filter, 11.53, 0.1);
+  EXPECT_NEAR(level[0].nees_batch_same, 7.73, 0.1);
+  EXPECT_NEAR(level[1].nees_filter, 29.24, 0.2);
+  EXPECT_NEAR(level[1].nees_batch_same, 4.72, 0.1);
+  // The informed-subspace NEES uses (nearly) every epoch where the full one uses 5-8, and reads the levelled start
+  // over-confident as the truth does: measured 6.42 (74 epochs) and 35.32 (47).
+  for (const Row& r : level) {
+    EXPECT_GT(r.fb_sub_epochs, 5 * std::max(1, r.fb_epochs)) << r.name;
+    EXPECT_GT(r.fb_sub, 3.0) << r.name;
   }
-  std::printf("CLAIM the filter against the batch on ellipse s1 / polygon s1: informed-subspace pose NEES %.2f / %.2f "
-              "per direction over %d / %d epochs (the full 6-D check: %d / %d epochs)\n",
-              rows[0].fb_sub, rows[3].fb_sub, rows[0].fb_sub_epochs, rows[3].fb_sub_epochs, rows[0].fb_epochs,
-              rows[3].fb_epochs);
+  // With the batch start (the default): the filter near its band against the truth (mean 7.72, measured) and the
+  // informed-subspace NEES against the batch near 1 per direction (0.98-2.07); polygon s1 29.24 -> 4.81.
+  EXPECT_LT(nees_filter, 9.0);
+  EXPECT_LT(nees_same, 9.0);
+  EXPECT_LT(rows[3].nees_filter, level[1].nees_filter / 3);
+  for (const Row& r : rows)
+    if (r.model == "GM" && r.name.rfind("fr1", 0) != 0) EXPECT_LT(r.fb_sub, 2.5) << r.name;
+  EXPECT_LT(rows[0].fb_sub, level[0].fb_sub / 2);
+  std::printf("CLAIM the batch start brings polygon s1's filter from %.2f to %.2f against the truth and from %.2f to "
+              "%.2f per direction against the batch (ellipse s1: %.2f -> %.2f, %.2f -> %.2f)\n",
+              level[1].nees_filter, rows[3].nees_filter, level[1].fb_sub, rows[3].fb_sub, level[0].nees_filter,
+              rows[0].nees_filter, level[0].fb_sub, rows[0].fb_sub);
   const Row& gm = rows.front();
   const Row& rw = rows.back();
   std::printf("CLAIM %s: the random-walk model (tau 0) against the simulator's Gauss-Markov biases costs the window "

@@ -134,6 +134,26 @@ TEST(CompareTruthNees, AReferenceRotatedInYawAndShiftedIsAlignedBackByTheStartAn
   const TruthNees raw = nees_against_truth(tmp.path(), ref, TruthGauge::None, summary, kT0);
   ASSERT_TRUE(raw.available);
   EXPECT_GT(raw.estimators[0].blocks[0].mean, 1e3);
+  // A filter that starts later (after a batch start): its trajectory from the run's start is in fused.tum, whose first
+  // pose fixes the gauge; the filter's first row is then an estimate like any other, not left out.
+  std::vector<StateWithCovariance> later(rows.begin() + 1, rows.end());
+  write_state_covariance_csv(tmp.path() / "filter_covariance.csv", later, {"synthetic filter"});
+  std::vector<StampedPose> fused;
+  for (const auto& r : rows) fused.push_back({r.x.t, r.x.q, r.x.p - (r.x.t > kT0 ? Vec3(0, 0.02, 0) : Vec3::Zero())});
+  write_tum_trajectory(tmp.path() / "fused.tum", fused, "body (IMU) B in world W", "synthetic filter");
+  const TruthNees f = nees_against_truth(tmp.path(), ref, TruthGauge::Start, summary, kT0);
+  ASSERT_TRUE(f.available) << f.note;
+  EXPECT_EQ(f.gauge_table, "fused.tum");
+  EXPECT_NEAR(f.gauge_yaw_shift[0], yaw, 1e-9);
+  ASSERT_EQ(f.estimators.size(), 2u);
+  EXPECT_EQ(f.estimators[0].table, "filter_covariance.csv");
+  EXPECT_EQ(f.estimators[0].gauge_rows, 0);
+  EXPECT_EQ(f.estimators[0].blocks[0].used, 8);
+  EXPECT_NEAR(f.estimators[0].blocks[0].mean, 1.25, 1e-6);
+  EXPECT_EQ(f.estimators[1].gauge_rows, 1);  // the batch's row at the start
+  EXPECT_NEAR(f.estimators[1].blocks[0].mean, 1.25, 1e-6);
+  std::filesystem::remove(tmp.path() / "filter_covariance.csv");
+  std::filesystem::remove(tmp.path() / "fused.tum");
   // Pose fixes: auto takes no alignment.
   const nlohmann::json fixes = {{"fusion", {{"measurements", "fixes.tum"}}}};
   EXPECT_EQ(nees_against_truth(tmp.path(), ref, TruthGauge::Auto, fixes, kT0).gauge, TruthGauge::None);

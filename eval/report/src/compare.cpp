@@ -129,7 +129,7 @@ std::string truth_nees_markdown(const RunComparison& r) {
   }
   std::string left;
   if (!n.gauge_table.empty())
-    left += fmt::format("Gauge from the first row of {}: yaw {:.3f}°, shift ({:.4f}, {:.4f}, {:.4f}) m. ", n.gauge_table,
+    left += fmt::format("Gauge from the first pose of {}: yaw {:.3f}°, shift ({:.4f}, {:.4f}, {:.4f}) m. ", n.gauge_table,
                         n.gauge_yaw_shift[0] * 180.0 / M_PI, n.gauge_yaw_shift[1], n.gauge_yaw_shift[2],
                         n.gauge_yaw_shift[3]);
   for (const EstimatorTruthNees& e : n.estimators) {

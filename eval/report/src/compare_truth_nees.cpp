@@ -11,6 +11,7 @@
 #include "vinav/estimation/nees.h"
 #include "vinav/eval/run/state_covariance_csv.h"
 #include "vinav/sensors/interpolation.h"
+#include "vinav/sensors/tum_trajectory.h"
 
 namespace vinav {
 
@@ -125,9 +126,9 @@ TruthNees nees_against_truth(const std::filesystem::path& run, const TruthRefere
   out.gauge = gauge;
   out.gauge_text =
       (gauge == TruthGauge::Start
-           ? std::string("the reference moved into the run's world by the yaw and position of the start (4-DOF start "
-                         "gauge, from the first row of the filter's table; the tilt is estimated and stays an error), "
-                         "the rows at the start left out")
+           ? std::string("the reference moved into the run's world by the yaw and position of the run's start (4-DOF "
+                         "start gauge: the first pose of fused.tum, else the first row of the filter's table; the tilt "
+                         "is estimated and stays an error), rows at the start's epoch left out")
            : std::string("no alignment (the reference is taken as in the estimators' world)")) +
       why_gauge;
   std::vector<std::pair<const Table*, std::vector<StateWithCovariance>>> tables;
@@ -139,23 +140,33 @@ TruthNees nees_against_truth(const std::filesystem::path& run, const TruthRefere
                            run.string());
     return out;
   }
-  // One gauge for the run: its start (the prior every estimator of the run shares), read from the first row of the
-  // filter's table (the first of the others without it) that has a reference pose.
+  // One gauge for the run: its start, the prior every estimator of the run shares. Its pose is the first of fused.tum
+  // (the filter's trajectory from the start, a batch start's states included: the filter's own first row may then be
+  // seconds later and already carry estimated errors), else the first row of the filter's table (the first of the
+  // others without it) that has a reference pose.
   Gauge g;
   std::optional<Timestamp> t_gauge;
   if (gauge == TruthGauge::Start) {
-    for (const StateWithCovariance& r : tables.front().second) {
-      const auto r0 = interpolate_pose(ref.poses, r.x.t, kMaxReferenceGap);
-      if (!r0) continue;
-      g.q = Quat(Eigen::AngleAxisd(yaw_of(r.x.q * r0->q.conjugate()), Vec3::UnitZ()));
-      g.p = r.x.p - g.q * r0->p;
-      t_gauge = r.x.t;
+    std::vector<StampedPose> starts;
+    if (std::filesystem::exists(run / "fused.tum")) {
+      const std::vector<StampedPose> fused = read_tum_trajectory(run / "fused.tum").poses;
+      if (!fused.empty()) starts.push_back(fused.front()), out.gauge_table = "fused.tum";
+    }
+    if (starts.empty()) {
+      for (const StateWithCovariance& r : tables.front().second) starts.push_back({r.x.t, r.x.q, r.x.p});
       out.gauge_table = tables.front().first->file;
+    }
+    for (const StampedPose& s0 : starts) {
+      const auto r0 = interpolate_pose(ref.poses, s0.t, kMaxReferenceGap);
+      if (!r0) continue;
+      g.q = Quat(Eigen::AngleAxisd(yaw_of(s0.q * r0->q.conjugate()), Vec3::UnitZ()));
+      g.p = s0.p - g.q * r0->p;
+      t_gauge = s0.t;
       out.gauge_yaw_shift << yaw_of(g.q), g.p;
       break;
     }
     if (!t_gauge) {
-      out.note = std::string("no row of ") + tables.front().first->file + " has a reference pose to fix the gauge";
+      out.note = "no pose of " + out.gauge_table + " at the start has a reference pose to fix the gauge";
       return out;
     }
   }

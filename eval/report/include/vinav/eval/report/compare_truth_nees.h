@@ -6,8 +6,9 @@
 // The reference is put into the estimators' world by the gauge only, never by a fit that would absorb estimated
 // errors: for visual odometry the world is the run's start (position and heading fixed by the prior all estimators of
 // the run share, tilt estimated from gravity), so the reference is moved by the yaw and position that make it agree
-// with the first row of the filter's table (4-DOF; the tilt difference stays an error) and the rows at that epoch,
-// zero by construction in those directions, are left out; pose fixes are already in the world (EuRoC): no alignment. The reference must be the body B the rows are (a state CSV or
+// with the run's start — the first pose of fused.tum, else the first row of the filter's table — (4-DOF; the tilt
+// difference stays an error) and the rows at that epoch, zero by construction in those directions, are left out; pose
+// fixes are already in the world (EuRoC): no alignment. The reference must be the body B the rows are (a state CSV or
 // a TUM file whose "# frame:" header names the body/IMU); anything else is refused with a note.
 #pragma once
 
@@ -54,7 +55,7 @@ struct TruthNees {
   std::string note;    ///< why not computed, when not available
   TruthGauge gauge = TruthGauge::None;  ///< the one applied (Auto resolved)
   std::string gauge_text;               ///< the alignment used, in words
-  std::string gauge_table;              ///< Start: the table whose first row fixed it (filter_covariance.csv if there)
+  std::string gauge_table;              ///< Start: the file whose first pose fixed it (fused.tum if there)
   Eigen::Vector4d gauge_yaw_shift = Eigen::Vector4d::Zero();  ///< Start: (yaw rad, x, y, z) applied to the reference
   std::vector<EstimatorTruthNees> estimators;
 };

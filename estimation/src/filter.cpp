@@ -2,6 +2,7 @@
 #include "vinav/estimation/filter.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -116,11 +117,14 @@ EpochReport::CovarianceStatus StateCovariance::symmetrize_and_check() {
   const Eigen::LLT<Eigen::MatrixXd> llt(P_);
   if (llt.info() == Eigen::Success) return EpochReport::CovarianceStatus::Ok;
   // Right after a clone the augmented P is singular by construction (the clone's rows copy the pose's), and an update
-  // before any process noise has entered (e.g. a pseudo-measurement at the clone's own stamp) keeps it so: positive
-  // semi-definite to rounding is a valid covariance. A pivot below −1e-12 × the largest variance is not.
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(P_);
+  // before much process noise has entered (a pseudo-measurement at or just after the clone's stamp) keeps it nearly
+  // so: positive semi-definite to rounding is a valid covariance. Judged by the smallest eigenvalue, not by LDLT's
+  // pivots, which near singularity are off by far more than the rounding (measured: a ground-vehicle update 0.1 ms
+  // after a clone, smallest eigenvalue −4e-19, smallest pivot −4.8e-12 with the largest variance 6.8e-3). An
+  // eigenvalue below −1e-12 × the largest variance is a real loss.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(P_, Eigen::EigenvaluesOnly);
   const double floor = -1e-12 * P_.diagonal().cwiseAbs().maxCoeff();
-  return ldlt.vectorD().allFinite() && ldlt.vectorD().minCoeff() >= floor
+  return eig.info() == Eigen::Success && eig.eigenvalues().minCoeff() >= floor
              ? EpochReport::CovarianceStatus::Ok
              : EpochReport::CovarianceStatus::NotPositiveDefinite;
 }

@@ -377,6 +377,7 @@ TEST(FusionVoAccuracy, Table) {
     for (const Variant& v : variants()) {
       std::string tag = v.name;
       for (char& c : tag) c = (c == ' ' || c == '/') ? '_' : c;
+      std::fprintf(stderr, "fusing %s %s\n", w.name().c_str(), v.name.c_str());
       row.fused.push_back(fuse(in, frames, v, dir / ("run_" + tag)));
     }
     std::printf("%-18s VO %.2f cm | NEES abs %.2f (%.0f %% in band) rel 1 s %.2f (%.0f %%) |", w.name().c_str(),

@@ -321,7 +321,11 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
     // a measurement this frame gave (a frame without a relative motion must not scale the last one again).
     if (m.size() > given) m.back().cov *= v.r_scale * extra_scale();
   }
-  const FusionRunSummary s = run_fusion(cli, out, &m);
+  // The VO's own motions, for the batch start of an absolute coupling (as run_pipeline hands them).
+  std::vector<PoseMeasurement> motions;
+  for (const VoFrameResult& f : frames)
+    if (f.ok() && f.has_relative) motions.push_back(f.relative);
+  const FusionRunSummary s = run_fusion(cli, out, &m, {}, &motions);
   Fused r;
   const std::vector<StampedPose> at_frames = read_tum_trajectory(out / "fused_frames.tum").poses;
   r.ate_cm = ate_cm(in.groundtruth, at_frames);
@@ -520,8 +524,12 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
     if (m.t_cur < t0) before.push_back(m);
   const std::string tag =
       std::string(v.coupling == CouplingOptions::Mode::Absolute ? "abs" : "auto") + (v.ground_vehicle ? "_gv" : "");
-  const FusionRunSummary fused = run_fusion(cfg, dir / ("fused_" + tag), &all);
-  const FusionRunSummary imu_only = run_fusion(cfg, dir / ("imu_only_" + tag), &before);
+  const std::vector<PoseMeasurement> motions = vo.relative_measurements();
+  std::vector<PoseMeasurement> motions_before;
+  for (const PoseMeasurement& m : motions)
+    if (m.t_cur < t0) motions_before.push_back(m);
+  const FusionRunSummary fused = run_fusion(cfg, dir / ("fused_" + tag), &all, {}, &motions);
+  const FusionRunSummary imu_only = run_fusion(cfg, dir / ("imu_only_" + tag), &before, {}, &motions_before);
 
   // Alignment on the frames before the outage (the same filter, the same measurements there: one alignment).
   std::vector<StampedPose> fused_before, vo_before;

@@ -82,7 +82,7 @@ bool RunConfig::IsValid(std::string* error) const {
       .number("pose_sigma_m", pose_sigma_m, Bounds::positive())
       .number("pose_sigma_deg", pose_sigma_deg, Bounds::positive())
       .number("init_span_s", init_span_s, Bounds::positive())
-      .rule("init", init != FusionInit::Batch || !dataset.empty(),
+      .rule("init", init != FusionInit::Batch || poses.empty(),
             "the batch start is for visual odometry (fixes start from the first fix)")
       .rule("drop_frames", windows_ok, "each window needs 0 <= t0 <= t1")
       .member("", graph)

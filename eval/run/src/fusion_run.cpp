@@ -52,7 +52,8 @@ std::string filter_csv_row(const EpochReport& r) {
 }  // namespace
 
 FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& out_dir,
-                            const std::vector<PoseMeasurement>* vo, const RunNote& note) {
+                            const std::vector<PoseMeasurement>* vo, const RunNote& note,
+                            const std::vector<PoseMeasurement>* vo_motions) {
   std::string error;
   if (cfg.imu.empty()) throw std::invalid_argument("fusion needs an IMU log (--imu)");
   if (!cfg.IsValid(&error)) throw std::invalid_argument(error);
@@ -155,19 +156,34 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   // solved as a batch, the filter started from its last state and marginal (estimation/graph/batch_start.h says
   // why). Not by default for the absolute coupling: measured worse there at 30 Hz (README "The batch start").
   BatchStart batch;
+  size_t measurements_in_batch = 0;     // of the measurements given, solved by the batch start
   std::vector<Timestamp> batch_frames;  // camera stamps of the frames the batch start solved, before the filter's
   const bool moving_vo_start = !fixes && !align.ok && cfg.init_state.empty();
   if (cfg.init == FusionInit::Batch ||
       (cfg.init == FusionInit::Auto && moving_vo_start && fo.coupling.mode == CouplingOptions::Mode::Relative)) {
     BatchStartOptions bo;
     bo.span_s = cfg.init_span_s;
-    batch = batch_start(log.samples, to_apply, fo, x0, P0, bo);
+    const bool from_motions = vo_motions && fo.coupling.mode == CouplingOptions::Mode::Absolute;
+    batch = batch_start(log.samples, from_motions ? *vo_motions : to_apply, fo, x0, P0, bo);
+    // The filter's first measurement: the one at the batch's last keyframe (its anchor, or its chain's start).
+    size_t first = batch.first_measurement;
+    if (batch.ok && from_motions) {
+      first = to_apply.size();
+      for (size_t i = 0; i < to_apply.size() && first == to_apply.size(); ++i)
+        if (std::llabs(to_apply[i].t_cur + td_ns - batch.x0.t) <= 1'000'000) first = i;
+      if (first == to_apply.size()) {
+        batch.ok = false;
+        batch.message = "batch start: no pose at the window's last motion";
+      }
+    }
     if (batch.ok) {
-      for (size_t i = 0; i < batch.first_measurement; ++i)
-        if (batch_frames.empty() || batch_frames.back() != to_apply[i].t_cur) batch_frames.push_back(to_apply[i].t_cur);
+      for (size_t i = 0; i < first; ++i)
+        if (to_apply[i].ok() && (batch_frames.empty() || batch_frames.back() != to_apply[i].t_cur))
+          batch_frames.push_back(to_apply[i].t_cur);
       x0 = batch.x0;
       P0 = batch.P0;
-      to_apply.erase(to_apply.begin(), to_apply.begin() + static_cast<long>(batch.first_measurement));
+      to_apply.erase(to_apply.begin(), to_apply.begin() + static_cast<long>(first));
+      measurements_in_batch = first;
       init_used += ", then " + batch.message;
     } else if (cfg.init == FusionInit::Batch) {
       throw std::runtime_error("--init batch: " + batch.message);
@@ -281,7 +297,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
       {"init", init_used},
       {"batch_start",
        batch.ok ? nlohmann::json{{"motions", batch.motions},
-                                 {"measurements_used", batch.first_measurement},
+                                 {"measurements_used", measurements_in_batch},
                                  {"until_s", format_ns_as_seconds(x0.t)},
                                  {"iterations", batch.iterations},
                                  {"frames_written", batch_frames_written}}

@@ -62,13 +62,16 @@ RunOutput run_pipeline(const RunConfig& c, const std::filesystem::path& out_dir,
       s["metrics"] = out.vo_metrics;
     }
     if (!c.imu.empty()) {
-      std::vector<PoseMeasurement> measurements;
-      if (out.vo)
+      std::vector<PoseMeasurement> measurements, motions;
+      if (out.vo) {
+        motions = out.vo->relative_measurements();
         measurements = resolve_coupling_mode(c.pipeline.fusion.coupling.mode, true, c.pipeline.fusion.smooth) ==
                                CouplingOptions::Mode::Relative
-                           ? out.vo->relative_measurements()
+                           ? motions
                            : out.vo->absolute_measurements();
-      out.fusion = run_fusion(c, out_dir, out.vo ? &measurements : nullptr, observer.note);
+      }
+      // The motions serve the batch start of an absolute coupling (run_fusion's vo_motions).
+      out.fusion = run_fusion(c, out_dir, out.vo ? &measurements : nullptr, observer.note, out.vo ? &motions : nullptr);
       s["fusion"] = out.fusion->json;
       if (out.vo && out.vo->groundtruth && !out.fusion->fused_frames.empty()) {
         std::string note;

@@ -44,8 +44,12 @@ using RunNote = std::function<void(const std::string&)>;
 /// says; stamps on the camera clock, shifted by td). The fixes are T_w_b already (identity T_b_c); the VO goes
 /// through config.pipeline.calibration. config.skip_bad reaches the IMU and fix readers (counted in the json).
 /// Throws InputError for bad files, std::invalid_argument for a bad config, std::runtime_error when the filter
-/// loses positive definiteness (what was written until then stays on disk).
+/// loses positive definiteness (what was written until then stays on disk). vo_motions (optional): the VO's
+/// relative motions (VoRunResult::relative_measurements) for the batch start when `vo` holds absolute poses (the
+/// absolute coupling): differenced absolute poses would have their covariances summed, though they share the
+/// keyframe chain's.
 FusionRunSummary run_fusion(const RunConfig& config, const std::filesystem::path& out_dir,
-                            const std::vector<PoseMeasurement>* vo = nullptr, const RunNote& note = {});
+                            const std::vector<PoseMeasurement>* vo = nullptr, const RunNote& note = {},
+                            const std::vector<PoseMeasurement>* vo_motions = nullptr);
 
 }  // namespace vinav

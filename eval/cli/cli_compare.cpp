@@ -18,7 +18,7 @@ namespace {
 
 struct CompareCliOptions {
   std::vector<std::string> runs;
-  std::string gt, gt_biases, out = "compare.md", align = "se3", nees_gauge = "auto";
+  std::string gt, gt_biases, out = "compare.md", align = "se3", nees_gauge = "auto", gt_clock = "auto";
   double delta_s = 1.0, max_dt = 0.02;
   bool quiet = false, no_plots = false;
 };
@@ -34,6 +34,8 @@ void run_compare(const CompareCliOptions& o) {
   const auto gauge = parse_truth_gauge(o.nees_gauge);
   if (!gauge) throw std::invalid_argument("--nees-gauge must be auto, start or none, got '" + o.nees_gauge + "'");
   c.nees_gauge = *gauge;
+  if (!parse_reference_clock(o.gt_clock, &c.gt_clock))
+    throw std::invalid_argument("--gt-clock must be auto, camera or imu, got '" + o.gt_clock + "'");
   c.rpe_delta_s = o.delta_s;
   c.max_difference_s = o.max_dt;
   if (!o.no_plots) {
@@ -74,6 +76,12 @@ void add_compare_command(CLI::App& app) {
                   "position of the run's start, the first pose of fused.tum; 4-DOF, the tilt stays an "
                   "error: the world of a visual-odometry run), none (pose fixes already in the world), auto (start "
                   "for visual odometry, else none, from summary.json)")
+      ->capture_default_str();
+  cmd->add_option("--gt-clock", o->gt_clock,
+                  "the reference's clock: camera (a data set's or a simulated world's groundtruth) | imu (a state "
+                  "CSV) | auto (imu for a state CSV, else camera); with the run's td (summary.json, t_imu = t_cam + "
+                  "td) the camera-clock files (vo.tum, fused_frames.tum) and the IMU-clock ones (fused.tum, batch.tum, "
+                  "..., the covariance tables) are each compared with the reference moved onto their clock")
       ->capture_default_str();
   cmd->add_option("--delta", o->delta_s, "RPE delta in seconds")->capture_default_str();
   cmd->add_option("--max-dt", o->max_dt, "association window (s)")->capture_default_str();

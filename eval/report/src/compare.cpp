@@ -26,6 +26,15 @@ bool CompareOptions::IsValid(std::string* error) const {
       .ok();
 }
 
+bool parse_reference_clock(const std::string& text, CompareOptions::Clock* clock) {
+  using C = CompareOptions::Clock;
+  if (text == "auto") *clock = C::Auto;
+  else if (text == "camera") *clock = C::Camera;
+  else if (text == "imu") *clock = C::Imu;
+  else return false;
+  return true;
+}
+
 const std::vector<std::string>& run_trajectory_files() {
   static const std::vector<std::string> files = {"vo.tum",     "fused_frames.tum", "fused.tum",     "smoothed.tum",
                                                  "window.tum", "window_lag.tum",   "batch.tum"};
@@ -272,8 +281,30 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
       throw InputError(run, 0, "no groundtruth (give --gt) and no batch.tum to compare against");
     }
     rc.reference = ref.name;
-    for (const auto& f : files)
-      if (!(reference_is_batch && f.filename() == "batch.tum")) rc.rows.push_back(compare_one(f, ref, o));
+    // The reference on each clock of the run (t_imu = t_cam + td): the camera-clock files against ref_cam, the
+    // IMU-clock files and the covariance tables against ref_imu. A batch.tum reference is on the IMU clock.
+    const nlohmann::json summary = read_summary(run);
+    if (summary.is_object() && summary.contains("fusion") && summary["fusion"].contains("td_s"))
+      rc.td_s = summary["fusion"]["td_s"].get<double>();
+    const bool ref_on_imu = reference_is_batch || o.gt_clock == CompareOptions::Clock::Imu ||
+                            (o.gt_clock == CompareOptions::Clock::Auto && ref.state_csv);
+    const Timestamp td_ns = static_cast<Timestamp>(std::llround(rc.td_s * 1e9));
+    auto shifted = [&](Timestamp dt) {
+      Reference r = ref;
+      for (StampedPose& p : r.poses) p.t += dt;
+      return r;
+    };
+    const Reference ref_cam = ref_on_imu ? shifted(-td_ns) : ref, ref_imu = ref_on_imu ? ref : shifted(td_ns);
+    if (td_ns != 0)
+      rc.clock_note = fmt::format("the reference is on the {} clock; td = {} s (summary.json): vo.tum and "
+                                  "fused_frames.tum (camera clock) and the IMU-clock trajectories and covariance "
+                                  "tables are each compared with it moved onto their clock",
+                                  ref_on_imu ? "IMU" : "camera", rc.td_s);
+    for (const auto& f : files) {
+      if (reference_is_batch && f.filename() == "batch.tum") continue;
+      const bool camera_clock = f.filename() == "vo.tum" || f.filename() == "fused_frames.tum";
+      rc.rows.push_back(compare_one(f, camera_clock ? ref_cam : ref_imu, o));
+    }
     rc.t0_ns = std::numeric_limits<std::int64_t>::max();
     Timestamp t1 = std::numeric_limits<Timestamp>::min();
     for (const TrajectoryComparison& c : rc.rows) rc.t0_ns = std::min(rc.t0_ns, c.first_ns);
@@ -282,13 +313,11 @@ std::vector<RunComparison> compare_runs(const CompareOptions& o) {
       for (Eigen::Vector2d& e : c.error) e.x() -= rc.t0_ns * 1e-9, t1 = std::max(t1, rc.t0_ns + from_seconds(e.x()));
     for (const StampedPose& p : ref.poses)
       if (p.t >= rc.t0_ns && p.t <= t1) rc.reference_xy.emplace_back(p.p.x(), p.p.y());
-    if (!reference_is_batch) rc.truth_nees = nees_against_truth(run, ref, o.nees_gauge, read_summary(run), rc.t0_ns);
+    if (!reference_is_batch) rc.truth_nees = nees_against_truth(run, ref_imu, o.nees_gauge, summary, rc.t0_ns);
     rc.differences = filter_differences(run, rc.t0_ns);
     rc.nees = filter_nees_against_batch(run, rc.t0_ns);
-    if (rc.nees.available && rc.nees.batch_table == "batch_covariance.csv") {
-      const nlohmann::json summary = read_summary(run);
-      if (summary.is_object()) rc.nees.data_note = robust_data_note(summary);
-    }
+    if (rc.nees.available && rc.nees.batch_table == "batch_covariance.csv" && summary.is_object())
+      rc.nees.data_note = robust_data_note(summary);
     if (!biases.empty()) {
       rc.bias_reference = biases.name;
       rc.biases = compare_biases(run, biases);
@@ -306,6 +335,7 @@ std::string compare_markdown(const std::vector<RunComparison>& runs, const Compa
                     o.max_difference_s, to_string(o.align), o.rpe_delta_s);
   for (const RunComparison& r : runs) {
     md += fmt::format("## {}\n\nreference: {}\n\n", r.run.string(), r.reference);
+    if (!r.clock_note.empty()) md += "Clocks: " + r.clock_note + ".\n\n";
     md += "| trajectory | frame | poses | pairs | ATE RMSE (m) | ATE max (m) | RPE trans RMSE (m) | RPE rot RMSE (deg) |\n";
     md += "|---|---|---|---|---|---|---|---|\n";
     for (const TrajectoryComparison& c : r.rows) {

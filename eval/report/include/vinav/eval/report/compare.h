@@ -33,6 +33,12 @@ struct CompareOptions {
   double rpe_delta_s = 1.0;            ///< RPE over this many seconds
   double max_difference_s = 0.02;      ///< association window
   TruthGauge nees_gauge = TruthGauge::Auto;  ///< how the reference enters the estimators' world for their NEES
+  /// The reference's clock: a run's camera-clock files (vo.tum, fused_frames.tum) and its IMU-clock ones (fused.tum,
+  /// smoothed.tum, window*.tum, batch.tum, the covariance tables) differ by the run's td (t_imu = t_cam + td,
+  /// summary.json fusion.td_s); each is compared with the reference moved onto its clock. Auto: the IMU clock for a
+  /// state CSV (EuRoC state_20hz.csv), else the camera clock (a data set's or a simulated world's groundtruth).
+  enum class Clock { Auto, Camera, Imu };
+  Clock gt_clock = Clock::Auto;
   std::filesystem::path plot_dir;      ///< where the PNGs go (empty: none)
   std::string plot_prefix = "compare"; ///< <prefix>_<run number>_<what>.png
   bool IsValid(std::string* error) const;
@@ -57,6 +63,8 @@ struct TrajectoryComparison {
 struct RunComparison {
   std::filesystem::path run;
   std::string reference;   ///< what the trajectories were compared against
+  double td_s = 0.0;       ///< the run's camera-IMU offset (summary.json), by which the reference was moved
+  std::string clock_note;  ///< how the reference's clock was matched (empty when td is 0)
   std::vector<TrajectoryComparison> rows;
   std::int64_t t0_ns = 0;                      ///< the first stamp of any trajectory in the folder
   std::vector<Eigen::Vector2d> reference_xy;   ///< over the span the trajectories cover (plots)
@@ -68,6 +76,7 @@ struct RunComparison {
   std::vector<std::string> plots;              ///< file names written into plot_dir
 };
 
+bool parse_reference_clock(const std::string& text, CompareOptions::Clock* clock);  ///< "auto" | "camera" | "imu"
 /// Throws InputError for a folder that is missing or holds no trajectory, or an unreadable reference.
 std::vector<RunComparison> compare_runs(const CompareOptions& options);
 /// The Markdown report: one table per run, then (with several runs) the study table of ATE RMSE per trajectory.

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vinav/eval/report/compare_plot.h"
+#include "vinav/sensors/enum_names.h"
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/field_check.h"
 #include "vinav/sensors/state_csv.h"
@@ -26,13 +27,14 @@ bool CompareOptions::IsValid(std::string* error) const {
       .ok();
 }
 
+namespace {
+constexpr EnumName<CompareOptions::Clock> kClockNames[] = {{CompareOptions::Clock::Auto, "auto"},
+                                                          {CompareOptions::Clock::Camera, "camera"},
+                                                          {CompareOptions::Clock::Imu, "imu"}};
+}  // namespace
+
 bool parse_reference_clock(const std::string& text, CompareOptions::Clock* clock) {
-  using C = CompareOptions::Clock;
-  if (text == "auto") *clock = C::Auto;
-  else if (text == "camera") *clock = C::Camera;
-  else if (text == "imu") *clock = C::Imu;
-  else return false;
-  return true;
+  return parse_enum_name(kClockNames, text, clock);
 }
 
 const std::vector<std::string>& run_trajectory_files() {

@@ -10,6 +10,7 @@
 
 #include "vinav/estimation/nees.h"
 #include "vinav/eval/run/state_covariance_csv.h"
+#include "vinav/sensors/enum_names.h"
 #include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/tum_trajectory.h"
 
@@ -84,16 +85,14 @@ EstimatorTruthNees one_table(const std::vector<StateWithCovariance>& rows, const
 
 }  // namespace
 
-std::optional<TruthGauge> parse_truth_gauge(const std::string& s) {
-  if (s == "auto") return TruthGauge::Auto;
-  if (s == "start") return TruthGauge::Start;
-  if (s == "none") return TruthGauge::None;
-  return std::nullopt;
-}
+namespace {
+constexpr EnumName<TruthGauge> kGaugeNames[] = {
+    {TruthGauge::Auto, "auto"}, {TruthGauge::Start, "start"}, {TruthGauge::None, "none"}};
+}  // namespace
 
-std::string to_string(TruthGauge g) {
-  return g == TruthGauge::Auto ? "auto" : g == TruthGauge::Start ? "start" : "none";
-}
+std::optional<TruthGauge> parse_truth_gauge(const std::string& s) { return enum_from_name(kGaugeNames, s); }
+
+std::string to_string(TruthGauge g) { return enum_to_name(kGaugeNames, g); }
 
 std::string body_frame_refusal(const TruthReference& ref) {
   if (ref.state_csv) return "";

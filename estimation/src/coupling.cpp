@@ -59,6 +59,11 @@ LinearMeasurement ground_vehicle_measurement(const NavState& x, int n, double si
   return m;
 }
 
+void motion_between(const Pose& T_a, const Mat6& cov_a, const Pose& T_b, const Mat6& cov_b, Pose* T_ab, Mat6* cov_ab) {
+  *T_ab = T_a.inverse() * T_b;
+  *cov_ab = cov_a + cov_b;
+}
+
 void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b) {
   const Pose T_c_b = T_b_c.inverse();
   *T_w_b = T_w_c * T_c_b;
@@ -204,8 +209,7 @@ EpochReport LooseCoupling::apply_relative(ErrorStateFilter& f, const PoseMeasure
       f.add_clone();
       return rep;
     }
-    T_cc = last_T_vo_c_.inverse() * to_pose(m);
-    cov_c = last_cov_ + m.cov;
+    motion_between(last_T_vo_c_, last_cov_, to_pose(m), m.cov, &T_cc, &cov_c);
     t_ref_imu = last_t_ + td;
     last_t_ = m.t_cur;
     last_T_vo_c_ = to_pose(m);

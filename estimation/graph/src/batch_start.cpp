@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "vinav/estimation/coupling.h"
 #include "vinav/estimation/graph/batch_smoother.h"
 #include "vinav/sensors/field_check.h"
 #include "vinav/sensors/interpolation.h"
@@ -32,7 +33,7 @@ BatchStart batch_start(const std::vector<ImuSample>& imu, const std::vector<Pose
   const Timestamp td = static_cast<Timestamp>(std::llround(filter.coupling.td_s * 1e9));
   const Timestamp t_end = x0.t + static_cast<Timestamp>(std::llround(options.span_s * 1e9));
   // The window's motions: relative measurements as they are; absolute VO poses differenced between consecutive good
-  // frames (first-order covariance: the sum, as the filter's relative coupling does). A VO restart ends the window.
+  // frames (motion_between, as the filter's relative coupling does). A VO restart ends the window.
   std::vector<PoseMeasurement> motions;
   std::size_t last = measurements.size();  // the window's last measurement (the filter's first)
   const PoseMeasurement* previous = nullptr;
@@ -49,10 +50,10 @@ BatchStart batch_start(const std::vector<ImuSample>& imu, const std::vector<Pose
     } else if (previous) {
       PoseMeasurement d = m;
       d.t_ref = previous->t_cur;
-      const Pose T = to_pose(*previous).inverse() * to_pose(m);
+      Pose T;
+      motion_between(to_pose(*previous), previous->cov, to_pose(m), m.cov, &T, &d.cov);
       d.q = T.q;
       d.p = T.p;
-      d.cov = previous->cov + m.cov;
       motions.push_back(d);
     }
     previous = &m;

@@ -26,6 +26,10 @@ LinearMeasurement zero_velocity_measurement(const NavState& x, int error_dim, do
 /// moves neither sideways nor up in its own frame. z = 0 for [v_b.y, v_b.z], v_b = R_w_bᵀ v; σ per component.
 LinearMeasurement ground_vehicle_measurement(const NavState& x, int error_dim, double sigma_mps);
 
+/// The motion T_a_b = T_a⁻¹ T_b between two absolute poses of one VO world, with the first-order covariance of a
+/// relative measurement made from them: the sum of theirs (their correlation through shared keyframes ignored).
+void motion_between(const Pose& T_a, const Mat6& cov_a, const Pose& T_b, const Mat6& cov_b, Pose* T_ab, Mat6* cov_ab);
+
 /// T_w_b = T_w_c · T_b_c⁻¹ and its [dp; dθ] covariance from that of T_w_c.
 void camera_to_body_absolute(const Pose& T_w_c, const Mat6& cov_c, const Pose& T_b_c, Pose* T_w_b, Mat6* cov_b);
 /// T_bref_bcur = T_b_c · T_cref_ccur · T_b_c⁻¹ and its covariance.

@@ -57,14 +57,16 @@ std::string calibration_yaml(const CameraImuCalibration& k) {
   return buf;
 }
 
-struct PendingFrame {
-  Timestamp t_rgb = 0, t_depth = 0;
-  cv::Mat bgr, depth;
-};
-
 }  // namespace
 
 struct LiveRecorder::Impl {
+  // A member of Impl rather than of the anonymous namespace, as in live_pipeline.cpp: a field of Impl (external
+  // linkage) may not have a type with internal linkage (-Wsubobject-linkage in a unity build).
+  struct PendingFrame {
+    Timestamp t_rgb = 0, t_depth = 0;
+    cv::Mat bgr, depth;
+  };
+
   std::filesystem::path dir;
   LiveRecorderOptions o;
   mutable std::mutex mutex;  // files, counts, queue
@@ -178,7 +180,7 @@ void LiveRecorder::add_frame(Timestamp t_rgb, const cv::Mat& bgr, Timestamp t_de
       ++s.counts.frames_dropped;
       return;
     }
-    s.queue.push_back(PendingFrame{t_rgb, t_depth, bgr, depth_u16});
+    s.queue.push_back(Impl::PendingFrame{t_rgb, t_depth, bgr, depth_u16});
   }
   s.cv.notify_one();
 }

@@ -269,7 +269,7 @@ EpochReport ErrorStateFilter::update_auxiliary(const LinearMeasurement& m) {
   return run_epoch(m, fading_aux_, false);
 }
 
-EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool use_fading) {
+EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool primary) {
   const int n = error_dim(), dof = static_cast<int>(m.r.size());
   if (m.H.rows() != dof || m.H.cols() != n || m.R.rows() != dof || m.R.cols() != dof)
     throw std::invalid_argument("ErrorStateFilter::update: measurement sizes do not match the error state");
@@ -304,7 +304,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   for (int i = kBg; i < 15; ++i) groups[2].states.push_back(i);
   for (int i = 15; i < n; ++i) groups[0].states.push_back(i);
   Eigen::VectorXd lambdas = Eigen::VectorXd::Ones(3);
-  if (use_fading) lambdas = fading.update_groups(m.r, S0, HQHt, m.R, HPhi, Pp, groups, w0);
+  if (primary) lambdas = fading.update_groups(m.r, S0, HQHt, m.R, HPhi, Pp, groups, w0);
   rep.lambdas = lambdas.head<3>();
   Eigen::VectorXd sqrt_scale = Eigen::VectorXd::Ones(n);
   // With clones (relative coupling) absolute position and yaw are unobservable: fading their block each epoch would
@@ -336,7 +336,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
       if (rep.nis > c_reject && last_rejected_ && options_.robust.gross_twice_is_mismatch) {
         mismatch_ = true;  // a second gross epoch in a row: the model is wrong, not the measurement
       }
-      const bool after_coast = use_fading && options_.robust.no_rejection_after_coast_s > 0 &&
+      const bool after_coast = primary && options_.robust.no_rejection_after_coast_s > 0 &&
                                (x_.t - last_update_t_) * 1e-9 > options_.robust.no_rejection_after_coast_s;
       if (mismatch_) {
         // Applied as is until an epoch is consistent again: down-weighting would starve a too-small P.
@@ -362,7 +362,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   }
 
   // 6. Joseph update, injection, reset, check.
-  if (use_fading) last_update_t_ = x_.t;
+  if (primary) last_update_t_ = x_.t;
   const Eigen::VectorXd dx = cov_.joseph_update(m.r, m.H, R, S);
   x_ = x_.boxplus(dx.head<15>());
   for (size_t c = 0; c < clones_.size(); ++c) {

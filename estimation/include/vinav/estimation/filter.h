@@ -160,7 +160,9 @@ class ErrorStateFilter {
   const StateCovariance& posterior() const { return cov_; }
 
  private:
-  EpochReport run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool use_fading);
+  /// primary: a visual or fix measurement (update), which fades and restarts the coast timer of
+  /// RobustOptions::no_rejection_after_coast_s; false for the auxiliary pseudo-measurements (update_auxiliary).
+  EpochReport run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool primary);
   void finish_epoch();
   Vec15 sigmas() const;
 

@@ -2,11 +2,16 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
+
+#include <tbb/global_control.h>
 
 #include "commands.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"vinav " VINAV_VERSION " - RGB-D + IMU indoor localisation (improved SIFT VO + AFEKF)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "vinav " VINAV_VERSION);
@@ -33,4 +38,15 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // oneTBB's worker threads joined before exit: a clean shutdown, and LeakSanitizer's exit-time check (which stops
+  // every thread) crashed on workers still winding down.
+  tbb::task_scheduler_handle workers(tbb::attach{});
+  const int status = run(argc, argv);
+  tbb::finalize(workers, std::nothrow);
+  return status;
 }

@@ -152,15 +152,14 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     init_used += ", start pose fixed (gauge)";
   }
   std::vector<PoseMeasurement> to_apply(measurements.begin() + static_cast<long>(first_meas), measurements.end());
-  // A body moving at the start (no static window, no reference start) with the relative coupling: the first seconds
-  // solved as a batch, the filter started from its last state and marginal (estimation/graph/batch_start.h says
-  // why). Not by default for the absolute coupling: measured worse there at 30 Hz (README "The batch start").
+  // A body moving at the start: the first seconds solved as a batch, the filter started from its last state and
+  // marginal (estimation/graph/batch_start.h says why and when by default).
   BatchStart batch;
   size_t measurements_in_batch = 0;     // of the measurements given, solved by the batch start
   std::vector<Timestamp> batch_frames;  // camera stamps of the frames the batch start solved, before the filter's
   const bool moving_vo_start = !fixes && !align.ok && cfg.init_state.empty();
   if (cfg.init == FusionInit::Batch ||
-      (cfg.init == FusionInit::Auto && moving_vo_start && fo.coupling.mode == CouplingOptions::Mode::Relative)) {
+      (cfg.init == FusionInit::Auto && batch_start_by_default(moving_vo_start, fo.coupling.mode))) {
     BatchStartOptions bo;
     bo.span_s = cfg.init_span_s;
     const bool from_motions = vo_motions && fo.coupling.mode == CouplingOptions::Mode::Absolute;

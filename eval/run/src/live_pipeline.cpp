@@ -238,7 +238,7 @@ struct LivePipeline::Impl {
     if (relative) fix_start_gauge(x0.q, &P0);  // as run_fusion
     std::string kind = start.kind + (relative ? ", start pose fixed (gauge)" : "");
     BatchStart batch;
-    if (!align.ok && relative && o.batch_start_span_s > 0) {
+    if (batch_start_by_default(!align.ok, o.fusion.coupling.mode) && o.batch_start_span_s > 0) {
       // As run_fusion: the batch needs every measurement of its span and the IMU over it; wait for them.
       const Timestamp span_end = x0.t + static_cast<Timestamp>(std::llround(o.batch_start_span_s * 1e9));
       if (!drain_all && (gate() <= span_end || last_imu < span_end)) return;

@@ -38,6 +38,13 @@ struct BatchStart {
   int iterations = 0;
 };
 
+/// Whether a run starts by the batch when nobody asked for it (vinav run --init auto, vinav live): a start with no
+/// static window, no reference and no pose fixes (moving_start), with the relative coupling. The absolute coupling
+/// keeps the levelled guess: measured worse with the batch at 30 Hz (README "The batch start").
+inline bool batch_start_by_default(bool moving_start, CouplingOptions::Mode coupling) {
+  return moving_start && coupling == CouplingOptions::Mode::Relative;
+}
+
 /// The first options.span_s of a VO run (measurements sorted by t_cur, relative motions or absolute VO poses, which
 /// become motions between consecutive good frames) solved as a batch from x0 with prior N(x0, P0) and the filter's
 /// noise model, robust loss and coupling (graph_options_for(filter)). The P0 returned is the marginal as it is: the

@@ -16,6 +16,11 @@ ChainLink as_node(const ChainLink& f) {
 }
 }  // namespace
 
+KeyframeChain::KeyframeChain(double shared_fraction) : shared_fraction_(shared_fraction) {
+  if (!(shared_fraction >= 0.0 && shared_fraction < 1.0))
+    throw std::invalid_argument("KeyframeChain: shared_fraction must be in [0, 1), got " + std::to_string(shared_fraction));
+}
+
 void KeyframeChain::add(const ChainLink& link, const Pose& T_w_c, const Mat6& cov_w) {
   if (link.becomes_keyframe < 0) return;
   const int id = link.becomes_keyframe;
@@ -55,12 +60,13 @@ Mat6 KeyframeChain::absolute_covariance(const ChainLink& f) const {
   return compose_covariance(k.T_w_kf, k.cov_w, f.T_kf_c, f.cov_kf_c);
 }
 
-void KeyframeChain::relative_to_ancestor(const ChainLink& f, int ancestor, Pose* T, Mat6* cov) const {
+void KeyframeChain::relative_to_ancestor(const ChainLink& f, int ancestor, double top_edge_factor, Pose* T,
+                                         Mat6* cov) const {
   *T = f.T_kf_c;
-  *cov = f.cov_kf_c;
+  *cov = (f.keyframe == ancestor ? top_edge_factor : 1.0) * f.cov_kf_c;
   for (int id = f.keyframe; id != ancestor;) {
     const Node& n = node(id);
-    *cov = compose_covariance(n.T_parent_kf, n.cov_edge, *T, *cov);
+    *cov = compose_covariance(n.T_parent_kf, (n.parent == ancestor ? top_edge_factor : 1.0) * n.cov_edge, *T, *cov);
     *T = n.T_parent_kf * *T;
     id = n.parent;
     if (id < 0) throw std::logic_error("KeyframeChain: ancestor not on the chain");
@@ -84,10 +90,13 @@ Mat6 KeyframeChain::relative_covariance(const ChainLink& a_in, const ChainLink& 
                                 absolute_covariance(b));
     }
   }
+  // A frame that is keyframe ia itself has no edge against ia's points; otherwise both edges into ia share its error.
+  const bool a_is_c = a_in.becomes_keyframe == ia, b_is_c = b_in.becomes_keyframe == ia;
+  const double top = a_is_c || b_is_c ? 1.0 : 1.0 - shared_fraction_;
   Pose T_ca, T_cb;
   Mat6 C_ca, C_cb;
-  relative_to_ancestor(a, ia, &T_ca, &C_ca);
-  relative_to_ancestor(b, ia, &T_cb, &C_cb);
+  relative_to_ancestor(a, ia, top, &T_ca, &C_ca);
+  relative_to_ancestor(b, ia, top, &T_cb, &C_cb);
   return compose_covariance(T_ca.inverse(), inverse_covariance(T_ca, C_ca), T_cb, C_cb);
 }
 

@@ -33,6 +33,7 @@ bool VoOptions::IsValid(std::string* error) const {
       .member("ransac", ransac)
       .number("pixel_sigma", pixel_sigma, Bounds::positive())
       .number("covariance_scale", covariance_scale, Bounds::positive())
+      .number("keyframe_shared_fraction", keyframe_shared_fraction, Bounds::closed_open(0.0, 1.0))
       .member("refinement", refinement)
       .integer("local_keyframes", local_keyframes, 1, 1000)
       .number("guided_initial_radius_px", guided_initial_radius_px, Bounds::non_negative(), "0 = off")
@@ -172,6 +173,7 @@ VisualOdometry::VisualOdometry(const CameraModel& camera, const VoOptions& optio
   std::string error;
   if (!FieldCheck(&error).member("camera", camera_).member("vo", options_).ok()) throw std::invalid_argument(error);
   if (!extractor_) throw std::invalid_argument("vo: no feature extractor");
+  chain_ = KeyframeChain(options_.keyframe_shared_fraction);
 }
 
 VoFrameResult VisualOdometry::at_last_pose(Timestamp t) const {

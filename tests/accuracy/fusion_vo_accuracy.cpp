@@ -7,7 +7,8 @@
 //
 // Worlds are made with the built `vinav` under ./fusion_vo_worlds (kept between runs). VINAV_FUSION_WORLDS
 // overrides the set ("polygon:1:1,line:30:2" = path:camera_hz:seed; "fr1:1" = fr1_xyz with IMU seed 1);
-// VINAV_FUSION_CACHE=1 reuses each run's VO results (vo_frames.txt) instead of running the VO again.
+// VINAV_FUSION_CACHE=1 reuses each run's VO results (vo_frames.txt) instead of running the VO again;
+// VINAV_FUSION_REL_INTERVAL and VINAV_FUSION_SHARED rebuild the relative motions from them (see below).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -274,7 +275,10 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
   // (T_a⁻¹ T_b with the keyframe chain's covariance of that motion), rebuilt from each frame's chain link.
   const char* interval_env = std::getenv("VINAV_FUSION_REL_INTERVAL");
   const double interval_s = interval_env ? std::atof(interval_env) : 0.0;
-  KeyframeChain chain;
+  // VINAV_FUSION_SHARED=F (with VINAV_FUSION_REL_INTERVAL): those motions' covariances with the keyframe shared
+  // fraction F instead of vo.keyframe_shared_fraction.
+  const char* shared_env = std::getenv("VINAV_FUSION_SHARED");
+  KeyframeChain chain(shared_env ? std::atof(shared_env) : VoOptions{}.keyframe_shared_fraction);
   const VoFrameResult* ref = nullptr;
   for (const VoFrameResult& f : frames) {
     const size_t given = m.size();

@@ -2,7 +2,9 @@
 // worlds (issue 16). For keyframe pairs that see the same surfaces, one keyframe's depth moved by the VO's relative
 // pose against the other's measured surface (frontend/depth_consistency.h): residual RMS against the Kinect model's σ,
 // the per-pair mean (a bias a keyframe shares), how much a pose correction and a smooth field over the image explain,
-// and the correlation of what is left between neighbouring samples. Prints the tables; asserts their claims.
+// and the correlation of what is left between neighbouring samples. Then the share of each frame-to-keyframe
+// covariance that is the keyframe's own point error (vo.keyframe_shared_fraction), estimated on 30 Hz worlds. Prints the
+// tables; asserts their claims.
 //
 // Simulated worlds are rendered in-process under ./vo_depth_error_worlds (kept between runs).
 #include <gtest/gtest.h>
@@ -433,6 +435,78 @@ TEST(VoDepthError, VarianceFactorFromWorldsWithTheErrorCheckedOnFr1) {
   EXPECT_GT(floor_error.rel, 14.45);
   EXPECT_LT(floor_real.rel, 1.24);
   EXPECT_LT(floor_plain.rel, 1.24);
+}
+
+/// Mean NEES of the 1/3 s relative motions of runs at a keyframe shared fraction, split into the motions whose two
+/// frames both reach their common keyframe by an edge (where the fraction cancels; "shared") and the others.
+struct SharedSplit {
+  NeesStats shared, other;
+};
+SharedSplit shared_split(const std::vector<VoOnData>& runs, double fraction, double delta_s) {
+  std::vector<double> shared, other;
+  for (const VoOnData& d : runs) {
+    std::vector<RelativeNeesSample> at0, at;
+    vo_consistency(d.vo.frames, d.ds.groundtruth->poses, delta_s, 1.0, 0.05, false, &at0, 0.0);
+    vo_consistency(d.vo.frames, d.ds.groundtruth->poses, delta_s, 1.0, 0.05, false, &at, fraction > 0 ? fraction : 0.5);
+    for (size_t i = 0; i < at0.size(); ++i) {
+      // The fraction changed this motion's covariance exactly when its frames share their keyframe's edges.
+      const bool is_shared = (at[i].cov - at0[i].cov).norm() > 1e-9 * at0[i].cov.norm();
+      const double n = fraction > 0 ? at[i].nees : at0[i].nees;
+      (is_shared ? shared : other).push_back(n);
+    }
+  }
+  return {nees_stats(shared), nees_stats(other)};
+}
+
+TEST(VoDepthError, KeyframeSharedFractionFrom30HzWorlds) {
+  // The 1/3 s motions the relative coupling is given at 30 Hz (vo.relative_interval_s): on the three paths, seeds 1-3.
+  std::vector<VoOnData> fast, slow;
+  for (const char* path : {"line", "ellipse", "polygon"})
+    for (int seed = 1; seed <= 3; ++seed) {
+      fast.push_back(run_vo(sim_world(path, 30, seed, sim::RenderOptions{}, "")));
+      slow.push_back(run_vo(sim_world(path, 1, seed, sim::RenderOptions{}, "")));
+    }
+  const double dt = VoOptions{}.relative_interval_s;
+  // Bisection: the shared motions' mean NEES rises with the fraction (their covariance loses that share).
+  double lo = 0.0, hi = 0.99;
+  for (int it = 0; it < 30; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (shared_split(fast, mid, dt).shared.mean < 6.0 ? lo : hi) = mid;
+  }
+  const double estimated = 0.5 * (lo + hi);
+  const double built_in = VoOptions{}.keyframe_shared_fraction;
+  std::printf("\nkeyframe shared fraction estimated on the 30 Hz worlds (9): %.3f (vo.keyframe_shared_fraction %.3f)\n"
+              "| data, motions | fraction | shared: n, NEES (in band) | other: n, NEES (in band) |\n|---|---|---|---|\n",
+              estimated, built_in);
+  const auto row = [&](const char* name, const std::vector<VoOnData>& runs, double f, double delta) {
+    const SharedSplit s = shared_split(runs, f, delta);
+    std::printf("| %s | %.3f | %d, %.2f (%.0f %%) | %d, %.2f (%.0f %%) |\n", name, f, s.shared.samples, s.shared.mean,
+                100 * s.shared.inside_band, s.other.samples, s.other.mean, 100 * s.other.inside_band);
+    return s;
+  };
+  const SharedSplit none = row("30 Hz worlds, 1/3 s", fast, 0.0, dt);
+  const SharedSplit fitted = row("30 Hz worlds, 1/3 s", fast, estimated, dt);
+  row("30 Hz worlds, 1 s", fast, 0.0, 1.0);
+  const SharedSplit fast_1s = row("30 Hz worlds, 1 s", fast, estimated, 1.0);
+  const SharedSplit slow_0 = row("1 Hz worlds, 1 s", slow, 0.0, 1.0);
+  const SharedSplit slow_f = row("1 Hz worlds, 1 s", slow, estimated, 1.0);
+  const auto root = test::shared_data_path("tum_fr1_xyz");
+  if (fs::exists(root)) {
+    const std::vector<VoOnData> fr1{run_vo(root)};
+    row("fr1_xyz, 1/3 s (not used to estimate)", fr1, 0.0, dt);
+    row("fr1_xyz, 1/3 s (not used to estimate)", fr1, estimated, dt);
+  }
+  std::printf("CLAIM without a shared part the 1/3 s motions on one keyframe are under-confident at 30 Hz: NEES %.2f "
+              "(%d motions) against %.2f for the others\n",
+              none.shared.mean, none.shared.samples, none.other.mean);
+  EXPECT_LT(none.shared.mean, 0.8 * none.other.mean);
+  std::printf("CLAIM the built-in fraction is the estimate: %.3f against %.3f\n", built_in, estimated);
+  EXPECT_NEAR(built_in, estimated, 0.05);
+  std::printf("CLAIM at it the others are unchanged (%.2f) and the 1 Hz worlds' 1 s motions barely move: %.2f -> %.2f "
+              "(%d of %d motions shared); 30 Hz 1 s motions %.2f (shared) / %.2f\n",
+              fitted.other.mean, slow_0.shared.mean, slow_f.shared.mean, slow_f.shared.samples,
+              slow_f.shared.samples + slow_f.other.samples, fast_1s.shared.mean, fast_1s.other.mean);
+  EXPECT_NEAR(fitted.other.mean, none.other.mean, 1e-9);
 }
 
 }  // namespace

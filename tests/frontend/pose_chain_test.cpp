@@ -64,6 +64,35 @@ TEST(KeyframeChain, RelativeCancelsWhatBothFramesShare) {
   EXPECT_LT((c.chain.relative_covariance(on1, a) - via).norm(), 1e-15);
 }
 
+TEST(KeyframeChain, TheKeyframesSharedShareCancelsBetweenFramesOnIt) {
+  ThreeKeyframes plain;
+  // The same chain, 60 % of each edge's covariance its keyframe's point error.
+  KeyframeChain shared(0.6);
+  ChainLink root;
+  root.becomes_keyframe = 0;
+  shared.add(root, plain.T_w_0, Mat6::Zero());
+  shared.add(plain.k1, plain.T_w_0 * plain.T_0_1);
+  shared.add(plain.k2, plain.T_w_0 * plain.T_0_1 * plain.T_1_2);
+  const ChainLink a{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1};
+  const ChainLink b{2, Pose(so3_exp(Vec3(0, 0.02, 0)), Vec3(0.09, 0.01, 0)), diag(0.004, 0.001), -1};
+  // Absolute covariances do not change: every share is still an error of the frame's pose.
+  EXPECT_LT((shared.absolute_covariance(a) - plain.chain.absolute_covariance(a)).norm(), 1e-15);
+  // Two frames on keyframe 2: only their own 40 % counts.
+  const Mat6 own = compose_covariance(a.T_kf_c.inverse(), inverse_covariance(a.T_kf_c, 0.4 * a.cov_kf_c), b.T_kf_c,
+                                      0.4 * b.cov_kf_c);
+  EXPECT_LT((shared.relative_covariance(a, b) - own).norm(), 1e-15);
+  // The keyframe itself and a frame tracked from it: nothing on the keyframe's side to cancel with.
+  EXPECT_LT((shared.relative_covariance(plain.k2, a) - a.cov_kf_c).norm(), 1e-15);
+  // A frame on keyframe 1 and one on keyframe 2 (2's edge measured against 1): both edges into 1 count 40 %, the
+  // edge from 2 in full.
+  const ChainLink on1{1, Pose(), diag(0.003, 0.001), -1};
+  const Mat6 via = compose_covariance(Pose(), inverse_covariance(Pose(), 0.4 * on1.cov_kf_c), plain.T_1_2 * a.T_kf_c,
+                                      compose_covariance(plain.T_1_2, 0.4 * plain.k2.cov_kf_c, a.T_kf_c, a.cov_kf_c));
+  EXPECT_LT((shared.relative_covariance(on1, a) - via).norm(), 1e-15);
+  EXPECT_THROW(KeyframeChain(1.0), std::invalid_argument);
+  EXPECT_THROW(KeyframeChain(-0.1), std::invalid_argument);
+}
+
 TEST(KeyframeChain, UnknownKeyframeThrowsAndIdsAreUnique) {
   ThreeKeyframes c;
   EXPECT_THROW(c.chain.absolute_covariance(ChainLink{7, Pose(), Mat6::Zero(), -1}), std::out_of_range);

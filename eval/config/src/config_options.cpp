@@ -156,6 +156,8 @@ void visit(V& v, VoOptions& o) {
   v.value("pixel_sigma", o.pixel_sigma, "keypoint noise entering the 3-D point sigma, px");
   v.value("covariance_scale", o.covariance_scale,
           "variance factor on each frame-to-keyframe covariance (NEES-calibrated)");
+  v.value("keyframe_shared_fraction", o.keyframe_shared_fraction,
+          "share of it that is the keyframe's point error, cancelling between frames on one keyframe");
   v.value("refine", o.refine, "reprojection refinement (frame_to_keyframe only)");
   v.section("refinement", "motion-only reprojection refinement", [&](auto& s) { visit(s, o.refinement); });
   v.value("local_keyframes", o.local_keyframes, "keyframes nearest in pose used to refine");

@@ -46,9 +46,9 @@ struct GoodFrame {
 
 VoConsistency vo_consistency(const std::vector<VoFrameResult>& frames, const std::vector<StampedPose>& gt,
                              double delta_s, double scale, double max_gap_s, bool keyframes_exact,
-                             std::vector<RelativeNeesSample>* relative_samples) {
+                             std::vector<RelativeNeesSample>* relative_samples, double keyframe_shared_fraction) {
   const Timestamp max_gap = static_cast<Timestamp>(max_gap_s * 1e9);
-  KeyframeChain chain;
+  KeyframeChain chain(keyframe_shared_fraction);
   std::vector<GoodFrame> good;
   auto absolute_cov = [&](const ChainLink& l) {
     if (!keyframes_exact || l.keyframe < 0) return chain.absolute_covariance(l);

@@ -46,10 +46,12 @@ struct RelativeNeesSample {
 /// every frame-to-keyframe covariance (1 = as the VO gave it). With keyframes_exact the covariances are the ones
 /// vinav used before the keyframe chain (for comparison): absolute = the frame-to-keyframe one rotated into the
 /// world, the keyframe's pose taken as exact; relative = that absolute covariance expressed in the earlier frame.
-/// relative_samples, when given, receives every relative sample (for error-source studies).
+/// relative_samples, when given, receives every relative sample (for error-source studies). keyframe_shared_fraction
+/// is the chain's (KeyframeChain), the VO's default unless a study tries another.
 VoConsistency vo_consistency(const std::vector<VoFrameResult>& frames, const std::vector<StampedPose>& groundtruth,
                              double delta_s = 1.0, double scale = 1.0, double max_gap_s = 0.05,
                              bool keyframes_exact = false,
-                             std::vector<RelativeNeesSample>* relative_samples = nullptr);
+                             std::vector<RelativeNeesSample>* relative_samples = nullptr,
+                             double keyframe_shared_fraction = VoOptions{}.keyframe_shared_fraction);
 
 }  // namespace vinav

@@ -3,8 +3,8 @@
 // pose against the other's measured surface (frontend/depth_consistency.h): residual RMS against the Kinect model's σ,
 // the per-pair mean (a bias a keyframe shares), how much a pose correction and a smooth field over the image explain,
 // and the correlation of what is left between neighbouring samples. Then the share of each frame-to-keyframe
-// covariance that is the keyframe's own point error (vo.keyframe_shared_fraction), estimated on 30 Hz worlds. Prints the
-// tables; asserts their claims.
+// covariance that is the keyframe's own point error (vo.keyframe_shared_fraction), estimated on 30 Hz worlds, and the
+// keyframe edges' own consistency and correlation. Prints the tables; asserts their claims.
 //
 // Simulated worlds are rendered in-process under ./vo_depth_error_worlds (kept between runs).
 #include <gtest/gtest.h>
@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -509,5 +510,78 @@ TEST(VoDepthError, KeyframeSharedFractionFrom30HzWorlds) {
   EXPECT_NEAR(fitted.other.mean, none.other.mean, 1e-9);
 }
 
+/// The keyframe edges of VO runs (each keyframe's pose measured against its parent's) against the truth: their mean
+/// NEES, and the correlation, per axis of the whitened errors, between an edge and its parent's edge.
+struct EdgeStudy {
+  int edges = 0, pairs = 0;
+  double mean_nees = 0;
+  Vec6 correlation = Vec6::Zero();
+};
+EdgeStudy keyframe_edges(const std::vector<VoOnData>& runs) {
+  EdgeStudy out;
+  Vec6 ab = Vec6::Zero(), aa = Vec6::Zero(), bb = Vec6::Zero();
+  for (const VoOnData& d : runs) {
+    std::map<int, Timestamp> stamp;
+    std::map<int, ChainLink> edge;  // keyframe id -> its edge from its parent
+    for (const VoFrameResult& f : d.vo.frames)
+      if (f.ok() && f.link.becomes_keyframe >= 0) {
+        stamp[f.link.becomes_keyframe] = f.t;
+        if (f.link.keyframe >= 0) edge[f.link.becomes_keyframe] = f.link;
+      }
+    std::map<int, Vec6> white;  // the edge's error whitened by its covariance (L⁻¹ e, Σ = L Lᵀ)
+    for (const auto& [id, link] : edge) {
+      const auto a = interpolate_pose(d.ds.groundtruth->poses, stamp[link.keyframe], 50'000'000);
+      const auto b = interpolate_pose(d.ds.groundtruth->poses, stamp[id], 50'000'000);
+      if (!a || !b) continue;
+      const Vec6 e = link.T_kf_c.boxminus(to_pose(*a).inverse() * to_pose(*b));
+      const Eigen::LLT<Mat6> llt(link.cov_kf_c);
+      if (llt.info() != Eigen::Success) continue;
+      white[id] = llt.matrixL().solve(e);
+      out.mean_nees += white[id].squaredNorm();
+      ++out.edges;
+    }
+    for (const auto& [id, link] : edge) {
+      if (!white.count(id) || !white.count(link.keyframe)) continue;
+      const Vec6 &parent = white[link.keyframe], &child = white[id];
+      ab += parent.cwiseProduct(child), aa += parent.cwiseAbs2(), bb += child.cwiseAbs2();
+      ++out.pairs;
+    }
+  }
+  out.mean_nees /= std::max(1, out.edges);
+  out.correlation = ab.array() / (aa.array() * bb.array()).sqrt();
+  return out;
+}
+
+TEST(VoDepthError, KeyframeEdgesAt30HzAreOverConfidentAndAntiCorrelated) {
+  // Why the motions from a keyframe stay over-confident at 30 Hz with the keyframe's shared error (NEES 12 at 1/3 s,
+  // 21 at 1 s; README "The keyframe's shared error"): the keyframe edges themselves.
+  std::vector<VoOnData> fast, slow;
+  for (const char* path : {"line", "ellipse", "polygon"})
+    for (int seed = 1; seed <= 3; ++seed) {
+      fast.push_back(run_vo(sim_world(path, 30, seed, sim::RenderOptions{}, "")));
+      slow.push_back(run_vo(sim_world(path, 1, seed, sim::RenderOptions{}, "")));
+    }
+  std::vector<std::pair<std::string, EdgeStudy>> rows{{"30 Hz worlds (9)", keyframe_edges(fast)},
+                                                      {"1 Hz worlds (9)", keyframe_edges(slow)}};
+  const auto root = test::shared_data_path("tum_fr1_xyz");
+  if (fs::exists(root)) rows.push_back({"fr1_xyz", keyframe_edges({run_vo(root)})});
+  std::printf("\n| data | keyframe edges | mean edge NEES | correlation with the parent edge, whitened: dp x y z, dθ x y z |\n"
+              "|---|---|---|---|\n");
+  for (const auto& [name, e] : rows)
+    std::printf("| %s | %d (%d pairs) | %.2f | %.2f %.2f %.2f, %.2f %.2f %.2f |\n", name.c_str(), e.edges, e.pairs,
+                e.mean_nees, e.correlation[0], e.correlation[1], e.correlation[2], e.correlation[3],
+                e.correlation[4], e.correlation[5]);
+  const EdgeStudy &f30 = rows[0].second, &f1 = rows[1].second;
+  std::printf("CLAIM at 30 Hz the keyframe edges are over-confident (NEES %.1f) and each is anti-correlated with its "
+              "parent's (%.2f .. %.2f): the error of a keyframe's pose comes back with the opposite sign in the next "
+              "edge (as if each edge were measured against more than its parent: the refinement uses the nearest "
+              "keyframes' points; not proven); at 1 Hz NEES %.1f, correlation %.2f .. %.2f\n",
+              f30.mean_nees, f30.correlation.minCoeff(), f30.correlation.maxCoeff(), f1.mean_nees,
+              f1.correlation.minCoeff(), f1.correlation.maxCoeff());
+  EXPECT_GT(f30.mean_nees, 10.0);
+  EXPECT_LT(f30.correlation.maxCoeff(), -0.15);
+  EXPECT_LT(f1.mean_nees, 8.0);
+  EXPECT_GT(f1.correlation.minCoeff(), f30.correlation.maxCoeff());
+}
 }  // namespace
 }  // namespace vinav

@@ -274,8 +274,10 @@ TEST(VisualOdometry, CollinearPointsAreDegenerateNotACrash) {
 }
 
 TEST(VisualOdometry, OptionsValidate) {
-  test::expect_options_validation<VoOptions>({{"local_keyframes", [](VoOptions& o) { o.local_keyframes = 0; }},
-                                              {"min_inliers", [](VoOptions& o) { o.ransac.min_inliers = 1; }}});
+  test::expect_options_validation<VoOptions>(
+      {{"local_keyframes", [](VoOptions& o) { o.local_keyframes = 0; }},
+       {"min_inliers", [](VoOptions& o) { o.ransac.min_inliers = 1; }},
+       {"keyframe_shared_fraction", [](VoOptions& o) { o.keyframe_shared_fraction = 1.0; }}});
   VoOptions o;
   o.ransac.min_inliers = 1;
   // The constructor's reason names the key under its section, as RunConfig does ("vo.ransac.min_inliers: ...").

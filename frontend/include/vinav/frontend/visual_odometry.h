@@ -57,7 +57,7 @@ struct VoOptions {
   double covariance_scale = 5.5;
   /// The share of that covariance which is the keyframe's point error, the same for every frame tracked from it: in
   /// the motion between two such frames it cancels (KeyframeChain). Estimated on the 30 Hz simulated worlds, where
-  /// many 1/3 s motions have both frames on one keyframe (tests/accuracy/vo_shared_error_accuracy.cpp).
+  /// many 1/3 s motions have both frames on one keyframe (tests/accuracy/vo_depth_error_accuracy.cpp, *SharedFraction*).
   double keyframe_shared_fraction = 0.62;
   bool refine = true;                      ///< steps 3-4 (FrameToKeyframe only)
   PoseRefinementOptions refinement;        ///< motion-only reprojection refinement

@@ -438,6 +438,15 @@ TEST(VoDepthError, VarianceFactorFromWorldsWithTheErrorCheckedOnFr1) {
   EXPECT_LT(floor_plain.rel, 1.24);
 }
 
+/// The VO on the three paper paths (line, ellipse, polygon), seeds 1-3, at camera_hz, as rendered by default.
+std::vector<VoOnData> vo_on_paper_worlds(int camera_hz) {
+  std::vector<VoOnData> runs;
+  for (const char* path : {"line", "ellipse", "polygon"})
+    for (int seed = 1; seed <= 3; ++seed)
+      runs.push_back(run_vo(sim_world(path, camera_hz, seed, sim::RenderOptions{}, "")));
+  return runs;
+}
+
 /// Mean NEES of the 1/3 s relative motions of runs at a keyframe shared fraction, split into the motions whose two
 /// frames both reach their common keyframe by an edge (where the fraction cancels; "shared") and the others.
 struct SharedSplit {
@@ -461,12 +470,7 @@ SharedSplit shared_split(const std::vector<VoOnData>& runs, double fraction, dou
 
 TEST(VoDepthError, KeyframeSharedFractionFrom30HzWorlds) {
   // The 1/3 s motions the relative coupling is given at 30 Hz (vo.relative_interval_s): on the three paths, seeds 1-3.
-  std::vector<VoOnData> fast, slow;
-  for (const char* path : {"line", "ellipse", "polygon"})
-    for (int seed = 1; seed <= 3; ++seed) {
-      fast.push_back(run_vo(sim_world(path, 30, seed, sim::RenderOptions{}, "")));
-      slow.push_back(run_vo(sim_world(path, 1, seed, sim::RenderOptions{}, "")));
-    }
+  const std::vector<VoOnData> fast = vo_on_paper_worlds(30), slow = vo_on_paper_worlds(1);
   const double dt = VoOptions{}.relative_interval_s;
   // Bisection: the shared motions' mean NEES rises with the fraction (their covariance loses that share).
   double lo = 0.0, hi = 0.99;
@@ -555,12 +559,7 @@ EdgeStudy keyframe_edges(const std::vector<VoOnData>& runs) {
 TEST(VoDepthError, KeyframeEdgesAt30HzAreOverConfidentAndAntiCorrelated) {
   // Why the motions from a keyframe stay over-confident at 30 Hz with the keyframe's shared error (NEES 12 at 1/3 s,
   // 21 at 1 s; README "The keyframe's shared error"): the keyframe edges themselves.
-  std::vector<VoOnData> fast, slow;
-  for (const char* path : {"line", "ellipse", "polygon"})
-    for (int seed = 1; seed <= 3; ++seed) {
-      fast.push_back(run_vo(sim_world(path, 30, seed, sim::RenderOptions{}, "")));
-      slow.push_back(run_vo(sim_world(path, 1, seed, sim::RenderOptions{}, "")));
-    }
+  const std::vector<VoOnData> fast = vo_on_paper_worlds(30), slow = vo_on_paper_worlds(1);
   std::vector<std::pair<std::string, EdgeStudy>> rows{{"30 Hz worlds (9)", keyframe_edges(fast)},
                                                       {"1 Hz worlds (9)", keyframe_edges(slow)}};
   const auto root = test::shared_data_path("tum_fr1_xyz");

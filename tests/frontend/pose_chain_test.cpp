@@ -17,7 +17,7 @@ struct ThreeKeyframes {
   KeyframeChain chain;
   Pose T_w_0, T_0_1, T_1_2;
   ChainLink k1, k2;
-  ThreeKeyframes() {
+  explicit ThreeKeyframes(double shared_fraction = 0.0) : chain(shared_fraction) {
     T_0_1 = Pose(so3_exp(Vec3(0.0, 0.1, 0.05)), Vec3(0.3, 0.0, 0.1));
     T_1_2 = Pose(so3_exp(Vec3(0.02, -0.2, 0.0)), Vec3(0.25, 0.05, -0.1));
     ChainLink root;
@@ -67,12 +67,7 @@ TEST(KeyframeChain, RelativeCancelsWhatBothFramesShare) {
 TEST(KeyframeChain, TheKeyframesSharedShareCancelsBetweenFramesOnIt) {
   ThreeKeyframes plain;
   // The same chain, 60 % of each edge's covariance its keyframe's point error.
-  KeyframeChain shared(0.6);
-  ChainLink root;
-  root.becomes_keyframe = 0;
-  shared.add(root, plain.T_w_0, Mat6::Zero());
-  shared.add(plain.k1, plain.T_w_0 * plain.T_0_1);
-  shared.add(plain.k2, plain.T_w_0 * plain.T_0_1 * plain.T_1_2);
+  const KeyframeChain shared = ThreeKeyframes(0.6).chain;
   const ChainLink a{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1};
   const ChainLink b{2, Pose(so3_exp(Vec3(0, 0.02, 0)), Vec3(0.09, 0.01, 0)), diag(0.004, 0.001), -1};
   // Absolute covariances do not change: every share is still an error of the frame's pose.

@@ -15,3 +15,8 @@ depth_scale: 5000.0        # raw depth units per metre (TUM)
 depth_min: 0.5             # m, nearest depth used
 depth_max: 4.5             # m, farthest depth used
 depth_sigma_coeff: 1.425e-3  # 1/m, sigma_z = coeff * z^2 (Khoshelham & Elberink 2012)
+# Per-frame disparity error of these Kinect frames, [offset, x tilt, y tilt] in 1/m: delta(1/z) = b0 + b1*x + b2*y
+# (x = (u - cx)/fx, y = (v - cy)/fy), drawn anew in every depth frame. Measured on fr1_xyz's own depth images,
+# without ground truth: keyframe pairs' depth disagreement (make accuracy -> vo_depth_error_accuracy,
+# ResidualStructureWithoutGroundTruth). The VO's covariance carries its effect on the poses.
+frame_disparity_sigma: [7.6e-3, 6.5e-3, 14.9e-3]

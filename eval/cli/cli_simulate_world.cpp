@@ -78,6 +78,9 @@ void run(const SimWorldCli& c) {
   }
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument(why);
+  // The world describes its own depth: its camera.yaml carries the error it was rendered with.
+  o.camera.frame_disparity_sigma = {o.render.frame_disparity_offset_sigma, o.render.frame_disparity_tilt_x_sigma,
+                                    o.render.frame_disparity_tilt_y_sigma};
 
   const auto t_start = std::chrono::steady_clock::now();
   int last_pct = -1;
@@ -111,7 +114,7 @@ void run(const SimWorldCli& c) {
        {{"name", o.camera.name}, {"width", o.camera.width}, {"height", o.camera.height}, {"fx", o.camera.fx},
         {"fy", o.camera.fy}, {"cx", o.camera.cx}, {"cy", o.camera.cy}, {"distortion", o.camera.distortion},
         {"depth_scale", o.camera.depth_scale}, {"depth_min", o.camera.depth_min}, {"depth_max", o.camera.depth_max},
-        {"depth_sigma_coeff", o.camera.depth_sigma_coeff}}},
+        {"depth_sigma_coeff", o.camera.depth_sigma_coeff}, {"frame_disparity_sigma", o.camera.frame_disparity_sigma}}},
       {"depth_model",
        {{"noise", o.render.depth_noise}, {"disparity_step", o.render.disparity_step}, {"edges", o.render.depth_edges},
         {"projector_baseline_m", o.render.projector_baseline_m}, {"grazing_cos_min", o.render.grazing_cos_min},

@@ -14,6 +14,27 @@ ChainLink as_node(const ChainLink& f) {
   n.keyframe = f.becomes_keyframe;
   return n;
 }
+
+/// *dst += J · src, merged by keyframe.
+void add_terms(const Mat6& J, const DepthFieldTerms& src, DepthFieldTerms* dst) {
+  for (const DepthFieldTerm& t : src) {
+    auto it = dst->begin();
+    while (it != dst->end() && it->keyframe != t.keyframe) ++it;
+    if (it == dst->end()) dst->push_back({t.keyframe, J * t.S});
+    else it->S.noalias() += J * t.S;
+  }
+}
+
+void transform_terms(const Mat6& J, DepthFieldTerms* terms) {
+  for (DepthFieldTerm& t : *terms) t.S = J * t.S;
+}
+
+/// Σ S Sᵀ: the terms' errors are independent of each other (one per keyframe) and of the edges' own errors.
+Mat6 field_covariance(const DepthFieldTerms& terms) {
+  Mat6 c = Mat6::Zero();
+  for (const DepthFieldTerm& t : terms) c.noalias() += t.S * t.S.transpose();
+  return c;
+}
 }  // namespace
 
 KeyframeChain::KeyframeChain(double shared_fraction) : shared_fraction_(shared_fraction) {
@@ -36,6 +57,19 @@ void KeyframeChain::add(const ChainLink& link, const Pose& T_w_c, const Mat6& co
     n.T_parent_kf = link.T_kf_c;
     n.cov_edge = link.cov_kf_c;
     n.cov_w = compose_covariance(p.T_w_kf, p.cov_w, link.T_kf_c, link.cov_kf_c);
+    n.edge_field = link.depth_field;
+    Mat6 J_p, J_e;
+    compose_jacobians(p.T_w_kf, link.T_kf_c, &J_p, &J_e);
+    n.w_field = p.w_field;
+    transform_terms(J_p, &n.w_field);
+    add_terms(J_e, link.depth_field, &n.w_field);
+    // Fold the old keyframes' terms into the covariance: bounded memory on a long run.
+    DepthFieldTerms kept;
+    for (const DepthFieldTerm& t : n.w_field) {
+      if (t.keyframe < id - kCoherentKeyframes) n.cov_w.noalias() += t.S * t.S.transpose();
+      else kept.push_back(t);
+    }
+    n.w_field = std::move(kept);
   }
   if (static_cast<int>(nodes_.size()) <= id) nodes_.resize(static_cast<size_t>(id) + 1), present_.resize(nodes_.size(), 0);
   nodes_[static_cast<size_t>(id)] = n;
@@ -51,21 +85,39 @@ const KeyframeChain::Node& KeyframeChain::node(int id) const {
   return nodes_[static_cast<size_t>(id)];
 }
 
-const Mat6& KeyframeChain::keyframe_covariance(int id) const { return node(id).cov_w; }
+Mat6 KeyframeChain::keyframe_covariance(int id) const {
+  const Node& n = node(id);
+  return n.cov_w + field_covariance(n.w_field);
+}
 const Pose& KeyframeChain::keyframe_pose(int id) const { return node(id).T_w_kf; }
 
 Mat6 KeyframeChain::absolute_covariance(const ChainLink& f) const {
-  if (f.keyframe < 0) return f.becomes_keyframe >= 0 ? node(f.becomes_keyframe).cov_w : f.cov_kf_c;
+  if (f.keyframe < 0) return f.becomes_keyframe >= 0 ? keyframe_covariance(f.becomes_keyframe) : f.cov_kf_c;
   const Node& k = node(f.keyframe);
-  return compose_covariance(k.T_w_kf, k.cov_w, f.T_kf_c, f.cov_kf_c);
+  return compose_covariance(k.T_w_kf, k.cov_w, f.T_kf_c, f.cov_kf_c) + field_covariance(absolute_field(f));
+}
+
+DepthFieldTerms KeyframeChain::absolute_field(const ChainLink& f) const {
+  const Node& k = node(f.keyframe);
+  Mat6 J_k, J_f;
+  compose_jacobians(k.T_w_kf, f.T_kf_c, &J_k, &J_f);
+  DepthFieldTerms terms = k.w_field;
+  transform_terms(J_k, &terms);
+  add_terms(J_f, f.depth_field, &terms);
+  return terms;
 }
 
 void KeyframeChain::relative_to_ancestor(const ChainLink& f, int ancestor, double top_edge_factor, Pose* T,
-                                         Mat6* cov) const {
+                                         Mat6* cov, DepthFieldTerms* field) const {
   *T = f.T_kf_c;
   *cov = (f.keyframe == ancestor ? top_edge_factor : 1.0) * f.cov_kf_c;
+  *field = f.depth_field;
   for (int id = f.keyframe; id != ancestor;) {
     const Node& n = node(id);
+    Mat6 J_edge, J_below;
+    compose_jacobians(n.T_parent_kf, *T, &J_edge, &J_below);
+    transform_terms(J_below, field);
+    add_terms(J_edge, n.edge_field, field);
     *cov = compose_covariance(n.T_parent_kf, (n.parent == ancestor ? top_edge_factor : 1.0) * n.cov_edge, *T, *cov);
     *T = n.T_parent_kf * *T;
     id = n.parent;
@@ -95,9 +147,17 @@ Mat6 KeyframeChain::relative_covariance(const ChainLink& a_in, const ChainLink& 
   const double top = a_is_c || b_is_c ? 1.0 : 1.0 - shared_fraction_;
   Pose T_ca, T_cb;
   Mat6 C_ca, C_cb;
-  relative_to_ancestor(a, ia, top, &T_ca, &C_ca);
-  relative_to_ancestor(b, ia, top, &T_cb, &C_cb);
-  return compose_covariance(T_ca.inverse(), inverse_covariance(T_ca, C_ca), T_cb, C_cb);
+  DepthFieldTerms F_ca, F_cb;
+  relative_to_ancestor(a, ia, top, &T_ca, &C_ca, &F_ca);
+  relative_to_ancestor(b, ia, top, &T_cb, &C_cb, &F_cb);
+  // The depth errors both reached c through are one error each: carried coherently into T_a_b, where they cancel
+  // as far as both frames moved alike.
+  Mat6 J_ac, J_cb;
+  compose_jacobians(T_ca.inverse(), T_cb, &J_ac, &J_cb);
+  DepthFieldTerms F_ab;
+  add_terms(J_ac * inverse_jacobian(T_ca), F_ca, &F_ab);
+  add_terms(J_cb, F_cb, &F_ab);
+  return compose_covariance(T_ca.inverse(), inverse_covariance(T_ca, C_ca), T_cb, C_cb) + field_covariance(F_ab);
 }
 
 }  // namespace vinav

@@ -37,33 +37,38 @@ Linearisation linearise(const Pose& T, const std::vector<Vec3>& x_w, const std::
                         const PoseRefinementOptions& o, bool with_jacobian) {
   Linearisation L;
   const Mat3 Rt = T.q.toRotationMatrix().transpose();
+  ReprojectionTerm term;
   for (size_t i = 0; i < x_w.size(); ++i) {
     if (!active[i]) continue;
-    const Vec3 xc = Rt * (x_w[i] - T.p);
-    if (xc.z() < o.min_depth_m) continue;
-    const double iz = 1.0 / xc.z();
-    const Eigen::Vector2d r = uv[i] - Eigen::Vector2d(cam.fx * xc.x() * iz + cam.cx, cam.fy * xc.y() * iz + cam.cy);
-    const double e = r.norm();
-    const double w_h = e <= o.huber_px ? 1.0 : o.huber_px / e;
-    const double w = w_h * (weight.empty() ? 1.0 : weight[i]);
+    if (!reprojection_term(T, Rt, x_w[i], uv[i], cam, o.min_depth_m, &term)) continue;
+    const double e = term.r.norm();
+    const double w = huber_weight(e, o.huber_px) * (weight.empty() ? 1.0 : weight[i]);
     L.cost += (weight.empty() ? 1.0 : weight[i]) * (e <= o.huber_px ? e * e : 2 * o.huber_px * e - o.huber_px * o.huber_px);
     L.sq += e * e;
     ++L.used;
     if (!with_jacobian) continue;
-    Eigen::Matrix<double, 2, 3> Jp;
-    Jp << cam.fx * iz, 0, -cam.fx * xc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * xc.y() * iz * iz;
-    // x_c = Exp(−dθ)·R̂ᵀ·(X − p̂ − dp):  ∂x_c/∂dp = −R̂ᵀ,  ∂x_c/∂dθ = [x_c]×;  r = uv − π(x_c).
-    Eigen::Matrix<double, 3, 6> Jx;
-    Jx.leftCols<3>() = -Rt;
-    Jx.rightCols<3>() = skew(xc);
-    const Eigen::Matrix<double, 2, 6> J = -Jp * Jx;
-    L.H.noalias() += w * J.transpose() * J;
-    L.g.noalias() += w * J.transpose() * r;
+    L.H.noalias() += w * term.J_pose.transpose() * term.J_pose;
+    L.g.noalias() += w * term.J_pose.transpose() * term.r;
   }
   return L;
 }
 
 }  // namespace
+
+bool reprojection_term(const Pose& T, const Mat3& Rt, const Vec3& X, const Eigen::Vector2d& uv, const CameraModel& cam,
+                       double min_depth_m, ReprojectionTerm* term) {
+  const Vec3 xc = Rt * (X - T.p);
+  if (xc.z() < min_depth_m) return false;
+  const double iz = 1.0 / xc.z();
+  term->r = uv - Eigen::Vector2d(cam.fx * xc.x() * iz + cam.cx, cam.fy * xc.y() * iz + cam.cy);
+  Eigen::Matrix<double, 2, 3> Jp;
+  Jp << cam.fx * iz, 0, -cam.fx * xc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * xc.y() * iz * iz;
+  // x_c = Exp(−dθ)·R̂ᵀ·(X − p̂ − dp):  ∂x_c/∂dp = −R̂ᵀ,  ∂x_c/∂dθ = [x_c]×,  ∂x_c/∂X = R̂ᵀ;  r = uv − π(x_c).
+  term->J_pose.leftCols<3>() = Jp * Rt;
+  term->J_pose.rightCols<3>() = -Jp * skew(xc);
+  term->J_point = -Jp * Rt;
+  return true;
+}
 
 PoseRefinementResult refine_pose_reprojection(const Pose& T0, const std::vector<Vec3>& x_w,
                                               const std::vector<Eigen::Vector2d>& uv, const CameraModel& cam,

@@ -7,6 +7,7 @@
 #include <opencv2/core/hal/hal.hpp>
 #include <stdexcept>
 
+#include "vinav/frontend/depth_field.h"
 #include "vinav/frontend/pose_covariance.h"
 #include "vinav/sensors/enum_names.h"
 #include "vinav/sensors/field_check.h"
@@ -371,7 +372,12 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   // Steps 3-4: guided matching of the nearest keyframes' points, reprojection refinement.
   std::vector<Vec3> obs_x;
   std::vector<Eigen::Vector2d> obs_uv;
+  DepthFieldTerms depth_field;
   if (o.mode == VoMode::FrameToKeyframe && o.refine) {
+    const std::array<double, 3>& field_sigma = camera_.frame_disparity_sigma;
+    const bool with_field = field_sigma[0] > 0 || field_sigma[1] > 0 || field_sigma[2] > 0;
+    std::vector<Eigen::Matrix3d> obs_dx_dn;
+    std::vector<int> obs_group, group_keyframe;
     t0 = Clock::now();
     std::vector<double> inlier_dist;
     for (size_t k = 0; k < best_pair_match.size(); ++k)
@@ -387,7 +393,12 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
       for (const cv::DMatch& d : m) {
         obs_x.push_back(kf.x_w[d.trainIdx]);
         obs_uv.push_back(geom[d.queryIdx].uv);
+        if (with_field) {
+          obs_dx_dn.push_back(point_shift_per_disparity_sigma(kf.T_w_c, kf.geometry[d.trainIdx].x_c, field_sigma));
+          obs_group.push_back(static_cast<int>(group_keyframe.size()));
+        }
       }
+      if (with_field) group_keyframe.push_back(kf.id);
       if (!m.empty()) ++st.local_keyframes;
     }
     st.ms_match += ms_since(t0);
@@ -398,6 +409,16 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     if (ref_result.ok) {
       T_w_c = ref_result.T_w_c;
       cov_ref_c = covariance_in_frame(ref_result.cov, T_w_ref);  // world points exact ⇒ the keyframe's frame
+      if (with_field) {
+        // The same map into the keyframe's frame as the covariance's (T_w_ref exact).
+        Mat6 J_ref_w, J_w_c;
+        compose_jacobians(T_w_ref.inverse(), T_w_c, &J_ref_w, &J_w_c);
+        const std::vector<Mat63> shift =
+            refined_pose_depth_field_sensitivity(ref_result, obs_x, obs_uv, obs_dx_dn, obs_group,
+                                                 static_cast<int>(group_keyframe.size()), camera_, o.refinement);
+        for (size_t g = 0; g < shift.size(); ++g)
+          if (!shift[g].isZero()) depth_field.push_back({group_keyframe[g], J_w_c * shift[g]});
+      }
       inliers = ref_result.inliers;
       st.rmse_px = ref_result.rmse_px;
       st.refined = true;
@@ -424,6 +445,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   res.link.keyframe = ref_id;
   res.link.T_kf_c = T_w_ref.inverse() * T_w_c;
   res.link.cov_kf_c = o.covariance_scale * cov_ref_c;
+  res.link.depth_field = std::move(depth_field);
   const Mat6 cov = chain_.absolute_covariance(res.link);
   if (!T_w_c.p.allFinite() || !T_w_c.q.coeffs().allFinite() || !cov.allFinite())
     return finish_failure(PoseMeasurement::Status::Degenerate, "non-finite pose estimate", st.matches, inliers);

@@ -15,6 +15,7 @@ CameraModel tum_fr1_camera(const std::string& name) {
   c.cx = 318.643040;
   c.cy = 255.313989;
   c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
+  c.frame_disparity_sigma = {7.6e-3, 6.5e-3, 14.9e-3};  // measured on fr1_xyz's depth (config/cameras/tum_fr1.yaml)
   return c;
 }
 
@@ -57,6 +58,8 @@ bool CameraModel::IsValid(std::string* error) const {
   // The one place of the camera's ranges: the config loader reports a broken one at its key's line.
   bool finite_distortion = true;
   for (double d : distortion) finite_distortion = finite_distortion && std::isfinite(d);
+  bool disparity_sigma_ok = true;
+  for (double s : frame_disparity_sigma) disparity_sigma_ok = disparity_sigma_ok && std::isfinite(s) && s >= 0;
   return FieldCheck(error)
       .integer("width", width, 1, 100000)
       .integer("height", height, 1, 100000)
@@ -69,6 +72,7 @@ bool CameraModel::IsValid(std::string* error) const {
       .number("depth_min", depth_min, Bounds::non_negative())
       .number("depth_max", depth_max, Bounds::greater_than(depth_min), "above depth_min")
       .number("depth_sigma_coeff", depth_sigma_coeff, Bounds::non_negative())
+      .rule("frame_disparity_sigma", disparity_sigma_ok, "expected three finite values >= 0")
       .ok();
 }
 

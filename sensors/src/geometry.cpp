@@ -88,22 +88,33 @@ Vec6 Pose::boxminus(const Pose& other) const {
   return d;
 }
 
-Mat6 compose_covariance(const Pose& T_ab, const Mat6& cov_ab, const Pose& T_bc, const Mat6& cov_bc) {
+void compose_jacobians(const Pose& T_ab, const Pose& T_bc, Mat6* J_ab, Mat6* J_bc) {
   const Mat3 R_ab = T_ab.q.toRotationMatrix();
-  Mat6 J_ab = Mat6::Identity(), J_bc = Mat6::Identity();
-  J_ab.topRightCorner<3, 3>() = -R_ab * skew(T_bc.p);
-  J_ab.bottomRightCorner<3, 3>() = T_bc.q.toRotationMatrix().transpose();
-  J_bc.topLeftCorner<3, 3>() = R_ab;
-  Mat6 cov = J_ab * cov_ab * J_ab.transpose() + J_bc * cov_bc * J_bc.transpose();
-  return 0.5 * (cov + cov.transpose());
+  J_ab->setIdentity();
+  J_bc->setIdentity();
+  J_ab->topRightCorner<3, 3>() = -R_ab * skew(T_bc.p);
+  J_ab->bottomRightCorner<3, 3>() = T_bc.q.toRotationMatrix().transpose();
+  J_bc->topLeftCorner<3, 3>() = R_ab;
 }
 
-Mat6 inverse_covariance(const Pose& T_ab, const Mat6& cov_ab) {
+Mat6 inverse_jacobian(const Pose& T_ab) {
   const Mat3 R_ab = T_ab.q.toRotationMatrix();
   Mat6 J = Mat6::Zero();
   J.topLeftCorner<3, 3>() = -R_ab.transpose();
   J.topRightCorner<3, 3>() = -skew(R_ab.transpose() * T_ab.p);
   J.bottomRightCorner<3, 3>() = -R_ab;
+  return J;
+}
+
+Mat6 compose_covariance(const Pose& T_ab, const Mat6& cov_ab, const Pose& T_bc, const Mat6& cov_bc) {
+  Mat6 J_ab, J_bc;
+  compose_jacobians(T_ab, T_bc, &J_ab, &J_bc);
+  Mat6 cov = J_ab * cov_ab * J_ab.transpose() + J_bc * cov_bc * J_bc.transpose();
+  return 0.5 * (cov + cov.transpose());
+}
+
+Mat6 inverse_covariance(const Pose& T_ab, const Mat6& cov_ab) {
+  const Mat6 J = inverse_jacobian(T_ab);
   Mat6 cov = J * cov_ab * J.transpose();
   return 0.5 * (cov + cov.transpose());
 }

@@ -93,9 +93,12 @@ Mat6 get_cov(std::istream& in) {
   return C;
 }
 
+// The first line names the format; a cache of another format is not read (the VO runs again).
+constexpr const char* kCacheFormat = "# vo_frames 2 (link with depth-field terms)";
+
 void save_frames(const fs::path& file, const std::vector<VoFrameResult>& frames) {
   std::ofstream o(file);
-  o << std::setprecision(17);
+  o << std::setprecision(17) << kCacheFormat << '\n';
   for (const VoFrameResult& f : frames) {
     o << f.t << ' ' << static_cast<int>(f.absolute.status) << ' ' << f.has_relative << ' ' << f.relative.t_ref;
     put(o, to_pose(f.absolute));
@@ -105,6 +108,11 @@ void save_frames(const fs::path& file, const std::vector<VoFrameResult>& frames)
     o << ' ' << f.link.keyframe << ' ' << f.link.becomes_keyframe;
     put(o, f.link.T_kf_c);
     put(o, f.link.cov_kf_c);
+    o << ' ' << f.link.depth_field.size();
+    for (const DepthFieldTerm& d : f.link.depth_field) {
+      o << ' ' << d.keyframe;
+      for (int i = 0; i < 18; ++i) o << ' ' << d.S(i);
+    }
     o << '\n';
   }
 }
@@ -113,6 +121,7 @@ std::vector<VoFrameResult> load_frames(const fs::path& file) {
   std::vector<VoFrameResult> out;
   std::ifstream in(file);
   std::string line;
+  if (!std::getline(in, line) || line != kCacheFormat) return out;
   while (std::getline(in, line)) {
     std::istringstream is(line);
     VoFrameResult f;
@@ -129,6 +138,13 @@ std::vector<VoFrameResult> load_frames(const fs::path& file) {
     is >> f.link.keyframe >> f.link.becomes_keyframe;
     f.link.T_kf_c = get_pose(is);
     f.link.cov_kf_c = get_cov(is);
+    size_t terms = 0;
+    is >> terms;
+    f.link.depth_field.resize(terms);
+    for (DepthFieldTerm& d : f.link.depth_field) {
+      is >> d.keyframe;
+      for (int i = 0; i < 18; ++i) is >> d.S(i);
+    }
     out.push_back(f);
   }
   return out;
@@ -174,13 +190,23 @@ Inputs make_inputs(const World& w, const fs::path& root) {
   return in;
 }
 
+/// The camera as `vinav run --dataset` takes it: a simulated world's own camera.yaml (the fr1 intrinsics, the depth
+/// error it was rendered with), the TUM fr1 camera file for the real frames.
+CameraModel dataset_camera(const Inputs& in) {
+  return load_camera(fs::exists(in.dataset / "camera.yaml") ? in.dataset / "camera.yaml"
+                                                            : config_file("cameras/tum_fr1.yaml"));
+}
+
 std::vector<VoFrameResult> run_vo(const Inputs& in, const fs::path& dir) {
   const fs::path cache = dir / "vo_frames.txt";
   const char* use_cache = std::getenv("VINAV_FUSION_CACHE");
-  if (use_cache && std::string(use_cache) == "1" && fs::exists(cache)) return load_frames(cache);
+  if (use_cache && std::string(use_cache) == "1" && fs::exists(cache)) {
+    std::vector<VoFrameResult> cached = load_frames(cache);
+    if (!cached.empty()) return cached;
+  }
   RunConfig o = default_run_config("default");
   o.dataset = in.dataset;
-  o.pipeline.camera = load_camera(config_file("cameras/tum_fr1.yaml"));
+  o.pipeline.camera = dataset_camera(in);
   const VoRunResult r = run_visual_odometry(o);
   fs::create_directories(dir);
   save_frames(cache, r.frames);
@@ -499,7 +525,7 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
   const fs::path dir = root / (w.name() + "_outage");
   RunConfig vo_cfg = default_run_config("default");
   vo_cfg.dataset = in.dataset;
-  vo_cfg.pipeline.camera = load_camera(config_file("cameras/tum_fr1.yaml"));
+  vo_cfg.pipeline.camera = dataset_camera(in);
   vo_cfg.drop_frames = {outage};
   const VoRunResult vo = run_visual_odometry(vo_cfg);
   EXPECT_GE(vo.dropped_frames, 5);

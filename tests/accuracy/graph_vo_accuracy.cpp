@@ -53,8 +53,9 @@ Inputs make_inputs(const World& w, const fs::path& root) {
   fs::create_directories(dir);
   in.pipeline = dir / "pipeline.yaml";
   std::ofstream pipe(in.pipeline);
-  pipe << "camera: " << config_file("cameras/tum_fr1.yaml").string() << "\nimu: "
-       << config_file("imus/xsens_mti.yaml").string() << "\n";
+  // A simulated world's camera is its own camera.yaml (the run reads it); the real frames take the TUM fr1 file.
+  if (w.path == "fr1") pipe << "camera: " << config_file("cameras/tum_fr1.yaml").string() << "\n";
+  pipe << "imu: " << config_file("imus/xsens_mti.yaml").string() << "\n";
   if (w.path == "fr1") {
     in.dataset = test::shared_data_path("tum_fr1_xyz");
     in.imu = dir / "imu.csv";

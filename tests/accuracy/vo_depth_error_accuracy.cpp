@@ -67,6 +67,13 @@ sim::RenderOptions with_frame_disparity_error(double scale = 1.0) {
 constexpr double kMatchedAtMedianDepth = (kFr1MedianDepth / kSimMedianDepth) * (kFr1MedianDepth / kSimMedianDepth);
 
 CameraModel fr1_camera() { return load_camera(test::data_path("../../config/cameras/tum_fr1.yaml")); }
+/// The same camera without its per-frame disparity error: the VO's covariance of the per-pixel noise alone (the
+/// studies below that estimate or check a variance factor for that white part).
+CameraModel fr1_camera_white() {
+  CameraModel c = fr1_camera();
+  c.frame_disparity_sigma = {0, 0, 0};
+  return c;
+}
 
 /// A simulated world (path at camera_hz, seed) rendered with the given depth model, made once.
 fs::path sim_world(const std::string& path, int hz, int seed, const sim::RenderOptions& render,
@@ -90,11 +97,11 @@ struct VoOnData {
   VoRunResult vo;
 };
 
-VoOnData run_vo(const fs::path& root) {
+VoOnData run_vo(const fs::path& root, const CameraModel& camera = fr1_camera_white()) {
   VoOnData r;
   r.ds = load_tum_dataset(root);
   RunConfig o = default_run_config("default");
-  o.pipeline.camera = fr1_camera();
+  o.pipeline.camera = camera;
   r.vo = run_visual_odometry_on(r.ds.frames, o);
   return r;
 }
@@ -139,7 +146,7 @@ PairSummary keyframe_pairs(const std::string& name, const VoOnData& d, int max_a
   s.keyframes = static_cast<int>(kfs.size());
   std::vector<cv::Mat> depth;
   for (const Kf& k : kfs) depth.push_back(load_depth(d.ds.frames[k.frame]));
-  const DepthPairResiduals residuals(fr1_camera());
+  const DepthPairResiduals residuals(fr1_camera_white());
   std::vector<double> n, rn, rob, mmm, mz, off, rig, smo, nul, smonly, nc, cmm, cdeg, vmm, vdeg, pl, p0, p1, p2, trms,
       trob, tmm, trig, zmed, sh0, sh1, sh2;
   const auto truth = [&](size_t kf) {
@@ -265,7 +272,7 @@ TEST(VoDepthError, ResidualStructureWithoutGroundTruth) {
   // The per-frame disparity offset and tilts: a pair's coefficient is the difference of two frames' (r = z² (d_a −
   // d_b), σ_r = √2 σ₁ z² with σ₁ = one pixel's σ at 1 m), so a frame's σ_k = RMS(c_k) σ₁; the simulated world's
   // RMS (its VO's pose error, independent noise) is taken out in quadrature.
-  const double sigma1 = std::hypot(fr1_camera().depth_sigma_coeff, 2.85e-3 / std::sqrt(12.0));
+  const double sigma1 = std::hypot(fr1_camera_white().depth_sigma_coeff, 2.85e-3 / std::sqrt(12.0));
   Eigen::Vector3d frame_sigma;
   for (int k = 0; k < 3; ++k)
     frame_sigma(k) = std::sqrt(std::max(0.0, real.plane_rms(k) * real.plane_rms(k) -
@@ -582,5 +589,91 @@ TEST(VoDepthError, KeyframeEdgesAt30HzAreOverConfidentAndAntiCorrelated) {
   EXPECT_LT(f1.mean_nees, 8.0);
   EXPECT_GT(f1.correlation.minCoeff(), f30.correlation.maxCoeff());
 }
+}  // namespace
+}  // namespace vinav
+
+namespace vinav {
+namespace {
+
+// The per-frame disparity error carried by the VO's covariance (CameraModel::frame_disparity_sigma, the chain's
+// depth-field terms): on the worlds rendered with that error (as a disparity error, and matched at the median depth),
+// the camera told the σ they were rendered with; then on fr1_xyz with config/cameras/tum_fr1.yaml, whose σ were
+// measured on its own depth images without ground truth (ResidualStructureWithoutGroundTruth). The white part keeps
+// vo.covariance_scale.
+struct FieldRow {
+  NeesAt white, field;
+  double err_mm = 0, sigma_white_mm = 0, sigma_field_mm = 0;  ///< medians over the 1 s motions: |dp|, √tr Σ_pp
+};
+FieldRow with_and_without_field(const std::vector<fs::path>& data, const CameraModel& told) {
+  std::vector<VoOnData> white, field;
+  for (const fs::path& d : data) {
+    white.push_back(run_vo(d));
+    field.push_back(run_vo(d, told));
+  }
+  FieldRow r;
+  const double f = VoOptions{}.covariance_scale;
+  r.white = nees_at(white, f);
+  r.field = nees_at(field, f);
+  std::vector<double> err, sw, sf;
+  for (size_t i = 0; i < data.size(); ++i) {
+    std::vector<RelativeNeesSample> a, b;
+    vo_consistency(white[i].vo.frames, white[i].ds.groundtruth->poses, 1.0, 1.0, 0.05, false, &a);
+    vo_consistency(field[i].vo.frames, field[i].ds.groundtruth->poses, 1.0, 1.0, 0.05, false, &b);
+    for (const RelativeNeesSample& x : a) {
+      err.push_back(1e3 * x.error.head<3>().norm());
+      sw.push_back(1e3 * std::sqrt(x.cov.topLeftCorner<3, 3>().trace()));
+    }
+    for (const RelativeNeesSample& x : b) sf.push_back(1e3 * std::sqrt(x.cov.topLeftCorner<3, 3>().trace()));
+  }
+  r.err_mm = median(err), r.sigma_white_mm = median(sw), r.sigma_field_mm = median(sf);
+  return r;
+}
+
+TEST(VoDepthError, DepthFieldTermOnWorldsWithTheErrorCheckedOnFr1) {
+  const auto root = test::shared_data_path("tum_fr1_xyz");
+  if (!fs::exists(root)) GTEST_SKIP() << "no " << root;
+  std::printf("\n| data | 1 s rel NEES (in band): white only -> with the depth-field terms | abs NEES (in band) | "
+              "median 1 s error vs σ (mm): white -> with |\n|---|---|---|---|\n");
+  const auto print = [](const char* name, const FieldRow& r) {
+    std::printf("| %s | %.1f (%.0f %%) -> %.1f (%.0f %%) | %.1f (%.0f %%) -> %.1f (%.0f %%) | %.1f: %.1f -> %.1f |\n",
+                name, r.white.rel, 100 * r.white.rel_in, r.field.rel, 100 * r.field.rel_in, r.white.abs,
+                100 * r.white.abs_in, r.field.abs, 100 * r.field.abs_in, r.err_mm, r.sigma_white_mm, r.sigma_field_mm);
+  };
+  std::vector<FieldRow> worlds;
+  for (const double scale : {1.0, kMatchedAtMedianDepth}) {
+    const sim::RenderOptions render = with_frame_disparity_error(scale);
+    CameraModel told = fr1_camera_white();
+    told.frame_disparity_sigma = {render.frame_disparity_offset_sigma, render.frame_disparity_tilt_x_sigma,
+                                  render.frame_disparity_tilt_y_sigma};
+    std::vector<fs::path> data;
+    for (const char* path : {"line", "ellipse", "polygon"})
+      for (int seed = 1; seed <= 3; ++seed) data.push_back(sim_world(path, 1, seed, render, scale == 1.0 ? "_fde" : "_fdm"));
+    worlds.push_back(with_and_without_field(data, told));
+    print(scale == 1.0 ? "9 worlds (1 Hz) with the disparity error, told its σ"
+                       : "9 worlds with the error matched at the median depth, told its σ",
+          worlds.back());
+  }
+  const FieldRow real = with_and_without_field({root}, fr1_camera());
+  print("fr1_xyz, tum_fr1.yaml's σ (measured without ground truth)", real);
+
+  for (const FieldRow& w : worlds) {
+    EXPECT_LT(w.field.rel, w.white.rel);
+    EXPECT_LT(w.field.abs, w.white.abs);
+  }
+  std::printf(
+      "CLAIM on the worlds told the error they were rendered with, the terms lower the NEES but do not make it "
+      "consistent: relative %.0f -> %.0f and %.1f -> %.1f (the linear shift is small beside what the error does to "
+      "these VO runs)\n",
+      worlds[0].white.rel, worlds[0].field.rel, worlds[1].white.rel, worlds[1].field.rel);
+  EXPECT_GT(worlds[1].field.rel, 14.45);
+  std::printf("CLAIM on fr1_xyz they halve the NEES (relative %.0f -> %.0f, absolute %.0f -> %.0f), which stays far "
+              "above 6: σ %.1f -> %.1f mm against a median error of %.1f mm\n",
+              real.white.rel, real.field.rel, real.white.abs, real.field.abs, real.sigma_white_mm, real.sigma_field_mm,
+              real.err_mm);
+  EXPECT_LT(real.field.rel, 0.7 * real.white.rel);
+  EXPECT_LT(real.field.abs, 0.7 * real.white.abs);
+  EXPECT_GT(real.field.rel, 100.0);
+}
+
 }  // namespace
 }  // namespace vinav

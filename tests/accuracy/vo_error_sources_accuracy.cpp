@@ -120,7 +120,10 @@ Row run(const std::string& name, const TumDataset& ds, const CameraModel& camera
 TEST(VoErrorSources, Fr1XyzDepthInstantAndScale) {
   const auto root = test::shared_data_path("tum_fr1_xyz");
   if (!std::filesystem::exists(root)) GTEST_SKIP() << "no " << root;
-  const CameraModel camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
+  // The white covariance (the per-pixel noise alone), whose misses this study measures; the per-frame disparity
+  // error's term is measured by vo_depth_error_accuracy (DepthFieldTerm*).
+  CameraModel camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
+  camera.frame_disparity_sigma = {0, 0, 0};
   const TumDataset ds = load_tum_dataset(root);
   ASSERT_TRUE(ds.groundtruth.has_value());
   std::vector<double> offsets_ms;

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "vinav/eval/config/config.h"
 #include "vinav/frontend/rgbd_images.h"
 #include "vinav/sensors/imu_csv.h"
 #include "vinav/sensors/sim/pose_spline.h"
@@ -103,6 +104,9 @@ TEST_F(SimCli, WorldWithTheFrameDisparityErrorRecordsItAndChangesOnlyTheDepth) {
   std::ifstream in(dir_ / "e" / "parameters.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["depth_model"]["frame_disparity_sigma"], nlohmann::json({7.6e-3, 6.5e-3, 14.9e-3}));
+  // The world's camera.yaml tells a run of it the error its depth has (and the default world's tells none).
+  EXPECT_EQ(load_camera(dir_ / "e" / "camera.yaml").frame_disparity_sigma, (std::array<double, 3>{7.6e-3, 6.5e-3, 14.9e-3}));
+  EXPECT_EQ(load_camera(dir_ / "a" / "camera.yaml").frame_disparity_sigma, (std::array<double, 3>{0, 0, 0}));
   auto bytes = [](const fs::path& p) {
     std::ifstream f(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});

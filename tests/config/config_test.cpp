@@ -33,6 +33,7 @@ void expect_same_camera(const CameraModel& a, const CameraModel& b) {
   EXPECT_EQ(a.depth_min, b.depth_min);
   EXPECT_EQ(a.depth_max, b.depth_max);
   EXPECT_EQ(a.depth_sigma_coeff, b.depth_sigma_coeff);
+  EXPECT_EQ(a.frame_disparity_sigma, b.frame_disparity_sigma);
 }
 
 void expect_same_imu(const ImuNoiseParams& a, const ImuNoiseParams& b) {
@@ -67,6 +68,11 @@ TEST(LoadCamera, TumFreiburgFilesHoldThePublishedCalibration) {
   EXPECT_EQ(fr1.height, 480);
   expect_tum_intrinsics(fr1, 517.306408, 516.469215, 318.643040, 255.313989);
   EXPECT_EQ(fr1.distortion, (std::array<double, 5>{0.262383, -0.953104, -0.005358, 0.002628, 1.163314}));
+  // The fr1 frames' per-frame disparity error, as the built-in camera has it; a camera file without the key has none.
+  EXPECT_EQ(fr1.frame_disparity_sigma, tum_fr1_camera("x").frame_disparity_sigma);
+  EXPECT_GT(fr1.frame_disparity_sigma[0], 0.0);
+  EXPECT_EQ(load_camera(repo_config("cameras/kinect_v1_default.yaml")).frame_disparity_sigma,
+            (std::array<double, 3>{0, 0, 0}));
 
   const CameraModel fr2 = load_camera(repo_config("cameras/tum_fr2.yaml"));
   expect_tum_intrinsics(fr2, 520.908620, 521.007327, 325.141442, 249.701764);
@@ -112,6 +118,12 @@ TEST(LoadCamera, MissingWrongOrUnknownKeysAreErrors) {
   e = catch_input_error([] { load_camera(write_temp("c.yaml", "width: 0\n" + kCamera.substr(kCamera.find('\n') + 1))); });
   EXPECT_EQ(e.line(), 1);
   EXPECT_EQ(e.detail(), "key 'width': expected an integer in [1, 100000], got 0");
+  e = catch_input_error(
+      [] { load_camera(write_temp("c.yaml", kCamera + "frame_disparity_sigma: [7.6e-3, -1e-3, 0]\n")); });
+  EXPECT_EQ(e.line(), 8);
+  EXPECT_NE(e.detail().find("frame_disparity_sigma"), std::string::npos) << e.detail();
+  e = catch_input_error([] { load_camera(write_temp("c.yaml", kCamera + "frame_disparity_sigma: [7.6e-3]\n")); });
+  EXPECT_EQ(e.detail(), "key 'frame_disparity_sigma': expected a list of 3 numbers >= 0, got a list of 1");
 }
 
 TEST(LoadCamera, ChecksCameraModelIsValidAtTheKeyThatBreaksIt) {

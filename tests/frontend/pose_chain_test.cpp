@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 namespace vinav {
 namespace {
 
@@ -86,6 +88,79 @@ TEST(KeyframeChain, TheKeyframesSharedShareCancelsBetweenFramesOnIt) {
   EXPECT_LT((shared.relative_covariance(on1, a) - via).norm(), 1e-15);
   EXPECT_THROW(KeyframeChain(1.0), std::invalid_argument);
   EXPECT_THROW(KeyframeChain(-0.1), std::invalid_argument);
+}
+
+Vec6 draw(std::mt19937& rng, const Mat6& cov) {
+  std::normal_distribution<double> n01;
+  Vec6 z;
+  for (int i = 0; i < 6; ++i) z[i] = n01(rng);
+  return Eigen::LLT<Mat6>(cov).matrixL() * z;
+}
+
+Mat63 some_shift(double scale, int seed) {
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  std::normal_distribution<double> n01;
+  Mat63 S;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 3; ++j) S(i, j) = scale * n01(rng);
+  return S;
+}
+
+// The depth-field terms against a Monte Carlo of the chain itself: one error per keyframe (n0, n1), entering every
+// edge it was named in, plus each edge's own error. Keyframe 1 was refined against keyframe 0's points; frames a
+// and b both against keyframe 1's and a also against keyframe 0's.
+TEST(KeyframeChain, DepthFieldTermsMatchMonteCarloOfOneErrorPerKeyframe) {
+  KeyframeChain chain;
+  const Pose T_w_0(so3_exp(Vec3(0.1, -0.2, 0.3)), Vec3(1.0, 2.0, 0.5));
+  const Pose T_0_1(so3_exp(Vec3(0.0, 0.1, 0.05)), Vec3(0.3, 0.0, 0.1));
+  ChainLink root;
+  root.becomes_keyframe = 0;
+  chain.add(root, T_w_0, Mat6::Zero());
+  ChainLink k1{0, T_0_1, diag(0.004, 0.002), 1, {{0, some_shift(0.004, 1)}}};
+  chain.add(k1, T_w_0 * T_0_1);
+  ChainLink a{1, Pose(so3_exp(Vec3(0.02, -0.1, 0.0)), Vec3(0.2, 0.05, -0.1)), diag(0.003, 0.001), -1,
+              {{1, some_shift(0.003, 2)}, {0, some_shift(0.002, 3)}}};
+  ChainLink b{1, Pose(so3_exp(Vec3(-0.05, 0.08, 0.02)), Vec3(0.25, -0.04, 0.05)), diag(0.002, 0.002), -1,
+              {{1, some_shift(0.003, 4)}}};
+  const Mat6 rel = chain.relative_covariance(a, b), abs_a = chain.absolute_covariance(a);
+  // Without the terms the chain is the white one (the tests above).
+  ChainLink a0 = a, b0 = b;
+  a0.depth_field.clear();
+  b0.depth_field.clear();
+  KeyframeChain white;
+  white.add(root, T_w_0, Mat6::Zero());
+  ChainLink k10 = k1;
+  k10.depth_field.clear();
+  white.add(k10, T_w_0 * T_0_1);
+  EXPECT_GT((rel - white.relative_covariance(a0, b0)).norm(), 0.3 * rel.norm());
+
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01;
+  const int N = 40000;
+  Mat6 mc_rel = Mat6::Zero(), mc_abs = Mat6::Zero();
+  const Pose T_a_b = a.T_kf_c.inverse() * b.T_kf_c, T_w_a = T_w_0 * T_0_1 * a.T_kf_c;
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Vector3d n0(n01(rng), n01(rng), n01(rng)), n1(n01(rng), n01(rng), n01(rng));
+    const Pose T01 = T_0_1.boxplus(draw(rng, k1.cov_kf_c) + k1.depth_field[0].S * n0);
+    const Pose T1a = a.T_kf_c.boxplus(draw(rng, a.cov_kf_c) + a.depth_field[0].S * n1 + a.depth_field[1].S * n0);
+    const Pose T1b = b.T_kf_c.boxplus(draw(rng, b.cov_kf_c) + b.depth_field[0].S * n1);
+    const Vec6 e_rel = T_a_b.boxminus(T1a.inverse() * T1b), e_abs = T_w_a.boxminus(T_w_0 * T01 * T1a);
+    mc_rel += e_rel * e_rel.transpose() / N;
+    mc_abs += e_abs * e_abs.transpose() / N;
+  }
+  EXPECT_LT((rel - mc_rel).norm(), 0.04 * rel.norm()) << rel << "\n\n" << mc_rel;
+  EXPECT_LT((abs_a - mc_abs).norm(), 0.04 * abs_a.norm()) << abs_a << "\n\n" << mc_abs;
+}
+
+// Two frames at one pose on one keyframe, shifted alike by its depth error: the error cancels in their motion.
+TEST(KeyframeChain, ADepthErrorBothFramesShareCancelsInTheirMotion) {
+  ThreeKeyframes c;
+  ChainLink a{2, Pose(so3_exp(Vec3(0.0, 0.1, 0.0)), Vec3(0.1, 0.0, 0.0)), diag(0.003, 0.001), -1,
+              {{2, some_shift(0.01, 5)}}};
+  ChainLink a_white = a;
+  a_white.depth_field.clear();
+  EXPECT_LT((c.chain.relative_covariance(a, a) - c.chain.relative_covariance(a_white, a_white)).norm(), 1e-15);
+  EXPECT_GT((c.chain.absolute_covariance(a) - c.chain.absolute_covariance(a_white)).norm(), 1e-5);
 }
 
 TEST(KeyframeChain, UnknownKeyframeThrowsAndIdsAreUnique) {

@@ -104,6 +104,7 @@ void read_camera(ConfigReader& r, CameraModel& cam) {
   r.get("depth_min", cam.depth_min);
   r.get("depth_max", cam.depth_max);
   r.get("depth_sigma_coeff", cam.depth_sigma_coeff);
+  if (r.has("frame_disparity_sigma")) r.require_array("frame_disparity_sigma", cam.frame_disparity_sigma, Bounds::non_negative());
   check_valid(r, cam, sensor_what(r, "camera"));
 }
 

@@ -461,6 +461,9 @@ void write_camera(const SensorWriter& line, const CameraModel& cam) {
   line("depth_min: " + format_number(cam.depth_min), "m");
   line("depth_max: " + format_number(cam.depth_max), "m");
   line("depth_sigma_coeff: " + format_number(cam.depth_sigma_coeff), "sigma_z = coeff * z^2, 1/m");
+  line("frame_disparity_sigma: [" + format_number(cam.frame_disparity_sigma[0]) + ", " +
+           format_number(cam.frame_disparity_sigma[1]) + ", " + format_number(cam.frame_disparity_sigma[2]) + "]",
+       "per-frame disparity offset, x tilt, y tilt, 1/m");
 }
 
 void write_imu(const SensorWriter& line, const ImuNoiseParams& imu) {

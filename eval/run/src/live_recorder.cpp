@@ -11,6 +11,7 @@
 #include <optional>
 #include <thread>
 
+#include "vinav/eval/config/config.h"
 #include "vinav/sensors/atomic_file.h"
 #include "vinav/sensors/errors.h"
 #include "vinav/sensors/time.h"
@@ -34,16 +35,7 @@ cv::Mat u16_to_depth(const cv::Mat& depth_u16, double scale) {
 namespace {
 
 std::string camera_yaml(const CameraModel& c) {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "# The colour camera of a vinav live recording (the depth images are registered to it).\n"
-                "name: %s\nwidth: %d\nheight: %d\nfx: %.9g\nfy: %.9g\ncx: %.9g\ncy: %.9g\n"
-                "distortion: [%.9g, %.9g, %.9g, %.9g, %.9g]\ndepth_scale: %.9g\ndepth_min: %.9g\n"
-                "depth_max: %.9g\ndepth_sigma_coeff: %.9g\n",
-                c.name.c_str(), c.width, c.height, c.fx, c.fy, c.cx, c.cy, c.distortion[0], c.distortion[1],
-                c.distortion[2], c.distortion[3], c.distortion[4], c.depth_scale, c.depth_min, c.depth_max,
-                c.depth_sigma_coeff);
-  return buf;
+  return "# The colour camera of a vinav live recording (the depth images are registered to it).\n" + to_yaml(c);
 }
 
 std::string calibration_yaml(const CameraImuCalibration& k) {

@@ -40,7 +40,11 @@ void write_png(const std::filesystem::path& path, const cv::Mat& img, int compre
 
 }  // namespace
 
-CameraModel simulated_kinect_v1() { return tum_fr1_camera("kinect_v1_tum_freiburg1 (simulated)"); }
+CameraModel simulated_kinect_v1() {
+  CameraModel c = tum_fr1_camera("kinect_v1_tum_freiburg1 (simulated)");
+  c.frame_disparity_sigma = {0, 0, 0};  // the rendered depth's own error is RenderOptions' (off by default)
+  return c;
+}
 
 bool SimWorldOptions::IsValid(std::string* error) const {
   // Each member's reason under its name ("camera.fx: ...", "room.margin_m: ...").

@@ -4,7 +4,9 @@
 // through the two frames' nearest common keyframe (what both share cancels). First order on SE(3), [dp; dθ]
 // (vinav/sensors/geometry.h: compose_covariance, inverse_covariance); the errors of different edges are taken as
 // independent, except the part of an edge's error that comes from its keyframe's own points (shared_fraction):
-// every frame tracked from one keyframe sees the same point error, so in the motion between two of them it cancels.
+// every frame tracked from one keyframe sees the same point error, so in the motion between two of them it cancels,
+// and each keyframe's per-frame depth error (DepthFieldTerm): one error per keyframe, carried coherently through every
+// edge it entered.
 #pragma once
 
 #include <vector>
@@ -13,12 +15,25 @@
 
 namespace vinav {
 
+using Mat63 = Eigen::Matrix<double, 6, 3>;
+
+/// The shift δξ = S·n of a pose [dp; dθ] caused by keyframe `keyframe`'s depth error, n ~ N(0, I₃) being that
+/// error [disparity offset, x tilt, y tilt] in units of its σ (CameraModel::frame_disparity_sigma; depth_field.h).
+struct DepthFieldTerm {
+  int keyframe = -1;
+  Mat63 S = Mat63::Zero();
+};
+using DepthFieldTerms = std::vector<DepthFieldTerm>;
+
 /// How one frame's pose was measured: against keyframe `keyframe` (its id), T_kf_c with covariance cov_kf_c.
 struct ChainLink {
   int keyframe = -1;                     ///< id of the keyframe it was tracked from; -1 = the chain's root frame
   Pose T_kf_c;                           ///< the measured pose relative to that keyframe
   Mat6 cov_kf_c = Mat6::Zero();          ///< [dp; dθ] covariance of T_kf_c (dp in the keyframe's frame)
   int becomes_keyframe = -1;             ///< id of the keyframe this frame became, -1 when it did not
+  /// The shift of T_kf_c by the depth error of each keyframe whose points it was refined against (none when the
+  /// camera has no frame_disparity_sigma); independent of cov_kf_c.
+  DepthFieldTerms depth_field;
 };
 
 class KeyframeChain {
@@ -31,7 +46,7 @@ class KeyframeChain {
   void add(const ChainLink& link, const Pose& T_w_c, const Mat6& cov_w = Mat6::Zero());
   bool has(int keyframe_id) const;
   /// Covariance of a keyframe's T_w_kf.
-  const Mat6& keyframe_covariance(int keyframe_id) const;
+  Mat6 keyframe_covariance(int keyframe_id) const;
   const Pose& keyframe_pose(int keyframe_id) const;
   /// Covariance of the frame's T_w_c: its keyframe's composed with cov_kf_c (the root's own when it is a root).
   Mat6 absolute_covariance(const ChainLink& frame) const;
@@ -48,13 +63,21 @@ class KeyframeChain {
     int depth = 0;         ///< edges from the root
     Pose T_parent_kf;      ///< edge from the parent
     Mat6 cov_edge = Mat6::Zero();
+    DepthFieldTerms edge_field;  ///< the edge's depth-field terms
     Pose T_w_kf;
+    /// Covariance of T_w_kf without w_field: the edges' own errors and the depth errors of keyframes more than
+    /// kCoherentKeyframes older than this one (folded in: they no longer enter new edges, except on a return).
     Mat6 cov_w = Mat6::Zero();
+    DepthFieldTerms w_field;     ///< T_w_kf's shift by the newer keyframes' depth errors
   };
+  static constexpr int kCoherentKeyframes = 64;
   const Node& node(int id) const;
   /// The pose and covariance of `frame` relative to its ancestor keyframe `ancestor` (on its chain); the edge measured
-  /// against `ancestor` counts with the factor top_edge_factor.
-  void relative_to_ancestor(const ChainLink& frame, int ancestor, double top_edge_factor, Pose* T, Mat6* cov) const;
+  /// against `ancestor` counts with the factor top_edge_factor. *field: the depth-field terms of that pose.
+  void relative_to_ancestor(const ChainLink& frame, int ancestor, double top_edge_factor, Pose* T, Mat6* cov,
+                            DepthFieldTerms* field) const;
+  /// T_w_c of a frame and its depth-field terms, through its keyframe.
+  DepthFieldTerms absolute_field(const ChainLink& frame) const;
   double shared_fraction_;
   std::vector<Node> nodes_;     ///< indexed by keyframe id
   std::vector<char> present_;

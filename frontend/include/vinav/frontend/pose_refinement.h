@@ -38,6 +38,19 @@ struct PoseRefinementResult {
   std::vector<char> inlier;      ///< per observation
 };
 
+/// One observation's residual r = uv − π(T_w_c⁻¹ · X) and its Jacobians on [dp; dθ] of T_w_c and on X.
+struct ReprojectionTerm {
+  Eigen::Vector2d r;
+  Eigen::Matrix<double, 2, 6> J_pose;
+  Eigen::Matrix<double, 2, 3> J_point;
+};
+/// R_c_w = T_w_c's rotation transposed (passed in so a loop computes it once); false (term unset) when X is closer
+/// than min_depth_m in front of the camera.
+bool reprojection_term(const Pose& T_w_c, const Mat3& R_c_w, const Vec3& X, const Eigen::Vector2d& uv,
+                       const CameraModel& camera, double min_depth_m, ReprojectionTerm* term);
+/// The Huber weight min(1, δ / e) of a residual of norm e.
+inline double huber_weight(double e, double delta) { return e <= delta ? 1.0 : delta / e; }
+
 /// x_w[i] is observed at the undistorted pixel uv[i]; weight[i] (optional, default 1) scales its information.
 PoseRefinementResult refine_pose_reprojection(const Pose& T_w_c_initial, const std::vector<Vec3>& x_w,
                                               const std::vector<Eigen::Vector2d>& uv, const CameraModel& camera,

@@ -16,6 +16,10 @@ struct CameraModel {
   double depth_scale = 5000.0;                      ///< raw depth units per metre
   double depth_min = 0.5, depth_max = 4.5;          ///< valid depth range, m
   double depth_sigma_coeff = 1.425e-3;              ///< σz = coeff · z² (Khoshelham & Elberink 2012)
+  /// σ of a disparity error every pixel of one depth frame shares, δ(1/z) = b0 + b1·x + b2·y with x = (u − cx)/fx,
+  /// y = (v − cy)/fy, 1/m: [offset, x tilt, y tilt]; each frame draws its own b. 0 = the depth's errors are the
+  /// per-pixel σz only. The VO's covariance carries its effect on the pose (frontend/depth_field.h).
+  std::array<double, 3> frame_disparity_sigma{0, 0, 0};
 
   bool has_distortion() const;
   /// Pinhole projection of a point in the camera frame (no distortion).

@@ -54,11 +54,16 @@ struct Pose {
   Vec6 boxminus(const Pose& other) const;
 };
 
-/// First-order covariances of [dp; dθ] through pose algebra (errors of the operands independent).
-/// T_a_c = T_a_b · T_b_c: Σ = J_ab Σ_ab J_abᵀ + J_bc Σ_bc J_bcᵀ with
+/// First-order error Jacobians of [dp; dθ] through pose algebra.
+/// T_a_c = T_a_b · T_b_c: δT_a_c = J_ab δT_a_b + J_bc δT_b_c with
 ///   J_ab = [I, −R_a_b [p_b_c]×; 0, R_b_cᵀ],  J_bc = [R_a_b, 0; 0, I].
+void compose_jacobians(const Pose& T_a_b, const Pose& T_b_c, Mat6* J_ab, Mat6* J_bc);
+/// T_b_a = T_a_b⁻¹: δT_b_a = J δT_a_b with J = [−R_a_bᵀ, −[R_a_bᵀ p_a_b]×; 0, −R_a_b].
+Mat6 inverse_jacobian(const Pose& T_a_b);
+/// First-order covariances of [dp; dθ] through pose algebra (errors of the operands independent), with the
+/// Jacobians above: T_a_c = T_a_b · T_b_c: Σ = J_ab Σ_ab J_abᵀ + J_bc Σ_bc J_bcᵀ.
 Mat6 compose_covariance(const Pose& T_a_b, const Mat6& cov_a_b, const Pose& T_b_c, const Mat6& cov_b_c);
-/// T_b_a = T_a_b⁻¹: Σ = J Σ_ab Jᵀ with J = [−R_a_bᵀ, −[R_a_bᵀ p_a_b]×; 0, −R_a_b].
+/// T_b_a = T_a_b⁻¹: Σ = J Σ_ab Jᵀ with J = inverse_jacobian(T_a_b).
 Mat6 inverse_covariance(const Pose& T_a_b, const Mat6& cov_a_b);
 
 /// Spherical interpolation of orientation and linear interpolation of position, s in [0, 1].

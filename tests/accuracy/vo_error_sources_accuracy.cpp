@@ -22,6 +22,7 @@
 #include "vinav/eval/metrics/metrics.h"
 #include "vinav/eval/run/vo_consistency.h"
 #include "vinav/eval/run/vo_run.h"
+#include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/tum_dataset.h"
 
 namespace vinav {
@@ -215,6 +216,104 @@ TEST(VoErrorSources, Fr1XyzDepthInstantAndScale) {
   std::printf("CLAIM the reference's clock is not it: the 1 s relative NEES is lowest at a shift of %+d ms (%.1f)\n",
               best_shift_ms, best_shift_nees);
   EXPECT_EQ(best_shift_ms, 0);
+}
+
+}  // namespace
+}  // namespace vinav
+
+namespace vinav {
+namespace {
+
+/// RMS per camera axis of the error of the VO's motions `lag` frames apart against the groundtruth shifted by
+/// shift_s: [x, y, z (m); about x, y, z (rad)], and the share of the translation error along the true motion.
+struct LagError {
+  Vec6 rms = Vec6::Zero();
+  double trans_rms = 0, along_motion = 0;
+  double corr_x_ry = 0, corr_y_rx = 0;  ///< correlation of the x error with the error about y, of y with about x
+  int n = 0;
+};
+LagError lag_error(const std::vector<StampedPose>& est, const std::vector<StampedPose>& gt, int lag, double shift_s = 0) {
+  LagError r;
+  double along = 0;
+  const auto shift = static_cast<Timestamp>(std::llround(shift_s * 1e9));
+  for (size_t i = 0; i + lag < est.size(); ++i) {
+    const auto ga = interpolate_pose(gt, est[i].t + shift, 20'000'000), gb = interpolate_pose(gt, est[i + lag].t + shift, 20'000'000);
+    if (!ga || !gb) continue;
+    const Pose T_true = Pose(ga->q, ga->p).inverse() * Pose(gb->q, gb->p);
+    const Pose T_est = Pose(est[i].q, est[i].p).inverse() * Pose(est[i + lag].q, est[i + lag].p);
+    const Vec6 e = T_true.boxminus(T_est);
+    r.rms += e.cwiseAbs2();
+    r.corr_x_ry += e[0] * e[4];
+    r.corr_y_rx += e[1] * e[3];
+    if (T_true.p.norm() > 1e-6) along += std::pow(e.head<3>().dot(T_true.p.normalized()), 2);
+    ++r.n;
+  }
+  r.trans_rms = std::sqrt(r.rms.head<3>().sum() / r.n);
+  r.along_motion = along / r.rms.head<3>().sum();
+  r.rms = (r.rms / r.n).cwiseSqrt();
+  r.corr_x_ry /= r.n * r.rms[0] * r.rms[4];
+  r.corr_y_rx /= r.n * r.rms[1] * r.rms[3];
+  return r;
+}
+
+// The shape of the VO's error on fr1_xyz (what a model of it has to carry): how it grows with the frames between the
+// two poses of a motion, along which camera axes it lies, whether it follows the true motion's direction or the
+// clock, and whether the refinement's mixing of several keyframes' points makes it (vo.local_keyframes 1).
+TEST(VoErrorSources, Fr1XyzErrorIsPerFrameAndLateral) {
+  const auto root = test::shared_data_path("tum_fr1_xyz");
+  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no " << root;
+  const TumDataset ds = load_tum_dataset(root);
+  ASSERT_TRUE(ds.groundtruth.has_value());
+  const std::vector<StampedPose>& gt = ds.groundtruth->poses;
+  const auto vo_run = [&](int local_keyframes) {
+    RunConfig o = default_run_config("default");
+    o.pipeline.camera = load_camera(test::data_path("../../config/cameras/tum_fr1.yaml"));
+    o.pipeline.vo.local_keyframes = local_keyframes;
+    return run_visual_odometry_on(ds.frames, o).trajectory();
+  };
+  const std::vector<StampedPose> est = vo_run(VoOptions{}.local_keyframes), est1 = vo_run(1);
+  std::printf("\n| frames apart | n | translation RMS (mm): x / y / z (camera axes) | rotation RMS (deg): about x / y / z "
+              "| share of the translation error along the true motion |\n|---|---|---|---|---|\n");
+  std::map<int, LagError> by_lag;
+  for (int lag : {1, 3, 10, 30, 100}) {
+    const LagError e = by_lag[lag] = lag_error(est, gt, lag);
+    std::printf("| %d | %d | %.2f / %.2f / %.2f | %.3f / %.3f / %.3f | %.2f |\n", lag, e.n, 1e3 * e.rms[0],
+                1e3 * e.rms[1], 1e3 * e.rms[2], e.rms[3] * 180 / M_PI, e.rms[4] * 180 / M_PI, e.rms[5] * 180 / M_PI,
+                e.along_motion);
+  }
+  std::printf("\nconsecutive frames' translation error RMS (mm) against the groundtruth shifted by (ms):");
+  std::map<int, double> by_shift;
+  for (int ms : {-30, -15, 0, 15, 30}) {
+    by_shift[ms] = 1e3 * lag_error(est, gt, 1, ms * 1e-3).trans_rms;
+    std::printf(" %+d: %.2f", ms, by_shift[ms]);
+  }
+  const double one_kf = 1e3 * lag_error(est1, gt, 1).trans_rms;
+  std::printf("\nwith vo.local_keyframes 1: consecutive frames %.2f mm (default %.2f)\n", one_kf, 1e3 * by_lag[1].trans_rms);
+
+  std::printf("CLAIM most of the error is each frame's own: consecutive frames already %.1f mm, 30 frames %.1f mm "
+              "(a random walk from the first would be %.1f)\n",
+              1e3 * by_lag[1].trans_rms, 1e3 * by_lag[30].trans_rms, 1e3 * by_lag[1].trans_rms * std::sqrt(30.0));
+  EXPECT_GT(by_lag[1].trans_rms, 0.25 * by_lag[30].trans_rms);
+  const LagError& e1 = by_lag[1];
+  std::printf("CLAIM it is lateral and tilted together (the image-shift direction): x, y %.1f, %.1f mm and about "
+              "x, y %.2f, %.2f deg against z %.1f mm, about z %.2f deg\n",
+              1e3 * e1.rms[0], 1e3 * e1.rms[1], e1.rms[3] * 180 / M_PI, e1.rms[4] * 180 / M_PI, 1e3 * e1.rms[2],
+              e1.rms[5] * 180 / M_PI);
+  EXPECT_GT(std::min(e1.rms[0], e1.rms[1]), 1.5 * e1.rms[2]);
+  EXPECT_GT(std::min(e1.rms[3], e1.rms[4]), 2.0 * e1.rms[5]);
+  std::printf("CLAIM the two go together: correlation of the x error with the error about y %.2f, of y with about x "
+              "%.2f (a shift of the whole image, seen as a motion across it and a tilt)\n",
+              e1.corr_x_ry, e1.corr_y_rx);
+  EXPECT_GT(std::abs(e1.corr_x_ry), 0.5);
+  EXPECT_GT(std::abs(e1.corr_y_rx), 0.5);
+  std::printf("CLAIM it does not follow the motion or the clock: %.0f %% along the motion (a third if isotropic), "
+              "%.2f-%.2f mm with the reference shifted by up to 30 ms\n",
+              100 * e1.along_motion, std::min({by_shift[-30], by_shift[-15], by_shift[0], by_shift[15], by_shift[30]}),
+              std::max({by_shift[-30], by_shift[-15], by_shift[0], by_shift[15], by_shift[30]}));
+  EXPECT_LT(e1.along_motion, 0.5);
+  for (int ms : {-15, 15}) EXPECT_LT(std::abs(by_shift[ms] / by_shift[0] - 1), 0.1) << ms;
+  std::printf("CLAIM nor does the mix of the nearest keyframes' points make it: %.2f mm with one keyframe\n", one_kf);
+  EXPECT_LT(std::abs(one_kf / (1e3 * by_lag[1].trans_rms) - 1), 0.1);
 }
 
 }  // namespace

@@ -35,6 +35,7 @@ bool VoOptions::IsValid(std::string* error) const {
       .number("pixel_sigma", pixel_sigma, Bounds::positive())
       .number("covariance_scale", covariance_scale, Bounds::positive())
       .number("keyframe_shared_fraction", keyframe_shared_fraction, Bounds::closed_open(0.0, 1.0))
+      .number("jitter_min_ratio", jitter_min_ratio, Bounds::non_negative())
       .member("refinement", refinement)
       .integer("local_keyframes", local_keyframes, 1, 1000)
       .number("guided_initial_radius_px", guided_initial_radius_px, Bounds::non_negative(), "0 = off")
@@ -169,6 +170,7 @@ VisualOdometry::VisualOdometry(const CameraModel& camera, const VoOptions& optio
       options_(options),
       extractor_(std::move(extractor)),
       map_(options.mode == VoMode::FrameToFrame ? 1 : options.max_keyframes),
+      jitter_(FrameJitter::Options{options.jitter_min_ratio}, options.keyframe_shared_fraction),
       T_w_c_(T_w_c0),
       T_w_c_prev_(T_w_c0) {
   std::string error;
@@ -191,6 +193,7 @@ VoFrameResult VisualOdometry::report_failure(Timestamp t, PoseMeasurement::Statu
   r.absolute.status = status;
   r.absolute.reason = reason.empty() ? std::string(to_string(status)) : reason;
   r.stats.keyframes_in_map = map_.size();
+  jitter_.break_sequence();
   ++failures_in_a_row_;
   return r;
 }
@@ -205,6 +208,7 @@ VoFrameResult VisualOdometry::start_segment(Timestamp t, FeatureSet features, st
                                             const Mat6& cov_w, VoFrameStats st) {
   // The old segment's keyframes are forgotten: its poses are not tied to the new segment's.
   map_.clear();
+  jitter_.break_sequence();
   VoFrameResult res = at_last_pose(t);
   res.absolute.cov = cov_w;
   st.keyframe = true;
@@ -445,6 +449,12 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   res.link.keyframe = ref_id;
   res.link.T_kf_c = T_w_ref.inverse() * T_w_c;
   res.link.cov_kf_c = o.covariance_scale * cov_ref_c;
+  // The frames' own error as seen so far (without ground truth) against this covariance; applied from
+  // jitter_min_ratio on. Fed the covariance before the scale, so the estimate does not feed on itself.
+  jitter_.add(t, res.link);
+  st.jitter_ratio = jitter_.ratio();
+  st.jitter_scale = jitter_.scale();
+  res.link.cov_kf_c *= st.jitter_scale;
   res.link.depth_field = std::move(depth_field);
   const Mat6 cov = chain_.absolute_covariance(res.link);
   if (!T_w_c.p.allFinite() || !T_w_c.q.coeffs().allFinite() || !cov.allFinite())

@@ -28,6 +28,7 @@
 #include "vinav/frontend/rgbd_images.h"
 #include "vinav/sensors/interpolation.h"
 #include "vinav/sensors/sim/world_dataset.h"
+#include "vinav/sensors/time.h"
 #include "vinav/sensors/tum_dataset.h"
 
 namespace vinav {
@@ -97,11 +98,14 @@ struct VoOnData {
   VoRunResult vo;
 };
 
+/// The VO with its covariance as the refinement and the keyframe chain give it: without the run-time check of the
+/// frames' own error (vo.jitter_min_ratio 0), whose scale these studies would otherwise see inside their factors.
 VoOnData run_vo(const fs::path& root, const CameraModel& camera = fr1_camera_white()) {
   VoOnData r;
   r.ds = load_tum_dataset(root);
   RunConfig o = default_run_config("default");
   o.pipeline.camera = camera;
+  o.pipeline.vo.jitter_min_ratio = 0;
   r.vo = run_visual_odometry_on(r.ds.frames, o);
   return r;
 }
@@ -673,6 +677,63 @@ TEST(VoDepthError, DepthFieldTermOnWorldsWithTheErrorCheckedOnFr1) {
   EXPECT_LT(real.field.rel, 0.7 * real.white.rel);
   EXPECT_LT(real.field.abs, 0.7 * real.white.abs);
   EXPECT_GT(real.field.rel, 100.0);
+}
+
+/// The last good frame's run-time estimate of the frames' error variance against the covariance (frame_jitter.h).
+double jitter_ratio(const VoRunResult& vo) {
+  double r = 1.0;
+  for (const VoFrameResult& f : vo.frames)
+    if (f.ok()) r = f.stats.jitter_ratio;
+  return r;
+}
+
+// The run-time check of the covariance by the frames' own error (vo.jitter_min_ratio, no ground truth): what it reads
+// on the 30 Hz simulated worlds (where the covariance is right) and on fr1_xyz, and what its scale does to the NEES
+// against the ground truth there.
+TEST(VoDepthError, FrameJitterCheckOnWorldsAndFr1) {
+  const auto root = test::shared_data_path("tum_fr1_xyz");
+  if (!fs::exists(root)) GTEST_SKIP() << "no " << root;
+  std::printf("\n| data | jitter ratio (seen / predicted variance) | applied |\n|---|---|---|\n");
+  double sim_max = 0;
+  for (const char* path : {"line", "ellipse", "polygon"})
+    for (int seed = 1; seed <= 3; ++seed) {
+      RunConfig o = default_run_config("default");
+      o.pipeline.camera = fr1_camera_white();
+      const VoRunResult vo =
+          run_visual_odometry_on(load_tum_dataset(sim_world(path, 30, seed, sim::RenderOptions{}, "")).frames, o);
+      const double r = jitter_ratio(vo);
+      sim_max = std::max(sim_max, r);
+      std::printf("| %s 30 Hz seed %d | %.2f | %s |\n", path, seed, r, r >= VoOptions{}.jitter_min_ratio ? "yes" : "no");
+    }
+  const TumDataset ds = load_tum_dataset(root);
+  RunConfig o = default_run_config("default");
+  o.pipeline.camera = fr1_camera();
+  const VoRunResult on = run_visual_odometry_on(ds.frames, o);
+  o.pipeline.vo.jitter_min_ratio = 0;
+  const VoRunResult off = run_visual_odometry_on(ds.frames, o);
+  const VoConsistency c_on = vo_consistency(on.frames, ds.groundtruth->poses, 1.0, 1.0),
+                      c_off = vo_consistency(off.frames, ds.groundtruth->poses, 1.0, 1.0);
+  std::printf("| fr1_xyz (tum_fr1.yaml) | %.2f | yes, from the %s s frame |\n", jitter_ratio(on),
+              [&] {
+                for (const VoFrameResult& f : on.frames)
+                  if (f.stats.jitter_scale != 1.0) return format_ns_as_seconds(f.t - ds.frames.front().t_rgb);
+                return std::string("-");
+              }().c_str());
+  std::printf("fr1_xyz NEES against the ground truth without -> with the check: 1 s relative %.1f (%.0f %%) -> %.1f "
+              "(%.0f %%), absolute %.1f (%.0f %%) -> %.1f (%.0f %%)\n",
+              c_off.relative.mean, 100 * c_off.relative.inside_band, c_on.relative.mean,
+              100 * c_on.relative.inside_band, c_off.absolute.mean, 100 * c_off.absolute.inside_band,
+              c_on.absolute.mean, 100 * c_on.absolute.inside_band);
+  std::printf("CLAIM on the simulated worlds the check reads the covariance as right (ratio at most %.2f, below %.1f: "
+              "left alone, their VO unchanged)\n",
+              sim_max, VoOptions{}.jitter_min_ratio);
+  EXPECT_LT(sim_max, VoOptions{}.jitter_min_ratio);
+  std::printf("CLAIM on fr1_xyz it reads the frames' error %.0fx the predicted variance, and its scale lowers the NEES "
+              "against the ground truth (which it never sees) %.0f -> %.0f\n",
+              jitter_ratio(on), c_off.relative.mean, c_on.relative.mean);
+  EXPECT_GT(jitter_ratio(on), 5.0);
+  EXPECT_LT(c_on.relative.mean, 0.5 * c_off.relative.mean);
+  EXPECT_LT(c_on.absolute.mean, 0.7 * c_off.absolute.mean);
 }
 
 }  // namespace

@@ -76,6 +76,7 @@ Row run(const std::string& name, const TumDataset& ds, const CameraModel& camera
   RunConfig o = default_run_config("default");
   o.pipeline.camera = camera;
   o.pipeline.vo.depth_time_compensation = compensate;
+  o.pipeline.vo.jitter_min_ratio = 0;  // the refinement's and the chain's covariance, before the run-time check
   const VoRunResult r = run_visual_odometry_on(ds.frames, o);
   Row row;
   row.name = name;

@@ -56,7 +56,7 @@ TEST(DefaultPipeline, OptionsStructsHaveNotGrownUnnoticed) {
   EXPECT_EQ(sizeof(DogDetectorOptions), 72u) << "DogDetectorOptions changed";
   EXPECT_EQ(sizeof(RingDescriptorOptions), 88u) << "RingDescriptorOptions changed";
   EXPECT_EQ(sizeof(OpenCvFeatureOptions), 24u) << "OpenCvFeatureOptions changed";
-  EXPECT_EQ(sizeof(VoOptions), 360u) << "VoOptions changed";
+  EXPECT_EQ(sizeof(VoOptions), 368u) << "VoOptions changed";
   EXPECT_EQ(sizeof(MatchOptions), 16u) << "MatchOptions changed";
   EXPECT_EQ(sizeof(DepthSamplingOptions), 16u) << "DepthSamplingOptions changed";
   EXPECT_EQ(sizeof(RansacOptions), 104u) << "RansacOptions changed";

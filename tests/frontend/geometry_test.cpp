@@ -8,16 +8,10 @@
 namespace vinav {
 namespace {
 
-CameraModel fr1() {
-  CameraModel c;
-  c.name = "tum_fr1";
-  c.fx = 517.306408, c.fy = 516.469215, c.cx = 318.643040, c.cy = 255.313989;
-  c.distortion = {0.262383, -0.953104, -0.005358, 0.002628, 1.163314};
-  return c;
-}
+CameraModel fr1_distorted() { return tum_fr1_camera("tum_fr1"); }
 
 TEST(CameraGeometry, BackProjectionInvertsProjectionThroughDistortion) {
-  const CameraModel cam = fr1();
+  const CameraModel cam = fr1_distorted();
   // A point seen at a raw (distorted) pixel near the corner: undistort, back-project, project, distort again.
   cv::Mat depth(480, 640, CV_32F, cv::Scalar(2.0f));
   std::vector<cv::KeyPoint> kps = {cv::KeyPoint(20.3f, 15.7f, 3.f), cv::KeyPoint(320.f, 240.f, 3.f)};
@@ -36,7 +30,7 @@ TEST(CameraGeometry, BackProjectionInvertsProjectionThroughDistortion) {
 }
 
 TEST(CameraGeometry, InvalidAndOutOfRangeDepthIsDropped) {
-  CameraModel cam = fr1();
+  CameraModel cam = fr1_distorted();
   cv::Mat depth(480, 640, CV_32F, cv::Scalar(0.0f));
   depth.at<float>(100, 100) = 1.5f;
   depth.at<float>(100, 200) = 0.3f;   // below depth_min 0.5
@@ -54,7 +48,7 @@ TEST(CameraGeometry, InvalidAndOutOfRangeDepthIsDropped) {
 }
 
 TEST(CameraGeometry, BilinearSamplingInterpolatesButNotAcrossEdges) {
-  const CameraModel cam = fr1();
+  const CameraModel cam = fr1_distorted();
   cv::Mat depth(480, 640, CV_32F, cv::Scalar(2.0f));
   depth.at<float>(50, 51) = 2.02f;
   DepthSamplingOptions o;
@@ -72,7 +66,7 @@ TEST(CameraGeometry, BilinearSamplingInterpolatesButNotAcrossEdges) {
 }
 
 TEST(CameraGeometry, PointSigmaGrowsWithDepthSquared) {
-  const CameraModel cam = fr1();
+  const CameraModel cam = fr1_distorted();
   const double s1 = point_sigma(Vec3(0, 0, 1), cam, 1.0), s3 = point_sigma(Vec3(0, 0, 3), cam, 1.0);
   EXPECT_GT(s1, cam.depth_sigma(1.0));
   // σz grows with z² (×9 from 1 to 3 m), the lateral term with z (×3): the sum grows in between.

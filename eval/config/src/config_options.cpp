@@ -158,6 +158,8 @@ void visit(V& v, VoOptions& o) {
           "variance factor on each frame-to-keyframe covariance (NEES-calibrated)");
   v.value("keyframe_shared_fraction", o.keyframe_shared_fraction,
           "share of it that is the keyframe's point error, cancelling between frames on one keyframe");
+  v.value("jitter_min_ratio", o.jitter_min_ratio,
+          "scale the covariance by the frames' seen/predicted error from this ratio on (0 = off)");
   v.value("refine", o.refine, "reprojection refinement (frame_to_keyframe only)");
   v.section("refinement", "motion-only reprojection refinement", [&](auto& s) { visit(s, o.refinement); });
   v.value("local_keyframes", o.local_keyframes, "keyframes nearest in pose used to refine");

@@ -173,6 +173,16 @@ nlohmann::json vo_summary_json(const VoRunResult& run, const RunConfig& c) {
                  {"unpaired_rgb", run.unpaired_rgb},
                  {"unpaired_depth", run.unpaired_depth},
                  {"bad_records_skipped", run.skipped_records}};
+  // The frames' own error seen against the covariance (VoOptions::jitter_min_ratio): the last estimate, the scale the
+  // last frame's covariance carried, and the first frame it was applied to.
+  double jitter_ratio = 1.0, jitter_scale = 1.0;
+  nlohmann::json jitter_from = nullptr;
+  for (const auto& f : run.frames) {
+    if (!f.ok()) continue;
+    jitter_ratio = f.stats.jitter_ratio, jitter_scale = f.stats.jitter_scale;
+    if (jitter_from.is_null() && f.stats.jitter_scale != 1.0) jitter_from = format_ns_as_seconds(f.t);
+  }
+  j["vo_covariance"] = {{"jitter_ratio", jitter_ratio}, {"jitter_scale", jitter_scale}, {"jitter_applied_from_t", jitter_from}};
   j["timings"] = stage_timings_json(run.frames);
   j["timings"]["frames_per_s"] = run.wall_s > 0 ? run.frames.size() / run.wall_s : 0.0;
   return j;

@@ -29,6 +29,7 @@
 #include "vinav/frontend/features.h"
 #include "vinav/frontend/keyframe_map.h"
 #include "vinav/frontend/matching.h"
+#include "vinav/frontend/frame_jitter.h"
 #include "vinav/frontend/pose_chain.h"
 #include "vinav/frontend/pose_refinement.h"
 #include "vinav/frontend/ransac.h"
@@ -59,6 +60,11 @@ struct VoOptions {
   /// the motion between two such frames it cancels (KeyframeChain). Estimated on the 30 Hz simulated worlds, where
   /// many 1/3 s motions have both frames on one keyframe (tests/accuracy/vo_depth_error_accuracy.cpp, *SharedFraction*).
   double keyframe_shared_fraction = 0.62;
+  /// The frames' own error, checked against that covariance at run time without ground truth (frame_jitter.h: the
+  /// second difference of consecutive frames on one keyframe, at 20 Hz and above): from this ratio of the seen to the
+  /// predicted variance on, every frame-to-keyframe covariance is multiplied by the ratio (0 = off). The simulated
+  /// worlds' VO gives 1.1-1.3 (left alone), TUM fr1_xyz's about 19 (README "The frames' own error").
+  double jitter_min_ratio = 2.0;
   bool refine = true;                      ///< steps 3-4 (FrameToKeyframe only)
   PoseRefinementOptions refinement;        ///< motion-only reprojection refinement
   int local_keyframes = 5;                 ///< keyframes nearest in pose whose points enter the refinement
@@ -118,6 +124,8 @@ struct VoFrameStats {
   int reference_keyframe = -1;///< id of the keyframe matched in step 2
   int local_keyframes = 0;    ///< keyframes whose points entered the refinement
   int keyframes_in_map = 0;
+  double jitter_ratio = 1.0;  ///< the frames' error variance seen / predicted so far (VoOptions::jitter_min_ratio)
+  double jitter_scale = 1.0;  ///< what this frame's covariance was multiplied by for it
 };
 
 struct VoFrameResult {
@@ -173,6 +181,7 @@ class VisualOdometry {
   std::unique_ptr<FeatureExtractor> extractor_;
   KeyframeMap map_;
   KeyframeChain chain_;
+  FrameJitter jitter_;
   ChainLink last_link_;        // link of the last good frame (relative covariance)
   Pose T_w_c_;                 // last good pose
   Pose T_w_c_prev_;            // the good pose before it (for constant-velocity prediction)

@@ -91,7 +91,7 @@ vo:                                           # visual odometry (frontend/visual
   pixel_sigma: 1.0                            # keypoint noise entering the 3-D point sigma, px
   covariance_scale: 5.5                       # variance factor on each frame-to-keyframe covariance (NEES-calibrated)
   keyframe_shared_fraction: 0.62              # share of it that is the keyframe's point error, cancelling between frames on one keyframe
-  jitter_min_ratio: 2.0                       # scale the covariance by the frames' seen/predicted error from this ratio on (0 = off)
+  jitter_min_ratio: 4.0                       # scale the covariance by the frames' seen/predicted error from this ratio on (0 = off)
   refine: true                                # reprojection refinement (frame_to_keyframe only)
   refinement:                                 # motion-only reprojection refinement
     max_iterations: 8                         # Gauss-Newton iterations per round

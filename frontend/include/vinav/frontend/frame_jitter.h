@@ -17,7 +17,7 @@ namespace vinav {
 class FrameJitter {
  public:
   struct Options {
-    double min_ratio = 2.0;       ///< the scale is applied only from this ratio on (0 = never); below it, 1
+    double min_ratio = 4.0;       ///< the scale is applied only from this ratio on (0 = never); below it, 1
     int min_samples = 30;         ///< no estimate (ratio 1) with fewer
     int window = 300;             ///< the median is over the last this many samples
     double max_spacing_s = 0.05;  ///< frames farther apart give no sample (the motion is no longer smooth over three)

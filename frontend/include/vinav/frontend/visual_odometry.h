@@ -62,9 +62,10 @@ struct VoOptions {
   double keyframe_shared_fraction = 0.62;
   /// The frames' own error, checked against that covariance at run time without ground truth (frame_jitter.h: the
   /// second difference of consecutive frames on one keyframe, at 20 Hz and above): from this ratio of the seen to the
-  /// predicted variance on, every frame-to-keyframe covariance is multiplied by the ratio (0 = off). The simulated
-  /// worlds' VO gives 1.1-1.3 (left alone), TUM fr1_xyz's about 19 (README "The frames' own error").
-  double jitter_min_ratio = 2.0;
+  /// predicted variance on, every frame-to-keyframe covariance is multiplied by the ratio (0 = off). Chosen on the
+  /// simulated worlds, where the covariance is right: over a whole 30 Hz run they read 0.9-1.7, in the running window
+  /// at most 3.0 (so 4 leaves them alone); TUM fr1_xyz reads about 19 (README "The frames' own error").
+  double jitter_min_ratio = 4.0;
   bool refine = true;                      ///< steps 3-4 (FrameToKeyframe only)
   PoseRefinementOptions refinement;        ///< motion-only reprojection refinement
   int local_keyframes = 5;                 ///< keyframes nearest in pose whose points enter the refinement

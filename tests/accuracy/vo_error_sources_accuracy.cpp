@@ -296,14 +296,14 @@ TEST(VoErrorSources, Fr1XyzErrorIsPerFrameAndLateral) {
               1e3 * by_lag[1].trans_rms, 1e3 * by_lag[30].trans_rms, 1e3 * by_lag[1].trans_rms * std::sqrt(30.0));
   EXPECT_GT(by_lag[1].trans_rms, 0.25 * by_lag[30].trans_rms);
   const LagError& e1 = by_lag[1];
-  std::printf("CLAIM it is lateral and tilted together (the image-shift direction): x, y %.1f, %.1f mm and about "
+  std::printf("CLAIM it is lateral and tilted together: x, y %.1f, %.1f mm and about "
               "x, y %.2f, %.2f deg against z %.1f mm, about z %.2f deg\n",
               1e3 * e1.rms[0], 1e3 * e1.rms[1], e1.rms[3] * 180 / M_PI, e1.rms[4] * 180 / M_PI, 1e3 * e1.rms[2],
               e1.rms[5] * 180 / M_PI);
   EXPECT_GT(std::min(e1.rms[0], e1.rms[1]), 1.5 * e1.rms[2]);
   EXPECT_GT(std::min(e1.rms[3], e1.rms[4]), 2.0 * e1.rms[5]);
   std::printf("CLAIM the two go together: correlation of the x error with the error about y %.2f, of y with about x "
-              "%.2f (a shift of the whole image, seen as a motion across it and a tilt)\n",
+              "%.2f (a turn about a point at the scene's depth: the motion that hardly moves its image)\n",
               e1.corr_x_ry, e1.corr_y_rx);
   EXPECT_GT(std::abs(e1.corr_x_ry), 0.5);
   EXPECT_GT(std::abs(e1.corr_y_rx), 0.5);

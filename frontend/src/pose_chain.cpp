@@ -25,8 +25,12 @@ void add_terms(const Mat6& J, const DepthFieldTerms& src, DepthFieldTerms* dst) 
   }
 }
 
-void transform_terms(const Mat6& J, DepthFieldTerms* terms) {
-  for (DepthFieldTerm& t : *terms) t.S = J * t.S;
+/// J_a · a ⊕ J_b · b: the terms of a pose composed of (or differenced from) two, merged by keyframe.
+DepthFieldTerms composed_field(const Mat6& J_a, const DepthFieldTerms& a, const Mat6& J_b, const DepthFieldTerms& b) {
+  DepthFieldTerms out;
+  add_terms(J_a, a, &out);
+  add_terms(J_b, b, &out);
+  return out;
 }
 
 /// Σ S Sᵀ: the terms' errors are independent of each other (one per keyframe) and of the edges' own errors.
@@ -60,9 +64,7 @@ void KeyframeChain::add(const ChainLink& link, const Pose& T_w_c, const Mat6& co
     n.edge_field = link.depth_field;
     Mat6 J_p, J_e;
     compose_jacobians(p.T_w_kf, link.T_kf_c, &J_p, &J_e);
-    n.w_field = p.w_field;
-    transform_terms(J_p, &n.w_field);
-    add_terms(J_e, link.depth_field, &n.w_field);
+    n.w_field = composed_field(J_p, p.w_field, J_e, link.depth_field);
     // Fold the old keyframes' terms into the covariance: bounded memory on a long run.
     DepthFieldTerms kept;
     for (const DepthFieldTerm& t : n.w_field) {
@@ -101,10 +103,7 @@ DepthFieldTerms KeyframeChain::absolute_field(const ChainLink& f) const {
   const Node& k = node(f.keyframe);
   Mat6 J_k, J_f;
   compose_jacobians(k.T_w_kf, f.T_kf_c, &J_k, &J_f);
-  DepthFieldTerms terms = k.w_field;
-  transform_terms(J_k, &terms);
-  add_terms(J_f, f.depth_field, &terms);
-  return terms;
+  return composed_field(J_k, k.w_field, J_f, f.depth_field);
 }
 
 void KeyframeChain::relative_to_ancestor(const ChainLink& f, int ancestor, double top_edge_factor, Pose* T,
@@ -116,8 +115,7 @@ void KeyframeChain::relative_to_ancestor(const ChainLink& f, int ancestor, doubl
     const Node& n = node(id);
     Mat6 J_edge, J_below;
     compose_jacobians(n.T_parent_kf, *T, &J_edge, &J_below);
-    transform_terms(J_below, field);
-    add_terms(J_edge, n.edge_field, field);
+    *field = composed_field(J_below, *field, J_edge, n.edge_field);
     *cov = compose_covariance(n.T_parent_kf, (n.parent == ancestor ? top_edge_factor : 1.0) * n.cov_edge, *T, *cov);
     *T = n.T_parent_kf * *T;
     id = n.parent;
@@ -154,9 +152,7 @@ Mat6 KeyframeChain::relative_covariance(const ChainLink& a_in, const ChainLink& 
   // as far as both frames moved alike.
   Mat6 J_ac, J_cb;
   compose_jacobians(T_ca.inverse(), T_cb, &J_ac, &J_cb);
-  DepthFieldTerms F_ab;
-  add_terms(J_ac * inverse_jacobian(T_ca), F_ca, &F_ab);
-  add_terms(J_cb, F_cb, &F_ab);
+  const DepthFieldTerms F_ab = composed_field(J_ac * inverse_jacobian(T_ca), F_ca, J_cb, F_cb);
   return compose_covariance(T_ca.inverse(), inverse_covariance(T_ca, C_ca), T_cb, C_cb) + field_covariance(F_ab);
 }
 

@@ -1,6 +1,7 @@
 // The pipeline sections (features, vo, filter, coupling, alignment): each options field listed once, with its key
 // and a comment, and visited both to read a pipeline file and to write one (to_yaml). The ranges are the structs'
 // IsValid (FieldCheck), which the reader reports at the key that breaks one.
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cstdint>
@@ -448,6 +449,14 @@ struct SensorWriter {
   }
 };
 
+/// "[a, b, c]" with format_number's figures.
+template <std::size_t N>
+std::string format_list(const std::array<double, N>& values) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < N; ++i) s += (i ? ", " : "") + format_number(values[i]);
+  return s + "]";
+}
+
 void write_camera(const SensorWriter& line, const CameraModel& cam) {
   line("name: " + format_string(cam.name), "");
   line("width: " + std::to_string(cam.width), "px");
@@ -456,16 +465,12 @@ void write_camera(const SensorWriter& line, const CameraModel& cam) {
   line("fy: " + format_number(cam.fy), "px");
   line("cx: " + format_number(cam.cx), "px");
   line("cy: " + format_number(cam.cy), "px");
-  std::string d = "distortion: [";
-  for (std::size_t i = 0; i < cam.distortion.size(); ++i) d += (i ? ", " : "") + format_number(cam.distortion[i]);
-  line(d + "]", "k1 k2 p1 p2 k3");
+  line("distortion: " + format_list(cam.distortion), "k1 k2 p1 p2 k3");
   line("depth_scale: " + format_number(cam.depth_scale), "raw depth units per metre");
   line("depth_min: " + format_number(cam.depth_min), "m");
   line("depth_max: " + format_number(cam.depth_max), "m");
   line("depth_sigma_coeff: " + format_number(cam.depth_sigma_coeff), "sigma_z = coeff * z^2, 1/m");
-  line("frame_disparity_sigma: [" + format_number(cam.frame_disparity_sigma[0]) + ", " +
-           format_number(cam.frame_disparity_sigma[1]) + ", " + format_number(cam.frame_disparity_sigma[2]) + "]",
-       "per-frame disparity offset, x tilt, y tilt, 1/m");
+  line("frame_disparity_sigma: " + format_list(cam.frame_disparity_sigma), "per-frame disparity offset, x tilt, y tilt, 1/m");
 }
 
 void write_imu(const SensorWriter& line, const ImuNoiseParams& imu) {

@@ -90,13 +90,22 @@ void StateCovariance::apply_reset(const Eigen::VectorXd& dx) {
   P_ = G * P_ * G.transpose();
 }
 
-void StateCovariance::add_clone() {
+void StateCovariance::add_clone() { add_clone(Mat6::Identity(), Mat6::Zero()); }
+
+void StateCovariance::add_clone(const Mat6& J_pose, const Mat6& own) {
   const int n = dim();
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n + 6, n);
   J.topRows(n).setIdentity();
-  J.block<3, 3>(n, kDp).setIdentity();
-  J.block<3, 3>(n + 3, kPhi).setIdentity();
+  J.block<6, 3>(n, kDp) = J_pose.leftCols<3>();
+  J.block<6, 3>(n, kPhi) = J_pose.rightCols<3>();
   P_ = (J * P_ * J.transpose()).eval();
+  P_.bottomRightCorner<6, 6>() += own;
+}
+
+void StateCovariance::add_clone_noise(int index, const Mat6& Q) {
+  const int c = 15 + 6 * index;
+  if (index < 0 || c + 6 > dim()) throw std::invalid_argument("StateCovariance::add_clone_noise: no such clone");
+  P_.block<6, 6>(c, c) += Q;
 }
 
 void StateCovariance::remove_clone(int index) {
@@ -222,19 +231,23 @@ void ErrorStateFilter::finish_epoch() {
   q_acc_.setZero();
 }
 
-void ErrorStateFilter::add_clone() {
+void ErrorStateFilter::add_clone() { add_clone(x_.pose(), Mat6::Identity(), Mat6::Zero()); }
+
+void ErrorStateFilter::add_clone(const Pose& T, const Mat6& J, const Mat6& own) {
   if (log_) throw std::logic_error("ErrorStateFilter: the transition log (smoother) does not support clones");
   if (!phi_acc_.isIdentity(0.0) || !q_acc_.isZero(0.0)) {
     cov_.propagate(phi_acc_, q_acc_, Eigen::VectorXd::Ones(cov_.dim()));
     finish_epoch();
   }
-  cov_.add_clone();
-  clones_.push_back(StampedPose{x_.t, x_.q, x_.p});
+  cov_.add_clone(J, own);
+  clones_.push_back(to_stamped(x_.t, T));
   while (static_cast<int>(clones_.size()) > options_.max_clones) {
     cov_.remove_clone(0);
     clones_.erase(clones_.begin());
   }
 }
+
+void ErrorStateFilter::add_clone_noise(int index, const Mat6& Q) { cov_.add_clone_noise(index, Q); }
 
 int ErrorStateFilter::find_clone(Timestamp t, Timestamp tol_ns) const {
   for (int i = static_cast<int>(clones_.size()) - 1; i >= 0; --i)

@@ -93,6 +93,11 @@ Mat6 KeyframeChain::keyframe_covariance(int id) const {
 }
 const Pose& KeyframeChain::keyframe_pose(int id) const { return node(id).T_w_kf; }
 
+Mat6 frame_own_covariance(const Pose& T_w_c, const ChainLink& f, double shared_fraction) {
+  if (f.keyframe < 0 || f.becomes_keyframe >= 0) return Mat6::Zero();
+  return compose_covariance(T_w_c * f.T_kf_c.inverse(), Mat6::Zero(), f.T_kf_c, (1.0 - shared_fraction) * f.cov_kf_c);
+}
+
 Mat6 KeyframeChain::absolute_covariance(const ChainLink& f) const {
   if (f.keyframe < 0) return f.becomes_keyframe >= 0 ? keyframe_covariance(f.becomes_keyframe) : f.cov_kf_c;
   const Node& k = node(f.keyframe);

@@ -211,6 +211,7 @@ VoFrameResult VisualOdometry::start_segment(Timestamp t, FeatureSet features, st
   jitter_.break_sequence();
   VoFrameResult res = at_last_pose(t);
   res.absolute.cov = cov_w;
+  res.absolute.cov_own = Mat6::Zero();  // the segment's root: it defines the segment's world
   st.keyframe = true;
   res.link.becomes_keyframe = map_.add(t, T_w_c_, std::move(features), std::move(geometry), options_.rotation_weight_m_per_rad);
   res.link.cov_kf_c = cov_w;
@@ -475,6 +476,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
   res.absolute.q = T_w_c.q;
   res.absolute.p = T_w_c.p;
   res.absolute.cov = cov;
+  res.absolute.cov_motion = chain_.relative_covariance(last_link_, res.link);
   res.absolute.matches = st.matches;
   res.absolute.inliers = inliers;
   res.has_relative = relative_motion_due(relative_ref_.t, t, o.relative_interval_s);
@@ -494,6 +496,7 @@ VoFrameResult VisualOdometry::process_features(Timestamp t, FeatureSet features,
     res.link.becomes_keyframe = map_.add(t, T_w_c, std::move(features), std::move(geom), o.rotation_weight_m_per_rad);
     chain_.add(res.link, T_w_c);
   }
+  res.absolute.cov_own = frame_own_covariance(T_w_c, res.link, o.keyframe_shared_fraction);
   last_link_ = res.link;
   if (res.has_relative) relative_ref_ = {res.link, T_w_c, t};
   T_w_c_prev_ = T_w_c_;

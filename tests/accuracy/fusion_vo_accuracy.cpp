@@ -122,6 +122,10 @@ std::vector<VoFrameResult> load_frames(const fs::path& file) {
   std::ifstream in(file);
   std::string line;
   if (!std::getline(in, line) || line != kCacheFormat) return out;
+  // Not in the cache, what the VO computes from the links: each frame's own covariance and that of its motion from
+  // the last good frame (the chain replayed as the VO built it).
+  KeyframeChain chain(VoOptions{}.keyframe_shared_fraction);
+  std::optional<ChainLink> last_good;
   while (std::getline(in, line)) {
     std::istringstream is(line);
     VoFrameResult f;
@@ -138,12 +142,23 @@ std::vector<VoFrameResult> load_frames(const fs::path& file) {
     is >> f.link.keyframe >> f.link.becomes_keyframe;
     f.link.T_kf_c = get_pose(is);
     f.link.cov_kf_c = get_cov(is);
+    // Not in the cache: what the VO computes from the link (a segment's root frame has none of its own).
+    f.absolute.cov_own = frame_own_covariance(a, f.link, VoOptions{}.keyframe_shared_fraction);
     size_t terms = 0;
     is >> terms;
     f.link.depth_field.resize(terms);
     for (DepthFieldTerm& d : f.link.depth_field) {
       is >> d.keyframe;
       for (int i = 0; i < 18; ++i) is >> d.S(i);
+    }
+    if (f.ok()) {
+      if (f.link.keyframe >= 0 && last_good) {
+        ChainLink before_decision = f.link;  // as the VO computes it: before the frame may become a keyframe
+        before_decision.becomes_keyframe = -1;
+        f.absolute.cov_motion = chain.relative_covariance(*last_good, before_decision);
+      }
+      if (f.link.becomes_keyframe >= 0) chain.add(f.link, a, f.absolute.cov);
+      last_good = f.link;
     }
     out.push_back(f);
   }
@@ -349,7 +364,10 @@ Fused fuse(const Inputs& in, const std::vector<VoFrameResult>& frames, const Var
     }
     // Every VO covariance is linear in the frame-to-keyframe ones, so a variance factor scales them all alike; only
     // a measurement this frame gave (a frame without a relative motion must not scale the last one again).
-    if (m.size() > given) m.back().cov *= v.r_scale * extra_scale();
+    if (m.size() > given) {
+      m.back().cov *= v.r_scale * extra_scale();
+      if (m.back().cov_own) *m.back().cov_own *= v.r_scale * extra_scale();
+    }
   }
   // The VO's own motions, for the batch start of an absolute coupling (as run_pipeline hands them).
   std::vector<PoseMeasurement> motions;
@@ -390,6 +408,8 @@ const std::vector<Variant>& variants() {
       {"AFEKF abs R/100", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Single, 1.0, 0.01},
       {"EKF rel GV", CouplingOptions::Mode::Relative, FadingOptions::Mode::Off, 1.0, 1.0, true},
       {"EKF abs GV", CouplingOptions::Mode::Absolute, FadingOptions::Mode::Off, 1.0, 1.0, true},
+      {"EKF offset", CouplingOptions::Mode::Offset, FadingOptions::Mode::Off},
+      {"AFEKF offset", CouplingOptions::Mode::Offset, FadingOptions::Mode::Single},
   };
   return v;
 }
@@ -546,14 +566,18 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
   }
   const RunConfig cfg = fusion_config(in, v);
   // What `vinav run` gives the filter: the absolute poses to an absolute coupling, the relative motions otherwise.
-  const std::vector<PoseMeasurement> all = v.coupling == CouplingOptions::Mode::Absolute
-                                               ? vo.absolute_measurements()
-                                               : vo.relative_measurements();
+  const bool absolute_poses =
+      v.coupling == CouplingOptions::Mode::Absolute || v.coupling == CouplingOptions::Mode::Offset;
+  const std::vector<PoseMeasurement> all =
+      absolute_poses ? vo.absolute_measurements() : vo.relative_measurements();
   std::vector<PoseMeasurement> before;
   for (const PoseMeasurement& m : all)
     if (m.t_cur < t0) before.push_back(m);
   const std::string tag =
-      std::string(v.coupling == CouplingOptions::Mode::Absolute ? "abs" : "auto") + (v.ground_vehicle ? "_gv" : "");
+      std::string(v.coupling == CouplingOptions::Mode::Absolute ? "abs"
+                  : v.coupling == CouplingOptions::Mode::Offset ? "offset"
+                                                                : "auto") +
+      (v.ground_vehicle ? "_gv" : "");
   const std::vector<PoseMeasurement> motions = vo.relative_measurements();
   std::vector<PoseMeasurement> motions_before;
   for (const PoseMeasurement& m : motions)

@@ -165,7 +165,7 @@ TEST(PipelineConfig, OptionErrorsNameFileLineAndDottedKey) {
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "features:\n  detector:\n    octaves: 2.5\n")); });
   EXPECT_EQ(e.detail(), "key 'features.detector.octaves': expected an integer, got '2.5'");
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "coupling:\n  mode: tight\n")); });
-  EXPECT_EQ(e.detail(), "key 'coupling.mode': expected one of 'auto', 'absolute', 'relative', got 'tight'");
+  EXPECT_EQ(e.detail(), "key 'coupling.mode': expected one of 'auto', 'absolute', 'relative', 'offset', got 'tight'");
   // Each enum's names come from its own table: one name per value ('group', not also its spelling 'per_group').
   e = catch_input_error([] { load_pipeline(write_temp("p.yaml", "filter:\n  fading:\n    mode: double\n")); });
   EXPECT_EQ(e.detail(), "key 'filter.fading.mode': expected one of 'off', 'single', 'group', got 'double'");

@@ -203,6 +203,145 @@ TEST(Coupling, ANewVoSegmentReanchorsAbsoluteAndStartsANewRelativeChain) {
   EXPECT_LT((rel.f.state().v - rel.v).norm(), 0.01);
 }
 
+// A VO world whose offset W drifts as a random walk (step covariance Qw) and frames with their own error R, fed as
+// PoseMeasurement::cov / cov_own / cov_motion say: the offset coupling's innovations must be χ²(6) (NIS ≈ 6), while
+// the absolute coupling, which takes the world as fixed, is far over-confident on the same frames.
+struct DriftingWorldFigures {
+  double nis = 0, nees = 0;  // means over epochs and seeds: NIS (6-D), NEES of [δp, δv, φ] (9-D)
+};
+
+// The body drives a circle (yaw rate omega, forward speed u; its IMU constant in the body), a frame every
+// steps_per_frame IMU samples. Relative coupling is given each frame's motion from the one before with cov_motion.
+DriftingWorldFigures drifting_world(CouplingOptions::Mode mode, int seeds, int frames, double omega = 0.0,
+                                    int steps_per_frame = 20, double own_scale = 1.0) {
+  const Pose T_b_c(so3_exp(Vec3(-M_PI / 2, 0, -M_PI / 2)), Vec3(0.1, 0, 0.05));
+  const Vec6 r_sigma = own_scale * (Vec6() << Vec3::Constant(0.004), Vec3::Constant(0.003)).finished();
+  const Vec6 w_sigma = (Vec6() << Vec3::Constant(0.003), Vec3::Constant(0.002)).finished();
+  const Mat6 R = r_sigma.cwiseAbs2().asDiagonal(), Qw = w_sigma.cwiseAbs2().asDiagonal();
+  const double u = 0.5;
+  auto truth = [&](Timestamp t) {
+    const double s = t * 1e-9;
+    if (omega == 0.0) return Pose(Quat::Identity(), Vec3(u * s, 0, 0));
+    return Pose(so3_exp(Vec3(0, 0, omega * s)), Vec3(u / omega * std::sin(omega * s), u / omega * (1 - std::cos(omega * s)), 0));
+  };
+  auto velocity = [&](Timestamp t) { return Vec3(truth(t).q.toRotationMatrix() * Vec3(u, 0, 0)); };
+  const ImuSample imu_at_rest{0, Vec3(0, 0, omega), Vec3(0, omega * u, kG)};
+  DriftingWorldFigures out;
+  int n = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> g;
+    auto draw = [&](const Vec6& sigma) {
+      Vec6 e;
+      for (int i = 0; i < 6; ++i) e[i] = sigma[i] * g(rng);
+      return e;
+    };
+    CouplingOptions co;
+    co.mode = mode;
+    co.T_b_c = T_b_c;
+    LooseCoupling coupling(co);
+    ErrorStateFilter f{FilterOptions{}};
+    NavState x0;
+    x0.v = velocity(0);
+    f.initialize(x0, prior(), imu_at_rest);
+    Pose W(so3_exp(Vec3(0.2, -0.1, 1.0)), Vec3(2, -1, 0.5));  // T_w_vo, the VO world in the filter's
+    Mat6 sigma_W = Mat6::Zero();
+    Pose z_last;
+    Timestamp t = 0;
+    for (int k = 0; k < frames; ++k) {
+      for (int i = 0; i < steps_per_frame; ++i) {
+        ImuSample s = imu_at_rest;
+        s.t = t += kStep;
+        f.propagate(s);
+      }
+      if (k > 0) W = W.boxplus(draw(w_sigma)), sigma_W += Qw;
+      const Pose T_w_c = truth(t) * T_b_c;
+      const Pose z = (W.inverse() * T_w_c).boxplus(draw(r_sigma));
+      // What the VO would report: the shared part G Σ_W Gᵀ, the own R, the motion from the last frame.
+      Mat6 J1, J2;
+      compose_jacobians(W.inverse(), T_w_c, &J1, &J2);
+      const Mat6 G = J1 * inverse_jacobian(W);
+      PoseMeasurement m;
+      m.t_ref = m.t_cur = t;
+      m.q = z.q;
+      m.p = z.p;
+      m.cov = G * sigma_W * G.transpose() + R;
+      m.cov_own = R;
+      if (k > 0) {
+        Mat6 A_inv, B;
+        compose_jacobians(z_last.inverse(), z, &A_inv, &B);
+        const Mat6 A = A_inv * inverse_jacobian(z_last);
+        m.cov_motion = A * R * A.transpose() + B * R * B.transpose() + B * G * Qw * G.transpose() * B.transpose();
+      }
+      PoseMeasurement rel = m;
+      if (k > 0) {
+        const Pose T_ab = z_last.inverse() * z;
+        rel.t_ref = t - steps_per_frame * kStep;
+        rel.q = T_ab.q;
+        rel.p = T_ab.p;
+        rel.cov = *m.cov_motion;
+      }
+      z_last = z;
+      const EpochReport rep = coupling.apply(f, mode == CouplingOptions::Mode::Relative ? rel : m);
+      if (rep.dof != 6) continue;
+      Eigen::Matrix<double, 9, 1> e;
+      e << truth(t).p - f.state().p, velocity(t) - f.state().v, so3_log(f.state().q.conjugate() * truth(t).q);
+      const Mat15 P = f.covariance();
+      out.nis += rep.nis;
+      out.nees += e.dot(P.topLeftCorner<9, 9>().ldlt().solve(e));
+      ++n;
+    }
+  }
+  out.nis /= n;
+  out.nees /= n;
+  return out;
+}
+
+TEST(Coupling, OffsetStepCovarianceInvertsTheMotionsJacobianOnTheOffset) {
+  // A drift δo of the VO world's offset between frames a and b moves the motion z_a⁻¹ z_b by N δo; a motion
+  // covariance N Σ Nᵀ (the frames' own errors zero) must give back Σ.
+  NavState x;
+  x.q = so3_exp(Vec3(0.4, -0.2, 1.3));
+  x.p = Vec3(1, -2, 0.5);
+  const Pose o(so3_exp(Vec3(-0.3, 0.5, 0.2)), Vec3(0.2, 0.1, -0.7));
+  const Pose T_a = x.pose().boxplus((Vec6() << -0.3, 0.2, 0.1, 0.05, -0.1, 0.2).finished());
+  const Pose z_a = o.inverse() * T_a, z_b = o.inverse() * x.pose();
+  std::function<Eigen::VectorXd(const Pose&)> motion = [&](const Pose& o2) -> Eigen::VectorXd {
+    return (z_a.inverse() * z_b).boxminus(z_a.inverse() * (o2.inverse() * x.pose()));
+  };
+  std::function<Pose(const Pose&, const Eigen::VectorXd&)> plus = [](const Pose& p, const Eigen::VectorXd& d) {
+    return p.boxplus(d);
+  };
+  const Eigen::MatrixXd N = test::numeric_jacobian<Pose>(motion, plus, o, 6);
+  const Vec6 s_diag = (Vec6() << 0.01, 0.02, 0.015, 0.003, 0.002, 0.004).finished();
+  const Mat6 Sigma = s_diag.cwiseAbs2().asDiagonal();
+  const LinearMeasurement m =
+      relative_pose_measurement(x, StampedPose{0, o.q, o.p}, 0, 21, z_b, Mat6::Identity());
+  const Mat6 got = offset_step_covariance(z_a, Mat6::Zero(), z_b, Mat6::Zero(), N * Sigma * N.transpose(),
+                                          m.H.block<6, 6>(0, 15));
+  EXPECT_LT((got - Sigma).cwiseAbs().maxCoeff(), 1e-9 * Sigma.maxCoeff()) << got;
+}
+
+TEST(Coupling, OffsetIsConsistentOnADriftingVoWorldWhereAbsoluteIsNot) {
+  const DriftingWorldFigures offset = drifting_world(CouplingOptions::Mode::Offset, 20, 60, 0.3);
+  const DriftingWorldFigures absolute = drifting_world(CouplingOptions::Mode::Absolute, 20, 60, 0.3);
+  // Measured: offset NIS 5.68, NEES 4.41 (below 9: the IMU is noiseless and the start exact, the filter does not know);
+  // absolute NIS 2.0 (its R counts the whole drift every frame) and NEES 84.
+  EXPECT_GT(offset.nis, 5.0);
+  EXPECT_LT(offset.nis, 7.0);
+  EXPECT_LT(offset.nees, 9.0);
+  EXPECT_GT(absolute.nees, 3 * 9.0) << "the fixed world takes the drift for the frames' own error";
+}
+
+TEST(Coupling, OffsetEqualsRelativeWhenTheFramesHaveNoErrorOfTheirOwn) {
+  // Then each frame pins the offset, and the next frame's update is the motion from it: the relative model with
+  // the motion's covariance. Frames 1 s apart on a turning body (the 1 Hz worlds, where every frame is a keyframe).
+  const DriftingWorldFigures offset = drifting_world(CouplingOptions::Mode::Offset, 5, 30, 0.3, 200, 0.0);
+  const DriftingWorldFigures relative = drifting_world(CouplingOptions::Mode::Relative, 5, 30, 0.3, 200, 0.0);
+  EXPECT_NEAR(offset.nis, relative.nis, 0.01 * relative.nis);
+  EXPECT_NEAR(offset.nees, relative.nees, 0.02 * relative.nees);
+}
+
 TEST(Coupling, RelativeUsesClonesAndIgnoresTheVoWorld) {
   MovingRig rig(CouplingOptions::Mode::Relative, Pose(so3_exp(Vec3(0.3, -0.1, 2.0)), Vec3(4, -1, 2)));
   EXPECT_EQ(rig.frame().outcome, EpochReport::Outcome::Coasting);  // first frame: only a clone

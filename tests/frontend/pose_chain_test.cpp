@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <random>
 
 namespace vinav {
@@ -161,6 +162,21 @@ TEST(KeyframeChain, ADepthErrorBothFramesShareCancelsInTheirMotion) {
   a_white.depth_field.clear();
   EXPECT_LT((c.chain.relative_covariance(a, a) - c.chain.relative_covariance(a_white, a_white)).norm(), 1e-15);
   EXPECT_GT((c.chain.absolute_covariance(a) - c.chain.absolute_covariance(a_white)).norm(), 1e-5);
+}
+
+TEST(KeyframeChain, AFramesOwnCovarianceIsItsEdgeWithoutTheKeyframesShare) {
+  ThreeKeyframes c(0.6);
+  const ChainLink frame{2, Pose(so3_exp(Vec3(0.1, 0, 0)), Vec3(0.1, 0.0, 0.02)), diag(0.01, 0.003)};
+  const Pose T_w_c = c.T_w_0 * c.T_0_1 * c.T_1_2 * frame.T_kf_c;
+  const Mat6 own = frame_own_covariance(T_w_c, frame, 0.6);
+  EXPECT_LT((own - compose_covariance(T_w_c * frame.T_kf_c.inverse(), Mat6::Zero(), frame.T_kf_c,
+                                      0.4 * frame.cov_kf_c)).norm(), 1e-15);
+  // Less than the absolute covariance in every direction: the rest is the keyframes' error, shared.
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Mat6>(c.chain.absolute_covariance(frame) - own).eigenvalues().minCoeff(),
+            0.0);
+  // A keyframe's error is inherited by the frames tracked from it, and a root defines the world: none is their own.
+  EXPECT_EQ(frame_own_covariance(T_w_c, c.k2, 0.6), Mat6::Zero());
+  EXPECT_EQ(frame_own_covariance(T_w_c, ChainLink{}, 0.6), Mat6::Zero());
 }
 
 TEST(KeyframeChain, UnknownKeyframeThrowsAndIdsAreUnique) {

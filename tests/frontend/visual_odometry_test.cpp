@@ -77,11 +77,18 @@ TEST_F(VoOnExcerpt, DefaultStaysWithinOneCentimetreOfGroundtruth) {
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(f.absolute.cov).eigenvalues().minCoeff(), 0.0);
     EXPECT_GT(f.stats.keypoints, 100);
     EXPECT_GE(f.stats.ms_total, f.stats.ms_detect);
+    // Its own share (zero for a keyframe or the root) and the motion from the frame before (none for the root).
+    ASSERT_TRUE(f.absolute.cov_own.has_value()) << "frame " << i;
+    EXPECT_EQ(f.stats.keyframe, f.absolute.cov_own->isZero(0.0)) << "frame " << i;
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<Mat6>(f.absolute.cov - *f.absolute.cov_own).eigenvalues().minCoeff(),
+              -1e-15 * f.absolute.cov.norm());
+    EXPECT_EQ(f.absolute.cov_motion.has_value(), i > 0) << "frame " << i;
     if (i == 0) {
       EXPECT_FALSE(f.has_relative);
       EXPECT_TRUE(f.stats.keyframe);
       continue;
     }
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(*f.absolute.cov_motion).eigenvalues().minCoeff(), 0.0);
     const double since_ref_s = (f.t - r.results[ref].t) * 1e-9;
     EXPECT_EQ(f.has_relative, since_ref_s >= 0.329) << "frame " << i << ", " << since_ref_s << " s after the last";
     if (f.has_relative) {

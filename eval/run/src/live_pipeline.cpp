@@ -235,7 +235,7 @@ struct LivePipeline::Impl {
     NavState x0 = start.x0;
     Mat15 P0 = initial_covariance(start.sigma_p, start.sigma_v, start.sigma_att, o.fusion.filter.imu);
     const bool relative = o.fusion.coupling.mode == CouplingOptions::Mode::Relative;
-    if (relative) fix_start_gauge(x0.q, &P0);  // as run_fusion
+    if (relative || o.fusion.coupling.mode == CouplingOptions::Mode::Offset) fix_start_gauge(x0.q, &P0);  // as run_fusion
     std::string kind = start.kind + (relative ? ", start pose fixed (gauge)" : "");
     BatchStart batch;
     if (batch_start_by_default(!align.ok, o.fusion.coupling.mode) && o.batch_start_span_s > 0) {

@@ -101,6 +101,10 @@ class StateCovariance {
   void apply_reset(const Eigen::VectorXd& dx);
   /// Appends a clone of the current pose error [δp, φ] (fully correlated with the state).
   void add_clone();
+  /// Appends a pose block whose error is J·[δp; φ] of the current pose plus an independent error of covariance own.
+  void add_clone(const Mat6& J, const Mat6& own);
+  /// Adds Q to the covariance of clone `index` (a random walk of that pose between epochs).
+  void add_clone_noise(int index, const Mat6& Q);
   void remove_clone(int index);
   /// Symmetrises and checks finiteness and positive definiteness.
   EpochReport::CovarianceStatus symmetrize_and_check();
@@ -141,6 +145,12 @@ class ErrorStateFilter {
   const std::vector<StampedPose>& clones() const { return clones_; }
   /// Clones the current pose (stamp = time()); drops the oldest beyond max_clones.
   void add_clone();
+  /// Appends a clone that is not the current pose but a pose T tied to it: its error is J·[δp; φ] of the current
+  /// pose plus an independent error of covariance own (stamp = time(); e.g. the VO world's offset, coupling
+  /// "offset"). Drops the oldest beyond max_clones.
+  void add_clone(const Pose& T, const Mat6& J, const Mat6& own);
+  /// The random walk of a clone that stands for a drifting pose: Q added to its covariance (its stamp unchanged).
+  void add_clone_noise(int index, const Mat6& Q);
   /// Index of the clone at stamp t (|dt| <= tol_ns), -1 if none.
   int find_clone(Timestamp t, Timestamp tol_ns = 1000) const;
   void remove_clones_before(Timestamp t);

@@ -77,7 +77,7 @@ Mat15 initial_covariance(double sigma_p, double sigma_v, double sigma_att, const
 /// A reference start's motion: v, b_g and b_a of *x0 from the state row nearest to x0->t within max_dt_ns (e.g.
 /// EuRoC's state_20hz.csv, `vinav run --init-state`); false, *x0 untouched, when no row is that close.
 bool take_velocity_and_biases(const std::vector<StateRecord>& states, Timestamp max_dt_ns, NavState* x0);
-/// Relative coupling on visual odometry: the filter's world is the one it starts in, so its position and heading at
+/// Relative and offset coupling on visual odometry: the filter's world is the one it starts in, so its position and heading at
 /// the start are exact by definition (the gauge; nothing observes them later) and only the tilt is uncertain. Sets
 /// P0's position block and the world-heading part of its (local-frame) attitude block to (1e-4)², keeping the tilt.
 /// Without it the first motions also move the start pose: the run is shifted against its own start and the

@@ -36,6 +36,12 @@ struct ChainLink {
   DepthFieldTerms depth_field;
 };
 
+/// The part of a frame's absolute covariance (T_w_c's [dp; dθ]) that is its own: its frame-to-keyframe error
+/// without the keyframe's point share (1 − shared_fraction of cov_kf_c), the keyframe's pose taken as exact. What is
+/// left of the absolute covariance is shared with the other frames on that keyframe. Zero for a frame that is a
+/// keyframe (link.becomes_keyframe ≥ 0; the frames tracked from it inherit its whole error) or a chain's root.
+Mat6 frame_own_covariance(const Pose& T_w_c, const ChainLink& frame, double shared_fraction);
+
 class KeyframeChain {
  public:
   /// shared_fraction: the share of each frame-to-keyframe covariance that is the keyframe's point error, common to

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace vinav {
@@ -52,6 +53,15 @@ struct PoseMeasurement {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity();  ///< of [dp; dtheta]
+  /// The part of cov that is this measurement's own error, independent from one frame to the next (visual odometry:
+  /// the frame-to-keyframe error without the keyframe's point share); cov − cov_own is shared with the frames around
+  /// it (the keyframes' errors). None when not known (pose fixes, files): the offset coupling then takes all of cov
+  /// as the measurement's own.
+  std::optional<Eigen::Matrix<double, 6, 6>> cov_own;
+  /// Covariance of the motion from the last good frame before this one (of the same VO world) to this one, what the
+  /// two share cancelled (KeyframeChain::relative_covariance): with cov_own, how much the shared error moved between
+  /// them (the offset coupling's random walk). None when not known.
+  std::optional<Eigen::Matrix<double, 6, 6>> cov_motion;
   int matches = 0, inliers = 0;
   enum class Status { Ok, TooFewMatches, TooFewInliers, Degenerate, NoDepth, ImageError };
   Status status = Status::Ok;

@@ -151,7 +151,7 @@ filter:                                       # error-state AFEKF (estimation/fi
   max_clones: 4                               # stochastic clones kept (relative coupling)
 
 coupling:                                     # loose coupling (estimation/coupling.h)
-  mode: auto                                  # auto (VO: relative, fixes: absolute) | absolute (the paper's) | relative (by clone)
+  mode: auto                                  # auto (VO: relative, fixes: absolute) | absolute (the paper's) | relative (by clone) | offset (VO world's offset a state)
   world_is_filter_world: false                # true: fixes already in W; false: VO, anchored
   reanchor_after_failure: true                # absolute: re-anchor after a VO failure
 

@@ -25,8 +25,9 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
       ->check(CLI::IsMember({"off", "single", "group"}));
   run.add_option("--coupling", o.coupling,
                  "loose coupling: auto (relative for visual odometry, absolute for --poses fixes and --smooth) | "
-                 "absolute | relative (stochastic clone) (default: --config's, else auto)")
-      ->check(CLI::IsMember({"auto", "absolute", "relative"}));
+                 "absolute | relative (stochastic clone) | offset (absolute against a drifting VO world, its offset "
+                 "a filter state) (default: --config's, else auto)")
+      ->check(CLI::IsMember(coupling_mode_names()));
   run.add_option("--td", o.td_s, "camera-IMU time offset td (s): t_imu = t_cam + td; beats the calibration's td_s");
   run.add_flag("!--no-robust", o.robust, "apply every epoch as is (no Huber weighting, no outlier rejection)");
   run.add_flag("--zupt", o.zupt, "zero-velocity updates while the IMU detects standstill");

@@ -23,6 +23,7 @@
 
 #include "cli_runner.h"
 #include "test_utils.h"
+#include "vinav/estimation/chi2.h"
 #include "vinav/eval/config/config.h"
 #include "vinav/eval/config/run_config.h"
 #include "vinav/eval/metrics/metrics.h"
@@ -536,7 +537,17 @@ double max_of(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max
 struct OutageResult {
   int tracked_after = 0, after = 0, restarts = 0;
   double during_max = 0, fused_first = 0, imu_first = 0, fused_rest_max = 0, imu_rest_max = 0, vo_rest_max = 0;
+  /// At the first frame after the outage: the fused estimate just before its update (the end of the bridge, the
+  /// last IMU sample before the frame) and right after it (fused_frames.tum). fused_first interpolates between the
+  /// IMU samples around the frame, i.e. between these two.
+  double bridge_end = 0, first_posterior = 0;
 };
+
+/// Position error (m) of one estimated pose (aligned by `a`) against the groundtruth interpolated at its stamp.
+double error_at(const std::vector<StampedPose>& gt, const StampedPose& est, const Alignment& a) {
+  const auto g = interpolate_pose(gt, est.t, 50'000'000);
+  return g ? (apply_alignment(a, {est}).front().p - g->p).norm() : -1.0;
+}
 
 OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant& v) {
   OutageResult o;
@@ -611,17 +622,23 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
   }
   o.during_max = max_of(during);
   o.fused_first = fused_after.front(), o.imu_first = imu_after.front();
+  for (const StampedPose& p : fused_traj)
+    if (p.t < t_after + static_cast<Timestamp>(std::llround(in.calibration.td_s * 1e9))) o.bridge_end = error_at(in.groundtruth, p, a_fused);
+  for (const StampedPose& p : fused.fused_frames)
+    if (p.t == t_after) o.first_posterior = error_at(in.groundtruth, p, a_fused);
   o.fused_rest_max = max_of(fused_rest), o.imu_rest_max = max_of(imu_rest), o.vo_rest_max = max_of(vo_rest);
   std::printf("outage %s %.0f-%.0f s (%d frames dropped), %s: after it the VO restarted %dx and tracked %d of %d "
               "frames; errors (cm):\n"
               "  during the outage (max): fused %.2f, IMU only %.2f\n"
-              "  first frame after it (%.2f s): fused %.2f, IMU only %.2f\n"
+              "  first frame after it (%.2f s): fused %.2f, IMU only %.2f; the fused estimate just before its "
+              "update %.2f, right after it %.2f\n"
               "  from there to the end (max): fused %.2f, IMU only %.2f, VO alone %.2f (restarted at its last pose)\n"
               "  fused run: coupling %s, %d epochs, %d applied, %d coasting, NIS mean %.2f\n",
               w.name().c_str(), outage.t0_s, outage.t1_s, vo.dropped_frames, v.name.c_str(), o.restarts,
               o.tracked_after, o.after, 100 * o.during_max,
               100 * max_of(errors_between(in.groundtruth, imu_traj, a_fused, t0, t1)),
-              (t_after - vo.first_frame_t) * 1e-9, 100 * o.fused_first, 100 * o.imu_first, 100 * o.fused_rest_max,
+              (t_after - vo.first_frame_t) * 1e-9, 100 * o.fused_first, 100 * o.imu_first, 100 * o.bridge_end,
+              100 * o.first_posterior, 100 * o.fused_rest_max,
               100 * o.imu_rest_max, 100 * o.vo_rest_max, fused.json["coupling"].get<std::string>().c_str(),
               fused.epochs, fused.applied, fused.coasting, fused.nis_mean);
   // The run goes on: every relative motion reaches the filter (or the batch start before it).
@@ -630,6 +647,45 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
   EXPECT_EQ(fused.epochs + in_batch + static_cast<int>(fused.json["counts"]["skipped_measurements"].get<int>()),
             static_cast<int>(all.size()));
   return o;
+}
+
+// What the offset coupling takes as each frame's own error (PoseMeasurement::cov_own) against the ground truth: the
+// motion between two consecutive good frames on one reference keyframe (neither a keyframe) shares the keyframe's
+// error, so its error is the two frames' own; its NEES against the two own covariances, 6-D and per block. A study
+// (VINAV_FUSION_WORLDS, VINAV_FUSION_CACHE=1): prints, asserts nothing.
+TEST(FusionVoAccuracy, FramesOwnErrorAgainstGroundTruth) {
+  const fs::path root = fs::absolute("fusion_vo_worlds");
+  for (const World& w : worlds_from_env()) {
+    const Inputs in = make_inputs(w, root);
+    const std::vector<VoFrameResult> frames = run_vo(in, root / w.name());
+    double nees = 0, nees_p = 0, nees_r = 0;
+    int n = 0;
+    std::vector<double> all;
+    for (size_t i = 1; i < frames.size(); ++i) {
+      const VoFrameResult &a = frames[i - 1], &b = frames[i];
+      if (!a.ok() || !b.ok() || a.link.keyframe < 0 || a.link.keyframe != b.link.keyframe ||
+          a.link.becomes_keyframe >= 0 || b.link.becomes_keyframe >= 0)
+        continue;
+      const auto ga = interpolate_pose(in.groundtruth, a.t, 20'000'000), gb = interpolate_pose(in.groundtruth, b.t, 20'000'000);
+      if (!ga || !gb) continue;
+      const Pose T_a = to_pose(a.absolute), T_b = to_pose(b.absolute);
+      Mat6 J_inv_a, J_b;
+      compose_jacobians(T_a.inverse(), T_b, &J_inv_a, &J_b);
+      const Mat6 J_a = J_inv_a * inverse_jacobian(T_a);
+      const Mat6 C = J_a * *a.absolute.cov_own * J_a.transpose() + J_b * *b.absolute.cov_own * J_b.transpose();
+      const Vec6 e = (to_pose(*ga).inverse() * to_pose(*gb)).boxminus(T_a.inverse() * T_b);
+      all.push_back(e.dot(C.ldlt().solve(e)));
+      nees += all.back();
+      nees_p += e.head<3>().dot(C.topLeftCorner<3, 3>().ldlt().solve(e.head<3>()));
+      nees_r += e.tail<3>().dot(C.bottomRightCorner<3, 3>().ldlt().solve(e.tail<3>()));
+      ++n;
+    }
+    if (n == 0) continue;
+    std::nth_element(all.begin(), all.begin() + n / 2, all.end());
+    std::printf("%-18s own error of %d consecutive-frame motions on one keyframe: NEES %.2f (6), position %.2f (3), "
+                "rotation %.2f (3); median / χ²(6)'s median %.2f\n", w.name().c_str(), n, nees / n, nees_p / n,
+                nees_r / n, all[n / 2] / chi2_quantile(0.5, 6));
+  }
 }
 
 TEST(FusionVoAccuracy, VisualOutageIsBridged) {
@@ -647,18 +703,25 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   const OutageResult slow_gv = outage_case({"polygon", 1, 1}, {20.0, 25.0}, gv_auto);
   const OutageResult fast_gv = outage_case({"polygon", 30, 1}, {5.0, 10.0}, gv_auto);
   const OutageResult fast_abs_gv = outage_case({"polygon", 30, 1}, {5.0, 10.0}, gv_abs);
+  // The offset coupling: the VO world's offset is kept through the outage, the frames after it are absolute poses in
+  // the same world (printed, not claimed).
+  const OutageResult fast_offset = outage_case({"polygon", 30, 1}, {5.0, 10.0},
+                                               {"EKF offset", CouplingOptions::Mode::Offset, FadingOptions::Mode::Off});
   for (const auto& [name, o] : {std::pair<const char*, OutageResult>{"1 Hz", slow},
                                 {"30 Hz", fast},
                                 {"30 Hz absolute", fast_abs},
+                                {"30 Hz offset", fast_offset},
                                 {"1 Hz, ground vehicle", slow_gv},
                                 {"30 Hz, ground vehicle", fast_gv},
                                 {"30 Hz absolute, ground vehicle", fast_abs_gv}}) {
     std::printf("CLAIM outage %s: after it the VO %s and tracks %d of %d frames; the filter bridges 5 s on the "
-                "IMU with a max error of %.1f cm; at the first frame after it %.1f cm (target <= 5 cm %s); from there "
+                "IMU with a max error of %.1f cm; at the first frame after it %.1f cm before its update (target <= 5 "
+                "cm %s) and %.1f cm after it (%s; interpolated between the IMU samples around it %.1f cm); from there "
                 "to the end the fused error stays at most %.1f cm against %.1f cm on the IMU alone\n",
                 name, o.restarts > 0 ? "restarts" : "re-localises against its keyframes", o.tracked_after, o.after,
-                100 * o.during_max, 100 * o.fused_first,
-                o.fused_first <= 0.05 ? "met" : "NOT met", 100 * o.fused_rest_max, 100 * o.imu_rest_max);
+                100 * o.during_max, 100 * o.bridge_end, o.bridge_end <= 0.05 ? "met" : "NOT met",
+                100 * o.first_posterior, o.first_posterior <= 0.05 ? "met" : "NOT met", 100 * o.fused_first,
+                100 * o.fused_rest_max, 100 * o.imu_rest_max);
     EXPECT_GE(o.tracked_after, o.after - 1) << name << ": the VO tracks the frames after the outage";
   }
   // The visual updates after the outage count: the fused error to the end at most half the IMU-only one. Not with

@@ -4,6 +4,7 @@
 // fused with the IMU" says why), and the run records and prints which coupling auto chose.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -78,6 +79,31 @@ TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
   EXPECT_NE(s["fusion"]["init"].get<std::string>().find("then batch start: "), std::string::npos) << s["fusion"]["init"];
   EXPECT_GE(s["fusion"]["batch_start"]["motions"].get<int>(), 2) << s["fusion"]["batch_start"];
   EXPECT_EQ(s["config"]["run"]["init_span_s"].get<double>(), 3.0);
+}
+
+TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheLevelledGuess) {
+  const fs::path out = FusionCli::world().parent_path() / "run_offset";
+  const auto r = test::run_vinav("run --dataset " + FusionCli::world().string() + " --coupling offset --config " +
+                                     (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
+                                     (FusionCli::world() / "imu.csv").string() + " --out " + out.string(),
+                                 "fusion_cli");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const fs::path gt = FusionCli::world() / "groundtruth.txt";
+  const double vo = ate_m(gt, out / "vo.tum"), fused = ate_m(gt, out / "fused_frames.tum");
+  const nlohmann::json s = nlohmann::json::parse(test::slurp(out / "summary.json"));
+  const double nis = s["fusion"]["nis_mean"].get<double>();
+  std::cout << "offset: VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
+  EXPECT_EQ(s["fusion"]["coupling"], "offset");
+  EXPECT_EQ(s["fusion"]["coupling_reason"], "as configured");
+  // Every good frame is an epoch (absolute poses), the first one anchors the offset; no batch start (absolute poses).
+  EXPECT_TRUE(s["fusion"]["batch_start"].is_null());
+  EXPECT_EQ(s["fusion"]["init"], "level-from-mean-accel, start pose fixed (gauge)");
+  EXPECT_GE(s["fusion"]["counts"]["applied"].get<int>() + s["fusion"]["counts"]["huber_weighted"].get<int>(), 35);
+  // Measured: VO 1.02 cm, fused 1.18 cm (above VO: from the levelled guess, no batch start), NIS mean 4.42.
+  EXPECT_GT(nis, 2.0);
+  EXPECT_LT(nis, 8.0);
+  EXPECT_LT(fused, 1.5 * vo);
+  fs::remove_all(out);
 }
 
 TEST_F(FusionCli, InitLevelKeepsTheGuessAndInitBatchIsForVisualOdometry) {

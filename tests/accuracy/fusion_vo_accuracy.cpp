@@ -540,7 +540,7 @@ struct OutageResult {
   /// At the first frame after the outage: the fused estimate just before its update (the end of the bridge, the
   /// last IMU sample before the frame) and right after it (fused_frames.tum). fused_first interpolates between the
   /// IMU samples around the frame, i.e. between these two.
-  double bridge_end = 0, first_posterior = 0;
+  double bridge_end = 0, first_posterior = -1;  ///< -1: no update at that frame
 };
 
 /// Position error (m) of one estimated pose (aligned by `a`) against the groundtruth interpolated at its stamp.
@@ -716,11 +716,13 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
                                 {"30 Hz absolute, ground vehicle", fast_abs_gv}}) {
     std::printf("CLAIM outage %s: after it the VO %s and tracks %d of %d frames; the filter bridges 5 s on the "
                 "IMU with a max error of %.1f cm; at the first frame after it %.1f cm before its update (target <= 5 "
-                "cm %s) and %.1f cm after it (%s; interpolated between the IMU samples around it %.1f cm); from there "
+                "cm %s) and %s after it (%s; interpolated between the IMU samples around it %.1f cm); from there "
                 "to the end the fused error stays at most %.1f cm against %.1f cm on the IMU alone\n",
                 name, o.restarts > 0 ? "restarts" : "re-localises against its keyframes", o.tracked_after, o.after,
                 100 * o.during_max, 100 * o.bridge_end, o.bridge_end <= 0.05 ? "met" : "NOT met",
-                100 * o.first_posterior, o.first_posterior <= 0.05 ? "met" : "NOT met", 100 * o.fused_first,
+                o.first_posterior < 0 ? "nothing" : (std::to_string(100 * o.first_posterior).substr(0, 4) + " cm").c_str(),
+                o.first_posterior < 0 ? "no update there" : o.first_posterior <= 0.05 ? "met" : "NOT met",
+                100 * o.fused_first,
                 100 * o.fused_rest_max, 100 * o.imu_rest_max);
     EXPECT_GE(o.tracked_after, o.after - 1) << name << ": the VO tracks the frames after the outage";
   }
@@ -733,23 +735,29 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
     EXPECT_LE(o->fused_rest_max, o->imu_rest_max + 1e-3) << "the visual updates after the outage count";
   // 1 Hz: the camera is far from every keyframe after 6 s, the VO restarts (without the restart it tracked 0 of 22
   // frames and the estimate coasted on the IMU to the end). 30 Hz: the 15 s polygon stays in view of its keyframes,
-  // the VO re-localises. Bounds at the measured figures (1 Hz: 19.7 cm in the outage, 28.2 cm at the first frame
-  // after it; 30 Hz default: 23.9 and 15.7 cm; 30 Hz absolute: 19.2 and 13.3 cm; the relative ones from the batch
-  // start and with the motion across the outage Huber-weighted, not rejected (RobustOptions::
-  // no_rejection_after_coast_s: 30 Hz 24.3 cm at the first frame when it was rejected, NIS 77); from the levelled
-  // guess 29.3 / 42.1 and 27.4 / 27.9 cm).
+  // the VO re-localises. Bounds at the measured figures, at the first frame after the outage before its update (the
+  // bridge's end) and right after it: 1 Hz 19.7 cm in the outage, 28.1 cm at its end, no update at that frame (the VO
+  // restarted there); 30 Hz default 22.4, 22.7 and 3.8 cm; absolute 19.2, 19.5 and 1.9 cm; offset 10.9, 11.0 and
+  // 2.2 cm. Until 7205679 this test reported one figure between the two, interpolated across the update (28.2, 14.6,
+  // 13.3 cm). The relative ones from the batch start and with the motion across the outage Huber-weighted, not
+  // rejected (RobustOptions::no_rejection_after_coast_s).
   EXPECT_GE(slow.restarts, 1);
   EXPECT_LT(slow.during_max, 0.25);
-  EXPECT_LT(slow.fused_first, 0.34);
-  EXPECT_LT(fast.during_max, 0.28);
-  EXPECT_LT(fast.fused_first, 0.19);
+  EXPECT_LT(slow.bridge_end, 0.32);
+  EXPECT_LT(slow.first_posterior, 0.0) << "no update at the restart's first frame";
+  EXPECT_LT(fast.during_max, 0.26);
+  EXPECT_LT(fast.bridge_end, 0.26);
   EXPECT_LT(fast_abs.during_max, 0.23);
-  EXPECT_LT(fast_abs.fused_first, 0.16);
-  // With the ground-vehicle constraint (measured: 16.7, 11.9 and 4.1 cm at the first frame after the outage; in it
-  // 15.0, 18.1 and 5.6 cm): better than without in each case, and the 30 Hz absolute one meets the 5 cm target.
-  EXPECT_LT(slow_gv.fused_first, slow.fused_first);
-  EXPECT_LT(fast_gv.fused_first, fast.fused_first);
-  EXPECT_LT(fast_abs_gv.fused_first, 0.05);
+  EXPECT_LT(fast_abs.bridge_end, 0.23);
+  // The offset coupling keeps the VO world through the outage and bridges it best at 30 Hz.
+  EXPECT_LT(fast_offset.during_max, std::min(fast.during_max, fast_abs.during_max));
+  for (const OutageResult* o : {&fast, &fast_abs, &fast_offset, &fast_gv, &fast_abs_gv})
+    EXPECT_LT(o->first_posterior, 0.05) << "the first update after the outage brings the error under 5 cm";
+  // With the ground-vehicle constraint (measured at the bridge's end 17.1, 18.2 and 5.3 cm; in the outage 15.0, 18.0
+  // and 5.6 cm): better than without in each case; the 30 Hz absolute one misses the 5 cm target by 0.3 cm.
+  EXPECT_LT(slow_gv.bridge_end, slow.bridge_end);
+  EXPECT_LT(fast_gv.bridge_end, fast.bridge_end);
+  EXPECT_LT(fast_abs_gv.bridge_end, 0.06);
   EXPECT_LT(slow_gv.during_max, 0.18);
   EXPECT_LT(fast_gv.during_max, 0.26);
   EXPECT_LT(fast_abs_gv.during_max, 0.07);

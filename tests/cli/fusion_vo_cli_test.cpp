@@ -81,7 +81,7 @@ TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
   EXPECT_EQ(s["config"]["run"]["init_span_s"].get<double>(), 3.0);
 }
 
-TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheLevelledGuess) {
+TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheBatchStart) {
   const fs::path out = FusionCli::world().parent_path() / "run_offset";
   const auto r = test::run_vinav("run --dataset " + FusionCli::world().string() + " --coupling offset --config " +
                                      (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
@@ -95,14 +95,15 @@ TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheLevelledGuess) {
   std::cout << "offset: VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
   EXPECT_EQ(s["fusion"]["coupling"], "offset");
   EXPECT_EQ(s["fusion"]["coupling_reason"], "as configured");
-  // Every good frame is an epoch (absolute poses), the first one anchors the offset; no batch start (absolute poses).
-  EXPECT_TRUE(s["fusion"]["batch_start"].is_null());
-  EXPECT_EQ(s["fusion"]["init"], "level-from-mean-accel, start pose fixed (gauge)");
-  EXPECT_GE(s["fusion"]["counts"]["applied"].get<int>() + s["fusion"]["counts"]["huber_weighted"].get<int>(), 35);
-  // Measured: VO 1.02 cm, fused 1.18 cm (above VO: from the levelled guess, no batch start), NIS mean 4.42.
+  // The moving start is solved by the batch start (as with the relative coupling); after it every good frame is an
+  // epoch (absolute poses), the first one anchors the offset.
+  EXPECT_NE(s["fusion"]["init"].get<std::string>().find("then batch start: "), std::string::npos) << s["fusion"]["init"];
+  EXPECT_GE(s["fusion"]["counts"]["applied"].get<int>() + s["fusion"]["counts"]["huber_weighted"].get<int>(), 5);
+  // Measured: VO 1.02 cm, fused 0.66 cm (the relative coupling 0.69), NIS mean 3.15 (from the levelled guess: 1.18 cm,
+  // 4.42).
   EXPECT_GT(nis, 2.0);
   EXPECT_LT(nis, 8.0);
-  EXPECT_LT(fused, 1.5 * vo);
+  EXPECT_LE(fused, vo);
   fs::remove_all(out);
 }
 

@@ -51,19 +51,39 @@ double ate_m(const fs::path& gt, const fs::path& est) {
   return compute_ate(read_tum_trajectory(gt).poses, read_tum_trajectory(est).poses, AlignMode::SE3, 0.02).trans.rmse;
 }
 
+/// `vinav run --dataset WORLD --config pipeline.yaml --imu WORLD/imu.csv` with extra flags into run_NAME: the VO's and
+/// the fused ATE (m), the NIS mean and the summary.
+struct FusedRun {
+  test::CliRun cli;
+  double vo = 0, fused = 0, nis = 0;
+  nlohmann::json summary;
+};
+
+FusedRun fused_run(const std::string& name, const std::string& flags) {
+  FusedRun r;
+  const fs::path out = FusionCli::world().parent_path() / ("run_" + name);
+  r.cli = test::run_vinav("run --dataset " + FusionCli::world().string() + flags + " --config " +
+                              (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
+                              (FusionCli::world() / "imu.csv").string() + " --out " + out.string(),
+                          "fusion_cli");
+  if (r.cli.status != 0) return r;
+  const fs::path gt = FusionCli::world() / "groundtruth.txt";
+  r.vo = ate_m(gt, out / "vo.tum");
+  r.fused = ate_m(gt, out / "fused_frames.tum");
+  r.summary = nlohmann::json::parse(test::slurp(out / "summary.json"));
+  r.nis = r.summary["fusion"]["nis_mean"].get<double>();
+  std::cout << name << ": VO ATE " << 100 * r.vo << " cm, fused " << 100 * r.fused << " cm, NIS mean " << r.nis << "\n";
+  fs::remove_all(out);
+  return r;
+}
+
 TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
   const std::string coupling = "default";
-  const fs::path out = FusionCli::world().parent_path() / "run_default";
-  const auto r = test::run_vinav("run --dataset " + FusionCli::world().string() + " --config " +
-                                     (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
-                                     (FusionCli::world() / "imu.csv").string() + " --out " + out.string(),
-                                 "fusion_cli");
-  ASSERT_EQ(r.status, 0) << r.err;
-  const fs::path gt = FusionCli::world() / "groundtruth.txt";
-  const double vo = ate_m(gt, out / "vo.tum"), fused = ate_m(gt, out / "fused_frames.tum");
-  const nlohmann::json s = nlohmann::json::parse(test::slurp(out / "summary.json"));
-  const double nis = s["fusion"]["nis_mean"].get<double>();
-  std::cout << coupling << ": VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
+  const FusedRun run = fused_run(coupling, "");
+  ASSERT_EQ(run.cli.status, 0) << run.cli.err;
+  const auto& r = run.cli;
+  const double vo = run.vo, fused = run.fused, nis = run.nis;
+  const nlohmann::json& s = run.summary;
   EXPECT_LE(fused, vo) << coupling << ": fused ATE " << fused << " m, VO " << vo << " m";
   // 6-D epochs after the batch start (3 of them over the last second; 10 from the levelled guess): measured 2.21 (VO
   // 1.02 cm, fused 0.78 cm; from the levelled guess 3.23 and 0.73 cm). The VO's relative covariances are pessimistic
@@ -82,17 +102,10 @@ TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
 }
 
 TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheBatchStart) {
-  const fs::path out = FusionCli::world().parent_path() / "run_offset";
-  const auto r = test::run_vinav("run --dataset " + FusionCli::world().string() + " --coupling offset --config " +
-                                     (FusionCli::world().parent_path() / "pipeline.yaml").string() + " --imu " +
-                                     (FusionCli::world() / "imu.csv").string() + " --out " + out.string(),
-                                 "fusion_cli");
-  ASSERT_EQ(r.status, 0) << r.err;
-  const fs::path gt = FusionCli::world() / "groundtruth.txt";
-  const double vo = ate_m(gt, out / "vo.tum"), fused = ate_m(gt, out / "fused_frames.tum");
-  const nlohmann::json s = nlohmann::json::parse(test::slurp(out / "summary.json"));
-  const double nis = s["fusion"]["nis_mean"].get<double>();
-  std::cout << "offset: VO ATE " << 100 * vo << " cm, fused " << 100 * fused << " cm, NIS mean " << nis << "\n";
+  const FusedRun run = fused_run("offset", " --coupling offset");
+  ASSERT_EQ(run.cli.status, 0) << run.cli.err;
+  const double vo = run.vo, fused = run.fused, nis = run.nis;
+  const nlohmann::json& s = run.summary;
   EXPECT_EQ(s["fusion"]["coupling"], "offset");
   EXPECT_EQ(s["fusion"]["coupling_reason"], "as configured");
   // The moving start is solved by the batch start (as with the relative coupling); after it every good frame is an
@@ -104,7 +117,6 @@ TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheBatchStart) {
   EXPECT_GT(nis, 2.0);
   EXPECT_LT(nis, 8.0);
   EXPECT_LE(fused, vo);
-  fs::remove_all(out);
 }
 
 TEST_F(FusionCli, InitLevelKeepsTheGuessAndInitBatchIsForVisualOdometry) {

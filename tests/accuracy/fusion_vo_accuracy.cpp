@@ -737,8 +737,8 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
   // frames and the estimate coasted on the IMU to the end). 30 Hz: the 15 s polygon stays in view of its keyframes,
   // the VO re-localises. Bounds at the measured figures, at the first frame after the outage before its update (the
   // bridge's end) and right after it: 1 Hz 19.7 cm in the outage, 28.1 cm at its end, no update at that frame (the VO
-  // restarted there); 30 Hz default 22.4, 22.7 and 3.8 cm; absolute 19.2, 19.5 and 1.9 cm; offset 10.9, 11.0 and
-  // 2.2 cm. Until 7205679 this test reported one figure between the two, interpolated across the update (28.2, 14.6,
+  // restarted there); 30 Hz default 22.4, 22.7 and 3.8 cm; absolute 19.2, 19.5 and 1.9 cm; offset 10.1, 10.2 and
+  // 2.5 cm. Until 7205679 this test reported one figure between the two, interpolated across the update (28.2, 14.6,
   // 13.3 cm). The relative ones from the batch start and with the motion across the outage Huber-weighted, not
   // rejected (RobustOptions::no_rejection_after_coast_s).
   EXPECT_GE(slow.restarts, 1);

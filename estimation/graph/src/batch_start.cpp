@@ -33,7 +33,8 @@ BatchStart batch_start(const std::vector<ImuSample>& imu, const std::vector<Pose
   const Timestamp td = static_cast<Timestamp>(std::llround(filter.coupling.td_s * 1e9));
   const Timestamp t_end = x0.t + static_cast<Timestamp>(std::llround(options.span_s * 1e9));
   // The window's motions: relative measurements as they are; absolute VO poses differenced between consecutive good
-  // frames (motion_between, as the filter's relative coupling does). A VO restart ends the window.
+  // frames, with the VO's covariance of that motion when it gives one (PoseMeasurement::cov_motion), else
+  // motion_between's (as the filter's relative coupling does). A VO restart ends the window.
   std::vector<PoseMeasurement> motions;
   std::size_t last = measurements.size();  // the window's last measurement (the filter's first)
   const PoseMeasurement* previous = nullptr;
@@ -52,6 +53,7 @@ BatchStart batch_start(const std::vector<ImuSample>& imu, const std::vector<Pose
       d.t_ref = previous->t_cur;
       Pose T;
       motion_between(to_pose(*previous), previous->cov, to_pose(m), m.cov, &T, &d.cov);
+      if (m.cov_motion) d.cov = *m.cov_motion;
       d.q = T.q;
       d.p = T.p;
       motions.push_back(d);

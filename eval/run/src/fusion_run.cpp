@@ -162,8 +162,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
       (cfg.init == FusionInit::Auto && batch_start_by_default(moving_vo_start, fo.coupling.mode))) {
     BatchStartOptions bo;
     bo.span_s = cfg.init_span_s;
-    const bool from_motions = vo_motions && (fo.coupling.mode == CouplingOptions::Mode::Absolute ||
-                                             fo.coupling.mode == CouplingOptions::Mode::Offset);
+    const bool from_motions = vo_motions && fo.coupling.mode == CouplingOptions::Mode::Absolute;
     batch = batch_start(log.samples, from_motions ? *vo_motions : to_apply, fo, x0, P0, bo);
     // The filter's first measurement: the one at the batch's last keyframe (its anchor, or its chain's start).
     size_t first = batch.first_measurement;

@@ -234,9 +234,10 @@ struct LivePipeline::Impl {
         ready.empty() ? std::nullopt : std::optional<Timestamp>(coupling.imu_stamp(ready.front())));
     NavState x0 = start.x0;
     Mat15 P0 = initial_covariance(start.sigma_p, start.sigma_v, start.sigma_att, o.fusion.filter.imu);
-    const bool relative = o.fusion.coupling.mode == CouplingOptions::Mode::Relative;
-    if (relative || o.fusion.coupling.mode == CouplingOptions::Mode::Offset) fix_start_gauge(x0.q, &P0);  // as run_fusion
-    std::string kind = start.kind + (relative ? ", start pose fixed (gauge)" : "");
+    const bool gauge = o.fusion.coupling.mode == CouplingOptions::Mode::Relative ||
+                       o.fusion.coupling.mode == CouplingOptions::Mode::Offset;
+    if (gauge) fix_start_gauge(x0.q, &P0);  // as run_fusion
+    std::string kind = start.kind + (gauge ? ", start pose fixed (gauge)" : "");
     BatchStart batch;
     if (batch_start_by_default(!align.ok, o.fusion.coupling.mode) && o.batch_start_span_s > 0) {
       // As run_fusion: the batch needs every measurement of its span and the IMU over it; wait for them.

@@ -41,8 +41,8 @@ struct BatchStart {
 /// Whether a run starts by the batch when nobody asked for it (vinav run --init auto, vinav live): a start with no
 /// static window, no reference and no pose fixes (moving_start), with the relative or the offset coupling. The
 /// absolute coupling keeps the levelled guess: measured worse with the batch at 30 Hz (README "The batch start").
-/// The offset coupling with the batch: 1 Hz worlds mean ATE 2.05 → 1.05 cm, fr1_xyz 3.13 → 1.71 cm, 30 Hz 1.81 →
-/// 1.96 cm (README "The VO world's offset as a filter state").
+/// The offset coupling with the batch: 1 Hz worlds mean ATE 2.05 → 1.05 cm, fr1_xyz 2.49-3.13 → 1.39-1.51 cm, 30 Hz
+/// 1.81 → 2.06 cm (README "The VO world's offset as a filter state").
 inline bool batch_start_by_default(bool moving_start, CouplingOptions::Mode coupling) {
   return moving_start && (coupling == CouplingOptions::Mode::Relative || coupling == CouplingOptions::Mode::Offset);
 }

@@ -174,20 +174,17 @@ EpochReport LooseCoupling::apply(ErrorStateFilter& f, const PoseMeasurement& m, 
   last_T_vo_c_ = T_vo_c;
   last_cov_ = cov;
   if (options_.mode == CouplingOptions::Mode::Offset)
-    return apply_offset(f, T_vo_c, cov, cov_own, m.is_absolute() ? m.cov_motion : m.cov, anchored);
+    return apply_offset(f, T_vo_c, cov_own, m.is_absolute() ? m.cov_motion : m.cov, anchored);
   return apply_absolute(f, T_vo_c, cov, anchored);
 }
 
-Mat6 offset_covariance(const LinearMeasurement& m, int clone_index, const Mat6& shared) {
-  const Mat6 G = m.H.block<6, 6>(0, 15 + 6 * clone_index);
-  const Mat6 G_inv = G.inverse();
-  return G_inv * shared * G_inv.transpose();
-}
-
+namespace {
+/// The positive semi-definite part of a symmetric matrix (negative eigenvalues set to zero).
 Mat6 positive_part(const Mat6& A) {
   const Eigen::SelfAdjointEigenSolver<Mat6> eig(0.5 * (A + A.transpose()));
   return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() * eig.eigenvectors().transpose();
 }
+}  // namespace
 
 Mat6 offset_step_covariance(const Pose& T_a, const Mat6& own_a, const Pose& T_b, const Mat6& own_b,
                             const Mat6& cov_ab, const Mat6& G_b) {
@@ -199,14 +196,11 @@ Mat6 offset_step_covariance(const Pose& T_a, const Mat6& own_a, const Pose& T_b,
   return positive_part(M_inv * shared * M_inv.transpose());
 }
 
-EpochReport LooseCoupling::apply_offset(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov_c,
-                                        const Mat6& own_c, const std::optional<Mat6>& cov_motion_c,
-                                        bool* anchored) {
+EpochReport LooseCoupling::apply_offset(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& own_c,
+                                        const std::optional<Mat6>& cov_motion_c, bool* anchored) {
   Pose T_vo_b;
-  Mat6 cov_b, own_b;
-  camera_to_body_absolute(T_vo_c, cov_c, options_.T_b_c, &T_vo_b, &cov_b);
+  Mat6 own_b;
   camera_to_body_absolute(T_vo_c, own_c, options_.T_b_c, &T_vo_b, &own_b);
-  const Mat6 shared_b = cov_b - own_b;
   if (!have_anchor_ || new_segment_ || f.clones().empty()) {
     // The VO world's offset T_w_vo = T_w_b · T_vo_b⁻¹: tied to the current pose, plus this frame's own error. A
     // failure does not move it (the VO goes on in its world); a new segment is a new world, a new offset.
@@ -218,9 +212,6 @@ EpochReport LooseCoupling::apply_offset(ErrorStateFilter& f, const Pose& T_vo_c,
     const Mat6 J_meas = J_inv * inverse_jacobian(T_vo_b);
     T_w_vo_ = f.state().pose() * T_b_vo;
     f.add_clone(T_w_vo_, J_pose, J_meas * own_b * J_meas.transpose());
-    // The offset's random walk starts from the shared covariance this frame already has.
-    offset_noise_given_ = offset_covariance(
-        relative_pose_measurement(f.state(), f.clones()[0], 0, f.error_dim(), T_vo_b, own_b), 0, shared_b);
     offset_last_T_vo_b_ = T_vo_b;
     offset_last_own_ = own_b;
     if (have_anchor_) ++reanchors_;
@@ -231,24 +222,18 @@ EpochReport LooseCoupling::apply_offset(ErrorStateFilter& f, const Pose& T_vo_c,
     return rep;
   }
   const LinearMeasurement m = relative_pose_measurement(f.state(), f.clones()[0], 0, f.error_dim(), T_vo_b, own_b);
-  // The offset's random walk from the last good frame to this one.
-  Mat6 Q;
   if (cov_motion_c) {
-    // How far the shared error moved since the last good frame: the motion's covariance without both frames' own.
+    // The offset's random walk from the last good frame to this one: how far the shared error moved, the motion's
+    // covariance without both frames' own. Without a motion covariance (pose fixes) the offset stays as it is.
     const Pose T_cc = options_.T_b_c.inverse() * (offset_last_T_vo_b_.inverse() * T_vo_b) * options_.T_b_c;
     Pose T_ab;
     Mat6 cov_motion_b;
     camera_to_body_relative(T_cc, *cov_motion_c, options_.T_b_c, &T_ab, &cov_motion_b);
-    Q = offset_step_covariance(offset_last_T_vo_b_, offset_last_own_, T_vo_b, own_b, cov_motion_b,
-                               m.H.block<6, 6>(0, 15));
-  } else {
-    // No motion covariance: the shared covariance grown beyond what the offset has been given.
-    Q = positive_part(offset_covariance(m, 0, shared_b) - offset_noise_given_);
-    offset_noise_given_ += Q;
+    f.add_clone_noise(0, offset_step_covariance(offset_last_T_vo_b_, offset_last_own_, T_vo_b, own_b, cov_motion_b,
+                                                m.H.block<6, 6>(0, 15)));
   }
   offset_last_T_vo_b_ = T_vo_b;
   offset_last_own_ = own_b;
-  f.add_clone_noise(0, Q);
   const EpochReport rep = f.update(m);
   T_w_vo_ = to_pose(f.clones()[0]);
   return rep;

@@ -20,9 +20,7 @@ bool FusionOptions::IsValid(std::string* error) const {
       .number("zupt_period_s", zupt_period_s, Bounds::non_negative())
       .number("ground_vehicle_sigma_mps", ground_vehicle_sigma_mps, Bounds::positive())
       .number("ground_vehicle_period_s", ground_vehicle_period_s, Bounds::positive())
-      .rule("smooth",
-            !smooth || (coupling.mode != CouplingOptions::Mode::Relative &&
-                        coupling.mode != CouplingOptions::Mode::Offset),
+      .rule("smooth", !smooth || !coupling_uses_clones(coupling.mode),
             "needs absolute coupling (the smoother does not carry stochastic clones)")
       .ok();
 }

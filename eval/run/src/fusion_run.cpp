@@ -147,7 +147,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
   }
   x0.t = std::clamp(x0.t, log.samples.front().t, log.samples.back().t - 1);
   Mat15 P0 = initial_covariance(sigma_p, sigma_v, sigma_att, fo.filter.imu);
-  if (!fixes && (fo.coupling.mode == CouplingOptions::Mode::Relative || fo.coupling.mode == CouplingOptions::Mode::Offset)) {
+  if (!fixes && coupling_uses_clones(fo.coupling.mode)) {
     fix_start_gauge(x0.q, &P0);
     init_used += ", start pose fixed (gauge)";
   }

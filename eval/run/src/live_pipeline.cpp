@@ -234,8 +234,7 @@ struct LivePipeline::Impl {
         ready.empty() ? std::nullopt : std::optional<Timestamp>(coupling.imu_stamp(ready.front())));
     NavState x0 = start.x0;
     Mat15 P0 = initial_covariance(start.sigma_p, start.sigma_v, start.sigma_att, o.fusion.filter.imu);
-    const bool gauge = o.fusion.coupling.mode == CouplingOptions::Mode::Relative ||
-                       o.fusion.coupling.mode == CouplingOptions::Mode::Offset;
+    const bool gauge = coupling_uses_clones(o.fusion.coupling.mode);
     if (gauge) fix_start_gauge(x0.q, &P0);  // as run_fusion
     std::string kind = start.kind + (gauge ? ", start pose fixed (gauge)" : "");
     BatchStart batch;

@@ -7,8 +7,8 @@
 //              H_p = [R̂_cᵀ on δp, −R̂_cᵀ on the clone δp, [p̂_rel]× on the clone φ],
 //              H_θ = [I on φ, −R̂_relᵀ on the clone φ]
 //   offset:    z = T_vo_b = T_vo_c · T_c_b, predicted T̂_w_vo⁻¹ T̂ with the VO world's offset T_w_vo a clone that
-//              drifts (the relative model with that clone; its random walk is the growth of the keyframes' shared
-//              covariance, R the frame's own, PoseMeasurement::cov_own)
+//              drifts (the relative model with that clone; its random walk between frames is their motion's
+//              covariance without their own errors, R the frame's own, PoseMeasurement::cov_own / cov_motion)
 //   zero velocity: z = 0 = v;  r = −v̂;  H = [0 I 0 0 0].
 #pragma once
 
@@ -46,8 +46,9 @@ struct CouplingOptions {
   /// given Auto uses the model of each measurement's own kind (absolute or relative).
   ///
   /// Offset: absolute poses against a VO world whose offset T_w_vo is a filter state (a clone) that drifts: each
-  /// frame's own error (PoseMeasurement::cov_own) is the measurement noise, the growth of the rest (the keyframes'
-  /// errors, which the frames on them share) the offset's random walk. Neither takes a shared error as white.
+  /// frame's own error (PoseMeasurement::cov_own) is the measurement noise, the change of the rest (the keyframes'
+  /// errors, which the frames on them share) from one frame to the next the offset's random walk. Neither takes a
+  /// shared error as white.
   enum class Mode { Absolute, Relative, Auto, Offset };
   Mode mode = Mode::Auto;
   Pose T_b_c;                        ///< camera in body (identity for body-frame fixes)
@@ -60,6 +61,11 @@ bool parse_coupling_mode(const std::string& text, CouplingOptions::Mode* mode);
 const char* to_string(CouplingOptions::Mode mode);  ///< "auto" | "absolute" | "relative"
 /// The modes' names, from the one table parse_coupling_mode and to_string use.
 std::vector<std::string> coupling_mode_names();
+/// Whether a coupling keeps clones in the filter's state (relative, offset): the filter's world is then the one it
+/// starts in (fix_start_gauge), and the RTS smoother, which carries no clones, cannot take it.
+inline bool coupling_uses_clones(CouplingOptions::Mode mode) {
+  return mode == CouplingOptions::Mode::Relative || mode == CouplingOptions::Mode::Offset;
+}
 /// The model a run uses: `mode` unless Auto; Auto is relative for visual odometry without the RTS smoother, else
 /// absolute. *why (optional) gets the reason, for the run's log.
 CouplingOptions::Mode resolve_coupling_mode(CouplingOptions::Mode mode, bool visual_odometry, bool smooth,
@@ -83,7 +89,7 @@ class LooseCoupling {
  private:
   EpochReport apply_absolute(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov, bool* anchored);
   EpochReport apply_relative(ErrorStateFilter& f, const PoseMeasurement& m);
-  EpochReport apply_offset(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov, const Mat6& cov_own,
+  EpochReport apply_offset(ErrorStateFilter& f, const Pose& T_vo_c, const Mat6& cov_own,
                            const std::optional<Mat6>& cov_motion, bool* anchored);
 
   CouplingOptions options_;
@@ -97,23 +103,16 @@ class LooseCoupling {
   Timestamp last_t_ = 0;
   Pose last_T_vo_c_;
   Mat6 last_cov_ = Mat6::Identity();
-  // Offset coupling: the offset clone's covariance put in so far beyond its anchor's (when the measurements carry no
-  // cov_motion), and the last good body pose in the VO world with its own covariance.
-  Mat6 offset_noise_given_ = Mat6::Zero();
+  // Offset coupling: the last good body pose in the VO world with its own covariance.
   Pose offset_last_T_vo_b_;
   Mat6 offset_last_own_ = Mat6::Zero();
 };
 
-/// The covariance of the offset clone that a measurement's shared error stands for: δz = G δo with G the
-/// measurement's Jacobian on the clone (columns 15 + 6·clone_index), so Σ_o = G⁻¹ shared G⁻ᵀ.
-Mat6 offset_covariance(const LinearMeasurement& m, int clone_index, const Mat6& shared);
 /// The random walk of the offset clone between two frames a, b of one VO world (body poses T_a, T_b, own covariances
 /// own_a, own_b; cov_ab the covariance of their motion T_a⁻¹ T_b): the motion's covariance without the two frames' own
 /// errors is that of J_b G (δo_b − δo_a), J_b the motion's Jacobian on T_b and G = G_b the measurement's on the
 /// clone (an offset moved alike at a and b cancels in the motion).
 Mat6 offset_step_covariance(const Pose& T_a, const Mat6& own_a, const Pose& T_b, const Mat6& own_b,
                             const Mat6& cov_ab, const Mat6& G_b);
-/// The positive semi-definite part of a symmetric matrix (negative eigenvalues set to zero).
-Mat6 positive_part(const Mat6& A);
 
 }  // namespace vinav

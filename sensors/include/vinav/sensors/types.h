@@ -60,7 +60,8 @@ struct PoseMeasurement {
   std::optional<Eigen::Matrix<double, 6, 6>> cov_own;
   /// Covariance of the motion from the last good frame before this one (of the same VO world) to this one, what the
   /// two share cancelled (KeyframeChain::relative_covariance): with cov_own, how much the shared error moved between
-  /// them (the offset coupling's random walk). None when not known.
+  /// them (the offset coupling's random walk). None when not known: the offset coupling then keeps the offset as it
+  /// is between those frames.
   std::optional<Eigen::Matrix<double, 6, 6>> cov_motion;
   int matches = 0, inliers = 0;
   enum class Status { Ok, TooFewMatches, TooFewInliers, Degenerate, NoDepth, ImageError };

@@ -149,6 +149,7 @@ filter:                                       # error-state AFEKF (estimation/fi
     gross_twice_is_mismatch: true             # two gross epochs in a row: apply as is until NIS <= c (model mismatch)
     no_rejection_after_coast_s: 2.0           # no measurement update for longer (s): a gross epoch is Huber-weighted, not rejected (0: off)
   max_clones: 4                               # stochastic clones kept (relative coupling)
+  max_iterations: 1                           # 1 = EKF; above: iterated EKF, pose measurements re-linearised
 
 coupling:                                     # loose coupling (estimation/coupling.h)
   mode: auto                                  # auto (VO: relative, fixes: absolute) | absolute (the paper's) | relative (by clone) | offset (VO world's offset a state)

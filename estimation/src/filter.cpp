@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "vinav/estimation/chi2.h"
 #include "vinav/sensors/field_check.h"
@@ -33,6 +34,7 @@ bool FilterOptions::IsValid(std::string* error) const {
       .number("accel_noise_scale", accel_noise_scale, Bounds::positive())
       .number("q_scale", q_scale, Bounds::positive())
       .integer("max_clones", max_clones, 1, 50)
+      .integer("max_iterations", max_iterations, 1, 20)
       .ok();
 }
 
@@ -64,6 +66,11 @@ void StateCovariance::propagate(const Mat15& Phi, const Mat15& Q, const Eigen::V
     out.bottomRightCorner(n - 15, n - 15) = A.bottomRightCorner(n - 15, n - 15);
   }
   P_.swap(out);
+}
+
+Eigen::VectorXd StateCovariance::correction(const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
+                                            const Eigen::MatrixXd& S) const {
+  return P_ * H.transpose() * S.ldlt().solve(r);
 }
 
 Eigen::VectorXd StateCovariance::joseph_update(const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
@@ -277,12 +284,27 @@ EpochReport ErrorStateFilter::coast() {
   return rep;
 }
 
-EpochReport ErrorStateFilter::update(const LinearMeasurement& m) { return run_epoch(m, fading_, true); }
+EpochReport ErrorStateFilter::update(const LinearMeasurement& m, const MeasurementModel& model) {
+  return run_epoch(m, fading_, true, model);
+}
 EpochReport ErrorStateFilter::update_auxiliary(const LinearMeasurement& m) {
   return run_epoch(m, fading_aux_, false);
 }
 
-EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool primary) {
+namespace {
+// The clones moved by their part of a correction dx (15 + 6 per clone).
+std::vector<StampedPose> moved_clones(std::vector<StampedPose> clones, const Eigen::VectorXd& dx) {
+  for (size_t c = 0; c < clones.size(); ++c) {
+    const Pose T = to_pose(clones[c]).boxplus(dx.segment<6>(15 + 6 * static_cast<int>(c)));
+    clones[c].q = T.q;
+    clones[c].p = T.p;
+  }
+  return clones;
+}
+}  // namespace
+
+EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool primary,
+                                        const MeasurementModel& model) {
   const int n = error_dim(), dof = static_cast<int>(m.r.size());
   if (m.H.rows() != dof || m.H.cols() != n || m.R.rows() != dof || m.R.cols() != dof)
     throw std::invalid_argument("ErrorStateFilter::update: measurement sizes do not match the error state");
@@ -374,16 +396,31 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
     return rep;
   }
 
-  // 6. Joseph update, injection, reset, check.
+  // 6. (Iterated) Joseph update, injection, reset, check.
   if (primary) last_update_t_ = x_.t;
-  const Eigen::VectorXd dx = cov_.joseph_update(m.r, m.H, R, S);
-  x_ = x_.boxplus(dx.head<15>());
-  for (size_t c = 0; c < clones_.size(); ++c) {
-    const Vec6 d = dx.segment<6>(15 + 6 * static_cast<int>(c));
-    const Pose T = to_pose(clones_[c]).boxplus(d);
-    clones_[c].q = T.q;
-    clones_[c].p = T.p;
+  Eigen::VectorXd r = m.r;
+  LinearMeasurement last;  // the last linearisation when iterated
+  const Eigen::MatrixXd* H = &m.H;
+  if (model && options_.max_iterations > 1) {
+    // Gauss-Newton on ½|δx|²_P⁻ + ½|z ⊟ h(x̂⁻ ⊞ δx)|²_R from δx = dx: with h re-linearised there,
+    // dx ← K (r + H dx). Converges in 2-3 linearisations when the prediction is off by a few degrees.
+    Eigen::VectorXd dx = cov_.correction(r, *H, S);
+    for (int it = 1; it < options_.max_iterations; ++it) {
+      last = model(x_.boxplus(dx.head<15>()), moved_clones(clones_, dx));
+      r = last.r + last.H * dx;
+      R = last.R / rep.weight;
+      S = last.H * P * last.H.transpose() + R;
+      H = &last.H;
+      ++rep.linearisations;
+      const Eigen::VectorXd next = cov_.correction(r, *H, S);
+      const double change = (next - dx).norm();
+      dx = next;
+      if (change < 1e-9) break;
+    }
   }
+  const Eigen::VectorXd dx = cov_.joseph_update(r, *H, R, S);
+  x_ = x_.boxplus(dx.head<15>());
+  clones_ = moved_clones(std::move(clones_), dx);
   cov_.apply_reset(dx);
   rep.covariance = cov_.symmetrize_and_check();
   rep.sigmas = sigmas();

@@ -23,6 +23,10 @@ void add_fusion_options(CLI::App& run, FusionFlags& o) {
                  "EuRoC V1_01: 10)");
   run.add_option("--fading", o.fading, "adaptive fading: off (plain EKF) | single | group (default: --config's, else off)")
       ->check(CLI::IsMember({"off", "single", "group"}));
+  run.add_option("--iterations", o.iterations,
+                 "iterated EKF: each pose measurement re-linearised at the updated estimate, at most N "
+                 "linearisations (1: EKF; default: --config's filter.max_iterations, else 1)")
+      ->check(CLI::Range(1, 20));
   run.add_option("--coupling", o.coupling,
                  "loose coupling: auto (relative for visual odometry, absolute for --poses fixes and --smooth) | "
                  "absolute | relative (stochastic clone) | offset (absolute against a drifting VO world, its offset "
@@ -79,6 +83,7 @@ void apply_fusion_flags(const CLI::App& run, const FusionFlags& o, RunConfig& c)
   if (given("--gyro-noise-scale")) f.filter.gyro_noise_scale = o.gyro_noise_scale;
   if (given("--accel-noise-scale")) f.filter.accel_noise_scale = o.accel_noise_scale;
   if (given("--fading")) parse_fading_mode(o.fading, &f.filter.fading.mode);
+  if (given("--iterations")) f.filter.max_iterations = o.iterations;
   if (given("--coupling")) parse_coupling_mode(o.coupling, &f.coupling.mode);
   if (given("--no-robust")) f.filter.robust.mode = RobustOptions::Mode::Off;
   if (given("--zupt")) f.zupt = true;

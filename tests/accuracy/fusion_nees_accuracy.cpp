@@ -31,7 +31,7 @@ struct Nees : test::NeesSums {
 };
 
 // One run: a camera motion every `period_s` of IMU time with per-axis noise σ (m, rad) of one motion.
-void add_run(std::uint64_t seed, double period_s, double sigma_m, double sigma_rad, Nees* acc) {
+void add_run(std::uint64_t seed, double period_s, double sigma_m, double sigma_rad, int linearisations, Nees* acc) {
   const ImuNoiseParams noise = sim::xsens_mti_noise();
   const test::SimPolygonRun run(seed, noise);
   const std::vector<ImuSample>& imu = run.imu;
@@ -42,7 +42,8 @@ void add_run(std::uint64_t seed, double period_s, double sigma_m, double sigma_r
   const test::RelativeMotions motions = test::noisy_relative_motions(run, period_s, sigma_m, sigma_rad, rng, n01);
   const std::vector<PoseMeasurement>& meas = motions.measurements;
   const std::vector<size_t>& at = motions.at;
-  const FusionOptions o = test::relative_ekf_options(noise);
+  FusionOptions o = test::relative_ekf_options(noise);
+  o.filter.max_iterations = linearisations;
   const Mat15 P0 = initial_covariance(0.01, 0.02, 1.0 * kDegree, noise);
   Vec15 e0;
   for (int i = 0; i < 15; ++i) e0[i] = std::sqrt(P0(i, i)) * n01(rng);
@@ -62,15 +63,18 @@ struct Fractions {
 };
 
 // 25 runs at one camera rate; prints the average NEES per epoch against its χ² band and returns the fractions inside.
-Fractions monte_carlo(const char* rate, double period_s, double sigma_m, double sigma_rad) {
+Fractions monte_carlo(const char* rate, double period_s, double sigma_m, double sigma_rad, int linearisations = 1) {
   Nees acc;
-  for (int r = 0; r < kRuns; ++r) add_run(1 + r, period_s, sigma_m, sigma_rad, &acc);
+  for (int r = 0; r < kRuns; ++r) add_run(1 + r, period_s, sigma_m, sigma_rad, linearisations, &acc);
+  char filter[64] = "relative EKF";
+  if (linearisations > 1)
+    std::snprintf(filter, sizeof filter, "relative iterated EKF (max_iterations %d)", linearisations);
   if (acc.full.empty()) return {};
   auto report = [&](const std::vector<double>& sum, int dof, const char* what) {
     const test::NeesBandSummary s = test::summarise_nees(sum, kRuns, dof, 1);  // epoch 0 only starts the chain
-    std::printf("CLAIM %d runs, polygon %s, relative EKF: average NEES %s %.2f (expected %d; 95 %% band [%.2f, "
+    std::printf("CLAIM %d runs, polygon %s, %s: average NEES %s %.2f (expected %d; 95 %% band [%.2f, "
                 "%.2f]), %.0f %% of %d epochs inside\n",
-                kRuns, rate, what, s.mean, dof, s.band.lo, s.band.hi, 100 * s.inside, s.epochs);
+                kRuns, rate, filter, what, s.mean, dof, s.band.lo, s.band.hi, 100 * s.inside, s.epochs);
     return s.inside;
   };
   Fractions f;
@@ -85,7 +89,7 @@ Fractions monte_carlo(const char* rate, double period_s, double sigma_m, double 
 TEST(FusionNees, RelativeEkfIsConsistentOverMonteCarloRuns) {
   const Fractions f = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad);
   // Measured: pose 100 % inside; the full state 61 % (mean 17.05 against 15, at the top of the band: the bias blocks
-  // come out slightly over-confident, b_g 3.39 and b_a 3.55 against 3), below issue 16's 90 %.
+  // come out slightly over-confident, b_g 3.39 and b_a 3.55 against 3), below issue 16's 90 %: see the iterated EKF.
   EXPECT_GE(f.pose, 0.9) << "measured 1.00";
   EXPECT_GE(f.full, 0.55) << "measured 0.61";
 }
@@ -101,6 +105,28 @@ TEST(FusionNees, RelativeEkfIsConsistentAtTheThirtyHzDefaultRate) {
   // below issue 16's 90 %.
   EXPECT_GE(f.pose, 0.8) << "measured 0.85";
   EXPECT_GE(f.full, 0.7) << "measured 0.75";
+}
+
+TEST(FusionNees, IteratedEkfIsConsistentOverMonteCarloRuns) {
+  // The EKF's full-state miss above is the linearisation of its first motions: the start's 1° attitude error puts
+  // the predicted 1 s motion centimetres off, and H (which holds that motion) with it. Drawn with 0.1° the EKF is at
+  // 100 % (measured); the iterated update re-linearises each motion at its own result instead.
+  const Fractions f = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad, 3);
+  // Measured: full state 91 % of 46 epochs inside (mean 15.93; EKF 61 %, 17.05), pose 93 % (5.35); 2 linearisations
+  // give the same.
+  EXPECT_GE(f.full, 0.9) << "measured 0.91";
+  EXPECT_GE(f.pose, 0.9) << "measured 0.93";
+}
+
+TEST(FusionNees, IteratedEkfAtTheThirtyHzDefaultRate) {
+  const double scale = std::sqrt(1.0 / 3.0);
+  const Fractions f =
+      monte_carlo("one motion per 1/3 s (30 Hz thinned)", 1.0 / 3.0, kSigmaM * scale, kSigmaRad * scale, 3);
+  // Measured: full state 77 % (EKF 75 %), pose 84 % (EKF 85 %): a 1/3 s motion is nearly linear in the start's
+  // errors; what is left is the propagation's, which a re-linearised update does not reach: the start's attitude
+  // drawn with 0.1° (EKF 99 %), or its accelerometer bias with 0.03 m/s² instead of 0.1 (98 %), and it is gone.
+  EXPECT_GE(f.full, 0.7) << "measured 0.77";
+  EXPECT_GE(f.pose, 0.8) << "measured 0.84";
 }
 
 }  // namespace

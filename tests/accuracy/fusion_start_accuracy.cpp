@@ -30,6 +30,7 @@ constexpr double kLongestSpanS = 5.0;
 
 struct Variant {
   double span_s = 0;  // 0: the EKF from the levelled guess; else the batch start over this span
+  int linearisations = 1;  // FilterOptions::max_iterations (above 1: the iterated EKF)
   test::NeesSums nees;
   double position_sq = 0;
   int position_n = 0, failed_starts = 0;
@@ -42,7 +43,8 @@ void add_run(std::uint64_t seed, double period_s, double sigma_m, double sigma_r
   std::normal_distribution<double> n01;
   const test::RelativeMotions motions = test::noisy_relative_motions(run, period_s, sigma_m, sigma_rad, rng, n01);
   const std::vector<PoseMeasurement>& meas = motions.measurements;
-  const FusionOptions o = test::relative_ekf_options(noise);
+  FusionOptions o = test::relative_ekf_options(noise);
+  o.filter.max_iterations = v->linearisations;
   Mat15 P0 = initial_covariance(0.01, 0.3, 5.0 * kDegree, noise);
   fix_start_gauge(run.truth(motions.at[0]).q, &P0);
   Vec15 e0;
@@ -96,6 +98,8 @@ Scores monte_carlo(const char* rate, double period_s, double sigma_m, double sig
   char what[64];
   if (v->span_s > 0)
     std::snprintf(what, sizeof what, "batch start over %.0f s", v->span_s);
+  else if (v->linearisations > 1)
+    std::snprintf(what, sizeof what, "iterated EKF (max_iterations %d) from the levelled guess", v->linearisations);
   else
     std::snprintf(what, sizeof what, "EKF from the levelled guess");
   std::printf("CLAIM %d runs, polygon %s, moving start, %s: pose NEES %.2f (6; %.0f %% of %d epochs inside [%.2f, "
@@ -123,6 +127,19 @@ TEST(FusionStart, ABatchStartMakesAMovingStartConsistent) {
     EXPECT_LT(s->pose.mean, 6.5) << "measured 5.46-5.49";
     EXPECT_LT(s->position_rms_cm, 0.6 * g.position_rms_cm) << "measured 11.3 against 23.2 cm";
   }
+}
+
+TEST(FusionStart, TheIteratedEkfStartsFromTheLevelledGuessWithoutABatch) {
+  // The plain EKF from the guess (5°, 0.3 m/s) linearises its first motions about a prediction that is off by
+  // decimetres; the iterated update re-linearises each at its own result.
+  Variant guess, iterated{0.0, 3};
+  const Scores g = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad, &guess);
+  const Scores i = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad, &iterated);
+  // Measured: pose NEES 66.46 (0 % inside) → 5.64 (95 % of 41 epochs inside), position RMS 23.2 → 11.8 cm (the batch
+  // start: 5.46, 11.3 cm); the 15-D NEES 1004 → 41.9 (0 % inside: velocity 5.2 and accelerometer bias 9.5 against 3).
+  EXPECT_GE(i.pose.inside, 0.9) << "measured 0.95";
+  EXPECT_LT(i.pose.mean, 6.5) << "measured 5.64";
+  EXPECT_LT(i.position_rms_cm, 0.6 * g.position_rms_cm) << "measured 11.8 against 23.2 cm";
 }
 
 TEST(FusionStart, ABatchStartAtTheThirtyHzDefaultRate) {

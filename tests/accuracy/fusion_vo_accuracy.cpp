@@ -290,6 +290,8 @@ RunConfig fusion_config(const Inputs& in, const Variant& v) {
   fo.coupling.mode = v.coupling;
   fo.coupling.td_s = in.calibration.td_s;
   fo.ground_vehicle = v.ground_vehicle;
+  // VINAV_FUSION_ITERATIONS=N (a study): FilterOptions::max_iterations for every variant.
+  if (const char* it = std::getenv("VINAV_FUSION_ITERATIONS")) fo.filter.max_iterations = std::atoi(it);
   RunConfig cli = default_run_config();
   // VINAV_FUSION_INIT=level|batch|auto (a study): how the filter starts (RunConfig::init; default auto).
   if (const char* init = std::getenv("VINAV_FUSION_INIT")) EXPECT_TRUE(parse_fusion_init(init, &cli.init)) << init;

@@ -85,8 +85,8 @@ TEST_F(FusionCli, DefaultCouplingIsRelativeForVoNoWorseThanVoAndConsistent) {
   const double vo = run.vo, fused = run.fused, nis = run.nis;
   const nlohmann::json& s = run.summary;
   EXPECT_LE(fused, vo) << coupling << ": fused ATE " << fused << " m, VO " << vo << " m";
-  // 6-D epochs after the batch start (3 of them over the last second; 10 from the levelled guess): measured 2.21 (VO
-  // 1.02 cm, fused 0.78 cm; from the levelled guess 3.23 and 0.73 cm). The VO's relative covariances are pessimistic
+  // 6-D epochs after the batch start (3 of them over the last second; 10 from the levelled guess): measured 2.04 (VO
+  // 1.02 cm, fused 0.69 cm). The VO's relative covariances are pessimistic
   // for 0.33 s motions on this world (NIS 2-3.4 in every start mode and for 4-8 s worlds): a wide band.
   EXPECT_GT(nis, 1.5) << coupling;
   EXPECT_LT(nis, 12.0) << coupling;
@@ -112,11 +112,24 @@ TEST_F(FusionCli, OffsetCouplingRunsEndToEndFromTheBatchStart) {
   // epoch (absolute poses), the first one anchors the offset.
   EXPECT_NE(s["fusion"]["init"].get<std::string>().find("then batch start: "), std::string::npos) << s["fusion"]["init"];
   EXPECT_GE(s["fusion"]["counts"]["applied"].get<int>() + s["fusion"]["counts"]["huber_weighted"].get<int>(), 5);
-  // Measured: VO 1.02 cm, fused 0.66 cm (the relative coupling 0.69), NIS mean 3.15 (from the levelled guess: 1.18 cm,
-  // 4.42).
+  // Measured: VO 1.02 cm, fused 0.82 cm (the relative coupling 0.69), NIS mean 3.24.
   EXPECT_GT(nis, 2.0);
   EXPECT_LT(nis, 8.0);
   EXPECT_LE(fused, vo);
+}
+
+TEST_F(FusionCli, IteratedEkfRunsEndToEnd) {
+  const FusedRun run = fused_run("iterated", " --iterations 3");
+  ASSERT_EQ(run.cli.status, 0) << run.cli.err;
+  const nlohmann::json& s = run.summary;
+  EXPECT_EQ(s["fusion"]["max_iterations"], 3);
+  // Measured: fused 0.69 cm, NIS 2.04, as the EKF's (the batch start leaves little to re-linearise on this world).
+  // Every applied update is linearised at least twice (the second changes the correction by more than 1e-9).
+  EXPECT_GE(s["fusion"]["linearisations_mean"].get<double>(), 2.0);
+  EXPECT_LE(s["fusion"]["linearisations_mean"].get<double>(), 3.0);
+  EXPECT_GT(run.nis, 2.0);
+  EXPECT_LT(run.nis, 8.0);
+  EXPECT_LE(run.fused, run.vo);
 }
 
 TEST_F(FusionCli, InitLevelKeepsTheGuessAndInitBatchIsForVisualOdometry) {

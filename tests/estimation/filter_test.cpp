@@ -225,6 +225,87 @@ TEST(Filter, AGrossEpochAfterALongCoastIsWeightedNotRejected) {
   EXPECT_EQ(off.fix(Vec3(5, 0, 0), 3 * steps_per_s).outcome, EpochReport::Outcome::Rejected);
 }
 
+// The position seen from the body, z = Rᵀ p: nonlinear in the attitude (H_φ = [R̂ᵀ p]×, H_p = R̂ᵀ).
+LinearMeasurement body_position(const NavState& x, const Vec3& z, double sigma) {
+  const Mat3 Rt = x.q.toRotationMatrix().transpose();
+  LinearMeasurement m;
+  m.r = z - Rt * x.p;
+  m.H = Eigen::MatrixXd::Zero(3, 15);
+  m.H.block<3, 3>(0, kDp) = Rt;
+  m.H.block<3, 3>(0, kPhi) = skew(Rt * x.p);
+  m.R = Eigen::MatrixXd::Identity(3, 3) * sigma * sigma;
+  return m;
+}
+
+TEST(Filter, IteratedUpdateSolvesTheEpochsNonlinearProblem) {
+  // The prior knows the position (σ 1 µm) and not the heading (σ 1 rad); a precise (σ 1 µm) view of the position
+  // from the body, taken 30° off in heading. The EKF's one step from the prediction stops at 0.50 rad (tan⁻¹ is
+  // linearised at 0); the iterated update re-linearises until the view is explained: 30°.
+  const double yaw = 30.0 * M_PI / 180.0;
+  NavState x0;
+  x0.p = Vec3(2, 0, 0);
+  Vec15 s;
+  s << Vec3::Constant(1e-6), Vec3::Constant(0.05), Vec3::Constant(1.0), Vec3::Constant(1e-3), Vec3::Constant(0.05);
+  const Mat15 P0 = s.cwiseAbs2().asDiagonal();
+  const Vec3 z = so3_exp(Vec3(0, 0, yaw)).toRotationMatrix().transpose() * x0.p;
+  const MeasurementModel model = [&](const NavState& x, const std::vector<StampedPose>&) {
+    return body_position(x, z, 1e-6);
+  };
+  auto heading_after = [&](int max_iterations, bool with_model, int* linearisations) {
+    FilterOptions o;
+    o.robust.mode = RobustOptions::Mode::Off;
+    o.max_iterations = max_iterations;
+    ErrorStateFilter f(o);
+    f.initialize(x0, P0, level(0));
+    const EpochReport rep = f.update(body_position(f.state(), z, 1e-6), with_model ? model : MeasurementModel{});
+    EXPECT_EQ(rep.covariance, EpochReport::CovarianceStatus::Ok);
+    *linearisations = rep.linearisations;
+    return so3_log(f.state().q).z();
+  };
+  int n_ekf = 0, n_no_model = 0, n_iterated = 0;
+  const double ekf = heading_after(1, true, &n_ekf);
+  EXPECT_NEAR(ekf, 0.5, 1e-3);  // the linear step: 2 φ = 1 m of sideways view at 2 m
+  EXPECT_EQ(n_ekf, 1);
+  EXPECT_EQ(heading_after(10, false, &n_no_model), ekf) << "without its model a measurement is not iterated";
+  EXPECT_EQ(n_no_model, 1);
+  EXPECT_NEAR(heading_after(10, true, &n_iterated), yaw, 1e-5);
+  EXPECT_GT(n_iterated, 2);
+  EXPECT_LE(n_iterated, 10);
+}
+
+TEST(Filter, IteratedUpdateOfALinearMeasurementIsTheEkf) {
+  // A position fix is linear in the error state: the second linearisation changes nothing, the result is the EKF's.
+  FilterOptions o;
+  o.robust.mode = RobustOptions::Mode::Off;
+  NavState x0;
+  x0.v = Vec3(0.5, 0, 0);
+  const Vec3 fix(0.03, -0.02, 0.01);
+  auto position_fix = [&](const NavState& x) {
+    LinearMeasurement m;
+    m.r = fix - x.p;
+    m.H = Eigen::MatrixXd::Zero(3, 15);
+    m.H.block<3, 3>(0, kDp).setIdentity();
+    m.R = Eigen::MatrixXd::Identity(3, 3) * 1e-4;
+    return m;
+  };
+  NavState after[2];
+  Mat15 P_after[2];
+  for (int i = 0; i < 2; ++i) {
+    o.max_iterations = i == 0 ? 1 : 5;
+    ErrorStateFilter f(o);
+    f.initialize(x0, initial_P(), level(0));
+    for (int k = 1; k <= 40; ++k) f.propagate(ImuSample{k * kStep, Vec3(0.01, 0.02, -0.03), Vec3(0.1, 0, kG)});
+    const EpochReport rep = f.update(position_fix(f.state()), [&](const NavState& x, const std::vector<StampedPose>&) {
+      return position_fix(x);
+    });
+    EXPECT_EQ(rep.linearisations, i == 0 ? 1 : 2);
+    after[i] = f.state();
+    P_after[i] = f.covariance();
+  }
+  EXPECT_LT(after[0].boxminus(after[1]).norm(), 1e-12);
+  EXPECT_LT((P_after[0] - P_after[1]).norm(), 1e-12);
+}
+
 TEST(Filter, FadingOffIsThePlainEkf) {
   // One epoch by hand: P⁻ = Φ P Φᵀ + Q, K = P⁻Hᵀ S⁻¹, Joseph, injection.
   FilterOptions o;
@@ -315,6 +396,7 @@ TEST(Filter, CoastingReportsAndGrowsUncertainty) {
 TEST(Filter, OptionsValidation) {
   test::expect_options_validation<FilterOptions>(
       {{"q_scale", [](FilterOptions& o) { o.q_scale = 0; }},
+       {"max_iterations", [](FilterOptions& o) { o.max_iterations = 0; }},
        {"reject_probability", [](FilterOptions& o) { o.robust.reject_probability = 0.5; }}});
   FilterOptions o;
   o.robust.reject_probability = 0.5;

@@ -250,6 +250,7 @@ void visit(V& v, FilterOptions& o) {
   v.section("fading", "adaptive fading factor", [&](auto& s) { visit(s, o.fading); });
   v.section("robust", "treatment of large-NIS epochs", [&](auto& s) { visit(s, o.robust); });
   v.value("max_clones", o.max_clones, "stochastic clones kept (relative coupling)");
+  v.value("max_iterations", o.max_iterations, "1 = EKF; above: iterated EKF, pose measurements re-linearised");
 }
 
 template <typename V>

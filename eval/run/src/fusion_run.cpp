@@ -49,6 +49,14 @@ std::string filter_csv_row(const EpochReport& r) {
          fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", r.weight, r.nis0, r.lambdas[1], r.lambdas[2]);
 }
 
+// Mean linearisations per applied update (1 for the EKF; above 1 when iterated); 0 without one.
+double linearisations_mean(const std::vector<EpochReport>& epochs) {
+  int n = 0, sum = 0;
+  for (const EpochReport& e : epochs)
+    if (e.dof > 0 && !e.gated()) sum += e.linearisations, ++n;
+  return n ? static_cast<double>(sum) / n : 0.0;
+}
+
 }  // namespace
 
 FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& out_dir,
@@ -302,6 +310,8 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
                                  {"frames_written", batch_frames_written}}
                 : nlohmann::json(nullptr)},
       {"fading", to_string(fo.filter.fading.mode)},
+      {"max_iterations", fo.filter.max_iterations},
+      {"linearisations_mean", linearisations_mean(out.epochs)},
       {"coupling", to_string(fo.coupling.mode)},
       {"coupling_configured", to_string(configured_coupling)},
       {"coupling_reason", coupling_why},

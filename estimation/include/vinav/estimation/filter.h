@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,9 @@ struct FilterOptions {
   FadingOptions fading;               ///< off = plain EKF through the same code
   RobustOptions robust;
   int max_clones = 4;                 ///< oldest clone dropped beyond this
+  /// 1: EKF. Above 1: iterated EKF for measurements that come with their model (the pose couplings): the
+  /// measurement re-linearised at the updated estimate, at most this many linearisations (see update).
+  int max_iterations = 1;
   bool IsValid(std::string* error) const;
 };
 
@@ -76,6 +80,7 @@ struct EpochReport {
   double nis = 0.0;             ///< after fading (recorded for every epoch)
   double log_det_s = 0.0;       ///< ln det S (after fading): −2 ln L of the innovation = NIS + ln det S + m ln 2π
   double weight = 1.0;          ///< robust weight: √(c / NIS) (Huber) or c / NIS (redescending); 1 = plain
+  int linearisations = 1;       ///< of the measurement in its update (above 1: iterated)
   /// The fading factors applied to the pose, velocity and bias blocks (equal unless per-group; the pose factor is 1
   /// while clones are present, because the pose block is then not faded).
   Eigen::Vector3d lambdas = Eigen::Vector3d::Ones();
@@ -94,6 +99,8 @@ class StateCovariance {
   const Eigen::MatrixXd& matrix() const { return P_; }
   /// P ← Φ Λ½ P Λ½ Φᵀ + Q on the 15 states (clones: Φ = I, Q = 0); scale = √λ per state, size dim().
   void propagate(const Mat15& Phi, const Mat15& Q, const Eigen::VectorXd& sqrt_scale);
+  /// dx = K r with K = P Hᵀ S⁻¹, P unchanged (an iterated update's intermediate steps).
+  Eigen::VectorXd correction(const Eigen::VectorXd& r, const Eigen::MatrixXd& H, const Eigen::MatrixXd& S) const;
   /// Joseph form: P ← (I − KH) P (I − KH)ᵀ + K R Kᵀ; returns dx = K r. S is H P Hᵀ + R (already computed).
   Eigen::VectorXd joseph_update(const Eigen::VectorXd& r, const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
                                 const Eigen::MatrixXd& S);
@@ -121,6 +128,10 @@ struct LinearMeasurement {
   Eigen::MatrixXd H;  ///< r.size() × filter.error_dim()
   Eigen::MatrixXd R;
 };
+
+/// A measurement's model: the measurement linearised at another estimate of the state and the clones (same z, same
+/// error-state size). Given to update, it makes the update iterated (FilterOptions::max_iterations).
+using MeasurementModel = std::function<LinearMeasurement(const NavState& x, const std::vector<StampedPose>& clones)>;
 
 class ErrorStateFilter {
  public:
@@ -155,8 +166,12 @@ class ErrorStateFilter {
   int find_clone(Timestamp t, Timestamp tol_ns = 1000) const;
   void remove_clones_before(Timestamp t);
 
-  /// One measurement epoch at time() (DESIGN.md steps 1–6); fading groups used for the per-group mode.
-  EpochReport update(const LinearMeasurement& m);
+  /// One measurement epoch at time() (DESIGN.md steps 1–6); fading groups used for the per-group mode. m is
+  /// linearised at the prediction. With its model and max_iterations > 1 the update is iterated (Gauss-Newton on the
+  /// epoch's cost, prior kept): the model re-linearises at x̂⁻ ⊞ dx, the correction is recomputed from the prior with
+  /// r + H dx, until it changes by less than 1e-9 or max_iterations linearisations; P is updated with the last H.
+  /// Fading, NIS and the robust rule use m. The Jacobian between the two estimates' tangent spaces is taken as I.
+  EpochReport update(const LinearMeasurement& m, const MeasurementModel& model = {});
   /// As update, but the epoch's V bookkeeping uses its own fading estimator (zero-velocity updates, other sizes).
   EpochReport update_auxiliary(const LinearMeasurement& m);
   /// An epoch without a measurement: P ← Φ P Φᵀ + Q, reported as Coasting.
@@ -172,7 +187,8 @@ class ErrorStateFilter {
  private:
   /// primary: a visual or fix measurement (update), which fades and restarts the coast timer of
   /// RobustOptions::no_rejection_after_coast_s; false for the auxiliary pseudo-measurements (update_auxiliary).
-  EpochReport run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool primary);
+  EpochReport run_epoch(const LinearMeasurement& m, FadingEstimator& fading, bool primary,
+                        const MeasurementModel& model = {});
   void finish_epoch();
   Vec15 sigmas() const;
 

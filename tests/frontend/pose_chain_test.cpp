@@ -26,9 +26,9 @@ struct ThreeKeyframes {
     ChainLink root;
     root.becomes_keyframe = 0;
     chain.add(root, T_w_0, Mat6::Zero());
-    k1 = ChainLink{0, T_0_1, diag(0.01, 0.005), 1};
+    k1 = ChainLink{0, T_0_1, diag(0.01, 0.005), 1, {}};
     chain.add(k1, T_w_0 * T_0_1);
-    k2 = ChainLink{1, T_1_2, diag(0.02, 0.004), 2};
+    k2 = ChainLink{1, T_1_2, diag(0.02, 0.004), 2, {}};
     chain.add(k2, T_w_0 * T_0_1 * T_1_2);
   }
 };
@@ -43,7 +43,7 @@ TEST(KeyframeChain, KeyframeCovarianceGrowsAlongTheChain) {
 
 TEST(KeyframeChain, AbsoluteIsTheKeyframeComposedWithTheFrame) {
   ThreeKeyframes c;
-  const ChainLink f{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1};
+  const ChainLink f{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1, {}};
   const Mat6 expected =
       compose_covariance(c.T_w_0 * c.T_0_1 * c.T_1_2, c.chain.keyframe_covariance(2), f.T_kf_c, f.cov_kf_c);
   EXPECT_LT((c.chain.absolute_covariance(f) - expected).norm(), 1e-15);
@@ -52,8 +52,8 @@ TEST(KeyframeChain, AbsoluteIsTheKeyframeComposedWithTheFrame) {
 TEST(KeyframeChain, RelativeCancelsWhatBothFramesShare) {
   ThreeKeyframes c;
   // Two frames on keyframe 2: their motion does not depend on keyframe 2's (large) world covariance.
-  const ChainLink a{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1};
-  const ChainLink b{2, Pose(so3_exp(Vec3(0, 0.02, 0)), Vec3(0.09, 0.01, 0)), diag(0.004, 0.001), -1};
+  const ChainLink a{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1, {}};
+  const ChainLink b{2, Pose(so3_exp(Vec3(0, 0.02, 0)), Vec3(0.09, 0.01, 0)), diag(0.004, 0.001), -1, {}};
   const Mat6 expected = compose_covariance(a.T_kf_c.inverse(), inverse_covariance(a.T_kf_c, a.cov_kf_c), b.T_kf_c,
                                            b.cov_kf_c);
   EXPECT_LT((c.chain.relative_covariance(a, b) - expected).norm(), 1e-15);
@@ -61,7 +61,7 @@ TEST(KeyframeChain, RelativeCancelsWhatBothFramesShare) {
   // A frame that became keyframe 2, and a frame tracked from it: exactly the latter's edge.
   EXPECT_LT((c.chain.relative_covariance(c.k2, a) - a.cov_kf_c).norm(), 1e-15);
   // Frames on keyframes 1 and 2 (2's parent is 1): 1 → 2's edge enters, 0 → 1's does not.
-  const ChainLink on1{1, Pose(), diag(0.003, 0.001), -1};
+  const ChainLink on1{1, Pose(), diag(0.003, 0.001), -1, {}};
   const Mat6 via = compose_covariance(Pose(), inverse_covariance(Pose(), on1.cov_kf_c), c.T_1_2 * a.T_kf_c,
                                       compose_covariance(c.T_1_2, c.k2.cov_kf_c, a.T_kf_c, a.cov_kf_c));
   EXPECT_LT((c.chain.relative_covariance(on1, a) - via).norm(), 1e-15);
@@ -71,8 +71,8 @@ TEST(KeyframeChain, TheKeyframesSharedShareCancelsBetweenFramesOnIt) {
   ThreeKeyframes plain;
   // The same chain, 60 % of each edge's covariance its keyframe's point error.
   const KeyframeChain shared = ThreeKeyframes(0.6).chain;
-  const ChainLink a{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1};
-  const ChainLink b{2, Pose(so3_exp(Vec3(0, 0.02, 0)), Vec3(0.09, 0.01, 0)), diag(0.004, 0.001), -1};
+  const ChainLink a{2, Pose(Quat::Identity(), Vec3(0.05, 0, 0)), diag(0.003, 0.001), -1, {}};
+  const ChainLink b{2, Pose(so3_exp(Vec3(0, 0.02, 0)), Vec3(0.09, 0.01, 0)), diag(0.004, 0.001), -1, {}};
   // Absolute covariances do not change: every share is still an error of the frame's pose.
   EXPECT_LT((shared.absolute_covariance(a) - plain.chain.absolute_covariance(a)).norm(), 1e-15);
   // Two frames on keyframe 2: only their own 40 % counts.
@@ -83,7 +83,7 @@ TEST(KeyframeChain, TheKeyframesSharedShareCancelsBetweenFramesOnIt) {
   EXPECT_LT((shared.relative_covariance(plain.k2, a) - a.cov_kf_c).norm(), 1e-15);
   // A frame on keyframe 1 and one on keyframe 2 (2's edge measured against 1): both edges into 1 count 40 %, the
   // edge from 2 in full.
-  const ChainLink on1{1, Pose(), diag(0.003, 0.001), -1};
+  const ChainLink on1{1, Pose(), diag(0.003, 0.001), -1, {}};
   const Mat6 via = compose_covariance(Pose(), inverse_covariance(Pose(), 0.4 * on1.cov_kf_c), plain.T_1_2 * a.T_kf_c,
                                       compose_covariance(plain.T_1_2, 0.4 * plain.k2.cov_kf_c, a.T_kf_c, a.cov_kf_c));
   EXPECT_LT((shared.relative_covariance(on1, a) - via).norm(), 1e-15);
@@ -166,7 +166,7 @@ TEST(KeyframeChain, ADepthErrorBothFramesShareCancelsInTheirMotion) {
 
 TEST(KeyframeChain, AFramesOwnCovarianceIsItsEdgeWithoutTheKeyframesShare) {
   ThreeKeyframes c(0.6);
-  const ChainLink frame{2, Pose(so3_exp(Vec3(0.1, 0, 0)), Vec3(0.1, 0.0, 0.02)), diag(0.01, 0.003)};
+  const ChainLink frame{2, Pose(so3_exp(Vec3(0.1, 0, 0)), Vec3(0.1, 0.0, 0.02)), diag(0.01, 0.003), -1, {}};
   const Pose T_w_c = c.T_w_0 * c.T_0_1 * c.T_1_2 * frame.T_kf_c;
   const Mat6 own = frame_own_covariance(T_w_c, frame, 0.6);
   EXPECT_LT((own - compose_covariance(T_w_c * frame.T_kf_c.inverse(), Mat6::Zero(), frame.T_kf_c,
@@ -181,7 +181,7 @@ TEST(KeyframeChain, AFramesOwnCovarianceIsItsEdgeWithoutTheKeyframesShare) {
 
 TEST(KeyframeChain, UnknownKeyframeThrowsAndIdsAreUnique) {
   ThreeKeyframes c;
-  EXPECT_THROW(c.chain.absolute_covariance(ChainLink{7, Pose(), Mat6::Zero(), -1}), std::out_of_range);
+  EXPECT_THROW(c.chain.absolute_covariance(ChainLink{7, Pose(), Mat6::Zero(), -1, {}}), std::out_of_range);
   EXPECT_THROW(c.chain.add(c.k2, Pose()), std::invalid_argument);
 }
 

@@ -281,6 +281,7 @@ EpochReport ErrorStateFilter::coast() {
   rep.outcome = EpochReport::Outcome::Coasting;
   rep.covariance = cov_.symmetrize_and_check();
   rep.sigmas = sigmas();
+  rep.prior_sigmas = rep.sigmas;
   return rep;
 }
 
@@ -353,6 +354,7 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
   cov_.propagate(phi_acc_, q_acc_, sqrt_scale);
   if (log_) log_prior(phi_acc_);
   finish_epoch();
+  rep.prior_sigmas = sigmas();
   const Eigen::MatrixXd& P = cov_.matrix();
   Eigen::MatrixXd S = m.H * P * m.H.transpose() + m.R;
   {

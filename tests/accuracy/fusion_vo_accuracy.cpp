@@ -543,12 +543,24 @@ struct OutageResult {
   /// last IMU sample before the frame) and right after it (fused_frames.tum). fused_first interpolates between the
   /// IMU samples around the frame, i.e. between these two.
   double bridge_end = 0, first_posterior = -1;  ///< -1: no update at that frame
+  /// What the filter's own covariance says the outage added to the position error there, before its update:
+  /// √Σᵢ(σᵢ² − σ₀ᵢ²) over x, y, z, σ₀ at its last epoch before the outage (the alignment on the frames before it
+  /// takes out what was there already). The RMS of the bridge's error length if the filter is consistent. -1: no
+  /// epoch at that frame.
+  double bridge_sigma = -1;
 };
 
 /// Position error (m) of one estimated pose (aligned by `a`) against the groundtruth interpolated at its stamp.
 double error_at(const std::vector<StampedPose>& gt, const StampedPose& est, const Alignment& a) {
   const auto g = interpolate_pose(gt, est.t, 50'000'000);
   return g ? (apply_alignment(a, {est}).front().p - g->p).norm() : -1.0;
+}
+
+// "20.99 cm", or why there is none.
+std::string sigma_text(double sigma_m) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f cm", 100 * sigma_m);
+  return sigma_m < 0 ? std::string("no epoch at that frame") : std::string(text);
 }
 
 OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant& v) {
@@ -628,19 +640,27 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
     if (p.t < t_after + static_cast<Timestamp>(std::llround(in.calibration.td_s * 1e9))) o.bridge_end = error_at(in.groundtruth, p, a_fused);
   for (const StampedPose& p : fused.fused_frames)
     if (p.t == t_after) o.first_posterior = error_at(in.groundtruth, p, a_fused);
+  const Timestamp td_ns = static_cast<Timestamp>(std::llround(in.calibration.td_s * 1e9));
+  Vec3 sigma_before = Vec3::Zero();
+  for (const EpochReport& e : fused.epoch_reports) {
+    if (e.t < t0 + td_ns) sigma_before = e.sigmas.head<3>();
+    if (std::llabs(e.t - (t_after + td_ns)) < 1'000'000)
+      o.bridge_sigma = (e.prior_sigmas.head<3>().cwiseAbs2() - sigma_before.cwiseAbs2()).cwiseMax(0.0).sum();
+  }
+  if (o.bridge_sigma >= 0) o.bridge_sigma = std::sqrt(o.bridge_sigma);
   o.fused_rest_max = max_of(fused_rest), o.imu_rest_max = max_of(imu_rest), o.vo_rest_max = max_of(vo_rest);
   std::printf("outage %s %.0f-%.0f s (%d frames dropped), %s: after it the VO restarted %dx and tracked %d of %d "
               "frames; errors (cm):\n"
               "  during the outage (max): fused %.2f, IMU only %.2f\n"
               "  first frame after it (%.2f s): fused %.2f, IMU only %.2f; the fused estimate just before its "
-              "update %.2f, right after it %.2f\n"
+              "update %.2f (the filter's own sigma of what the outage added: %s), right after it %.2f\n"
               "  from there to the end (max): fused %.2f, IMU only %.2f, VO alone %.2f (restarted at its last pose)\n"
               "  fused run: coupling %s, %d epochs, %d applied, %d coasting, NIS mean %.2f\n",
               w.name().c_str(), outage.t0_s, outage.t1_s, vo.dropped_frames, v.name.c_str(), o.restarts,
               o.tracked_after, o.after, 100 * o.during_max,
               100 * max_of(errors_between(in.groundtruth, imu_traj, a_fused, t0, t1)),
               (t_after - vo.first_frame_t) * 1e-9, 100 * o.fused_first, 100 * o.imu_first, 100 * o.bridge_end,
-              100 * o.first_posterior, 100 * o.fused_rest_max,
+              sigma_text(o.bridge_sigma).c_str(), 100 * o.first_posterior, 100 * o.fused_rest_max,
               100 * o.imu_rest_max, 100 * o.vo_rest_max, fused.json["coupling"].get<std::string>().c_str(),
               fused.epochs, fused.applied, fused.coasting, fused.nis_mean);
   // The run goes on: every relative motion reaches the filter (or the batch start before it).
@@ -718,10 +738,11 @@ TEST(FusionVoAccuracy, VisualOutageIsBridged) {
                                 {"30 Hz absolute, ground vehicle", fast_abs_gv}}) {
     std::printf("CLAIM outage %s: after it the VO %s and tracks %d of %d frames; the filter bridges 5 s on the "
                 "IMU with a max error of %.1f cm; at the first frame after it %.1f cm before its update (target <= 5 "
-                "cm %s) and %s after it (%s; interpolated between the IMU samples around it %.1f cm); from there "
+                "cm %s; the filter's own sigma of what the outage added: %s) and %s after it (%s; interpolated between the IMU samples around it %.1f cm); from there "
                 "to the end the fused error stays at most %.1f cm against %.1f cm on the IMU alone\n",
                 name, o.restarts > 0 ? "restarts" : "re-localises against its keyframes", o.tracked_after, o.after,
                 100 * o.during_max, 100 * o.bridge_end, o.bridge_end <= 0.05 ? "met" : "NOT met",
+                sigma_text(o.bridge_sigma).c_str(),
                 o.first_posterior < 0 ? "nothing" : (std::to_string(100 * o.first_posterior).substr(0, 4) + " cm").c_str(),
                 o.first_posterior < 0 ? "no update there" : o.first_posterior <= 0.05 ? "met" : "NOT met",
                 100 * o.fused_first,

@@ -306,6 +306,24 @@ TEST(Filter, IteratedUpdateOfALinearMeasurementIsTheEkf) {
   EXPECT_LT((P_after[0] - P_after[1]).norm(), 1e-12);
 }
 
+TEST(Filter, ReportsTheSigmasBeforeAndAfterTheUpdate) {
+  FilterOptions o;
+  o.robust.mode = RobustOptions::Mode::Off;
+  ErrorStateFilter f(o);
+  NavState x0;
+  f.initialize(x0, initial_P(), level(0));
+  for (int k = 1; k <= 40; ++k) f.propagate(level(k * kStep));
+  const Vec15 prior = f.covariance().diagonal().cwiseSqrt();
+  const EpochReport rep =
+      f.update(absolute_pose_measurement(f.state(), 15, f.state().pose(), Mat6::Identity() * 1e-4));
+  EXPECT_LT((rep.prior_sigmas - prior).norm(), 1e-12);
+  // Position x: 1.43 cm before, against a 1 cm fix: about 1.43 · 1 / √(1.43² + 1) = 0.82 cm after.
+  EXPECT_NEAR(rep.sigmas[0], rep.prior_sigmas[0] * 0.01 / std::hypot(rep.prior_sigmas[0], 0.01), 1e-4);
+  for (int k = 41; k <= 80; ++k) f.propagate(level(k * kStep));
+  const EpochReport coast = f.coast();
+  EXPECT_EQ(coast.prior_sigmas, coast.sigmas);
+}
+
 TEST(Filter, FadingOffIsThePlainEkf) {
   // One epoch by hand: P⁻ = Φ P Φᵀ + Q, K = P⁻Hᵀ S⁻¹, Joseph, injection.
   FilterOptions o;

@@ -87,6 +87,7 @@ struct EpochReport {
   Outcome outcome = Outcome::Applied;
   CovarianceStatus covariance = CovarianceStatus::Ok;
   Vec15 sigmas = Vec15::Zero();  ///< √diag(P) after the epoch
+  Vec15 prior_sigmas = Vec15::Zero();  ///< √diag(P⁻) before its update (after fading; = sigmas when coasting)
   bool gated() const { return outcome == Outcome::Rejected; }
 };
 const char* to_string(EpochReport::Outcome outcome);

@@ -408,7 +408,11 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
     // dx ← K (r + H dx). Converges in 2-3 linearisations when the prediction is off by a few degrees.
     Eigen::VectorXd dx = cov_.correction(r, *H, S);
     for (int it = 1; it < options_.max_iterations; ++it) {
-      last = model(x_.boxplus(dx.head<15>()), moved_clones(clones_, dx));
+      LinearMeasurement next_m = model(x_.boxplus(dx.head<15>()), moved_clones(clones_, dx));
+      if (next_m.r.size() != dof || next_m.H.rows() != dof || next_m.H.cols() != n || !next_m.r.allFinite() ||
+          !next_m.H.allFinite())
+        break;  // no usable linearisation there: the last one stands
+      last = std::move(next_m);
       r = last.r + last.H * dx;
       R = last.R / rep.weight;
       S = last.H * P * last.H.transpose() + R;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <limits>
 #include <random>
 
 #include "test_utils.h"
@@ -271,6 +272,20 @@ TEST(Filter, IteratedUpdateSolvesTheEpochsNonlinearProblem) {
   EXPECT_NEAR(heading_after(10, true, &n_iterated), yaw, 1e-5);
   EXPECT_GT(n_iterated, 2);
   EXPECT_LE(n_iterated, 10);
+
+  // A model that cannot linearise at the updated estimate (non-finite) leaves the EKF's step as it is.
+  FilterOptions o;
+  o.robust.mode = RobustOptions::Mode::Off;
+  o.max_iterations = 10;
+  ErrorStateFilter f(o);
+  f.initialize(x0, P0, level(0));
+  const EpochReport rep = f.update(body_position(f.state(), z, 1e-6), [&](const NavState& x, const std::vector<StampedPose>&) {
+    LinearMeasurement m = body_position(x, z, 1e-6);
+    m.r[0] = std::numeric_limits<double>::quiet_NaN();
+    return m;
+  });
+  EXPECT_EQ(rep.linearisations, 1);
+  EXPECT_EQ(so3_log(f.state().q).z(), ekf);
 }
 
 TEST(Filter, IteratedUpdateOfALinearMeasurementIsTheEkf) {

@@ -95,8 +95,11 @@ Scores monte_carlo(const char* rate, double period_s, double sigma_m, double sig
   s.pose = test::summarise_nees(v->nees.pose, runs, 6, first);
   s.full = test::summarise_nees(v->nees.full, runs, 15, first);
   s.position_rms_cm = 100 * std::sqrt(v->position_sq / v->position_n);
-  char what[64];
-  if (v->span_s > 0)
+  char what[96];
+  if (v->span_s > 0 && v->linearisations > 1)
+    std::snprintf(what, sizeof what, "batch start over %.0f s, then the iterated EKF (max_iterations %d)", v->span_s,
+                  v->linearisations);
+  else if (v->span_s > 0)
     std::snprintf(what, sizeof what, "batch start over %.0f s", v->span_s);
   else if (v->linearisations > 1)
     std::snprintf(what, sizeof what, "iterated EKF (max_iterations %d) from the levelled guess", v->linearisations);
@@ -132,14 +135,17 @@ TEST(FusionStart, ABatchStartMakesAMovingStartConsistent) {
 TEST(FusionStart, TheIteratedEkfStartsFromTheLevelledGuessWithoutABatch) {
   // The plain EKF from the guess (5°, 0.3 m/s) linearises its first motions about a prediction that is off by
   // decimetres; the iterated update re-linearises each at its own result.
-  Variant guess, iterated{0.0, 3};
+  Variant guess, iterated{0.0, 3}, batch_iterated{3.0, 3};
   const Scores g = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad, &guess);
   const Scores i = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad, &iterated);
+  const Scores b = monte_carlo("1 Hz", 1.0, kSigmaM, kSigmaRad, &batch_iterated);
   // Measured: pose NEES 66.46 (0 % inside) → 5.64 (95 % of 41 epochs inside), position RMS 23.2 → 11.8 cm (the batch
   // start: 5.46, 11.3 cm); the 15-D NEES 1004 → 41.9 (0 % inside: velocity 5.2 and accelerometer bias 9.5 against 3).
   EXPECT_GE(i.pose.inside, 0.9) << "measured 0.95";
   EXPECT_LT(i.pose.mean, 6.5) << "measured 5.64";
   EXPECT_LT(i.position_rms_cm, 0.6 * g.position_rms_cm) << "measured 11.8 against 23.2 cm";
+  // After the batch start there is little left to re-linearise: as the EKF (pose 5.46, 15-D 20.2, 11.3 cm).
+  EXPECT_LT(std::abs(b.pose.mean - 5.46), 0.2) << "measured 5.47";
 }
 
 TEST(FusionStart, ABatchStartAtTheThirtyHzDefaultRate) {

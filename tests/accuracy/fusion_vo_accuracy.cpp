@@ -294,7 +294,9 @@ RunConfig fusion_config(const Inputs& in, const Variant& v) {
   if (const char* it = std::getenv("VINAV_FUSION_ITERATIONS")) fo.filter.max_iterations = std::atoi(it);
   RunConfig cli = default_run_config();
   // VINAV_FUSION_INIT=level|batch|auto (a study): how the filter starts (RunConfig::init; default auto).
-  if (const char* init = std::getenv("VINAV_FUSION_INIT")) EXPECT_TRUE(parse_fusion_init(init, &cli.init)) << init;
+  if (const char* init = std::getenv("VINAV_FUSION_INIT")) {
+    EXPECT_TRUE(parse_fusion_init(init, &cli.init)) << init;
+  }
   cli.imu = in.imu;
   cli.pipeline.fusion = fo;
   cli.pipeline.imu = fo.filter.imu;
@@ -508,9 +510,11 @@ TEST(FusionVoAccuracy, Table) {
                 "(worst: %s; issue 16: <= 1.5x); with the start-up %.2fx\n", variants()[i].name.c_str(), worst,
                 kStartUpS, worst_at.c_str(), worst_start);
     if (variants()[i].coupling == CouplingOptions::Mode::Relative) {
-      for (const Row& r : rows)
-        if (r.world.hz == 1 && r.world.path != "line" && r.world.path != "fr1")
+      for (const Row& r : rows) {
+        if (r.world.hz == 1 && r.world.path != "line" && r.world.path != "fr1") {
           EXPECT_LE(r.fused[i].late_imu_rate_cm, 1.5 * r.fused[i].late_frames_cm) << r.world.name();
+        }
+      }
     }
   }
 }

@@ -409,8 +409,8 @@ EpochReport ErrorStateFilter::run_epoch(const LinearMeasurement& m, FadingEstima
     Eigen::VectorXd dx = cov_.correction(r, *H, S);
     for (int it = 1; it < options_.max_iterations; ++it) {
       LinearMeasurement next_m = model(x_.boxplus(dx.head<15>()), moved_clones(clones_, dx));
-      if (next_m.r.size() != dof || next_m.H.rows() != dof || next_m.H.cols() != n || !next_m.r.allFinite() ||
-          !next_m.H.allFinite())
+      if (next_m.r.size() != dof || next_m.H.rows() != dof || next_m.H.cols() != n || next_m.R.rows() != dof ||
+          next_m.R.cols() != dof || !next_m.r.allFinite() || !next_m.H.allFinite() || !next_m.R.allFinite())
         break;  // no usable linearisation there: the last one stands
       last = std::move(next_m);
       r = last.r + last.H * dx;

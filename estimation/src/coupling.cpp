@@ -221,7 +221,11 @@ EpochReport LooseCoupling::apply_offset(ErrorStateFilter& f, const Pose& T_vo_c,
     if (anchored) *anchored = true;
     return rep;
   }
-  const LinearMeasurement m = relative_pose_measurement(f.state(), f.clones()[0], 0, f.error_dim(), T_vo_b, own_b);
+  const int n = f.error_dim();
+  const MeasurementModel h = [&](const NavState& x, const std::vector<StampedPose>& clones) {
+    return relative_pose_measurement(x, clones[0], 0, n, T_vo_b, own_b);
+  };
+  const LinearMeasurement m = h(f.state(), f.clones());
   if (cov_motion_c) {
     // The offset's random walk from the last good frame to this one: how far the shared error moved, the motion's
     // covariance without both frames' own. Without a motion covariance (pose fixes) the offset stays as it is.
@@ -234,10 +238,7 @@ EpochReport LooseCoupling::apply_offset(ErrorStateFilter& f, const Pose& T_vo_c,
   }
   offset_last_T_vo_b_ = T_vo_b;
   offset_last_own_ = own_b;
-  const int n = f.error_dim();
-  const EpochReport rep = f.update(m, [&](const NavState& x, const std::vector<StampedPose>& clones) {
-    return relative_pose_measurement(x, clones[0], 0, n, T_vo_b, own_b);
-  });
+  const EpochReport rep = f.update(m, h);
   T_w_vo_ = to_pose(f.clones()[0]);
   return rep;
 }
@@ -262,10 +263,10 @@ EpochReport LooseCoupling::apply_absolute(ErrorStateFilter& f, const Pose& T_vo_
   Mat6 cov_b;
   camera_to_body_absolute(T_w_c, cov_w, options_.T_b_c, &T_w_b, &cov_b);
   const int n = f.error_dim();
-  return f.update(absolute_pose_measurement(f.state(), n, T_w_b, cov_b),
-                  [&](const NavState& x, const std::vector<StampedPose>&) {
-                    return absolute_pose_measurement(x, n, T_w_b, cov_b);
-                  });
+  const MeasurementModel h = [&](const NavState& x, const std::vector<StampedPose>&) {
+    return absolute_pose_measurement(x, n, T_w_b, cov_b);
+  };
+  return f.update(h(f.state(), f.clones()), h);
 }
 
 EpochReport LooseCoupling::apply_relative(ErrorStateFilter& f, const PoseMeasurement& m) {
@@ -303,10 +304,10 @@ EpochReport LooseCoupling::apply_relative(ErrorStateFilter& f, const PoseMeasure
     Mat6 cov_b;
     camera_to_body_relative(T_cc, cov_c, options_.T_b_c, &T_bb, &cov_b);
     const int n = f.error_dim();
-    rep = f.update(relative_pose_measurement(f.state(), f.clones()[ci], ci, n, T_bb, cov_b),
-                   [&](const NavState& x, const std::vector<StampedPose>& clones) {
-                     return relative_pose_measurement(x, clones[ci], ci, n, T_bb, cov_b);
-                   });
+    const MeasurementModel h = [&](const NavState& x, const std::vector<StampedPose>& clones) {
+      return relative_pose_measurement(x, clones[ci], ci, n, T_bb, cov_b);
+    };
+    rep = f.update(h(f.state(), f.clones()), h);
     f.remove_clones_before(t_ref_imu);
   }
   f.add_clone();

@@ -640,11 +640,11 @@ OutageResult outage_case(const World& w, const TimeWindow& outage, const Variant
   }
   o.during_max = max_of(during);
   o.fused_first = fused_after.front(), o.imu_first = imu_after.front();
+  const Timestamp td_ns = static_cast<Timestamp>(std::llround(in.calibration.td_s * 1e9));
   for (const StampedPose& p : fused_traj)
-    if (p.t < t_after + static_cast<Timestamp>(std::llround(in.calibration.td_s * 1e9))) o.bridge_end = error_at(in.groundtruth, p, a_fused);
+    if (p.t < t_after + td_ns) o.bridge_end = error_at(in.groundtruth, p, a_fused);
   for (const StampedPose& p : fused.fused_frames)
     if (p.t == t_after) o.first_posterior = error_at(in.groundtruth, p, a_fused);
-  const Timestamp td_ns = static_cast<Timestamp>(std::llround(in.calibration.td_s * 1e9));
   Vec3 sigma_before = Vec3::Zero();
   for (const EpochReport& e : fused.epoch_reports) {
     if (e.t < t0 + td_ns) sigma_before = e.sigmas.head<3>();

@@ -124,7 +124,7 @@ TEST_F(FusionCli, IteratedEkfRunsEndToEnd) {
   const nlohmann::json& s = run.summary;
   EXPECT_EQ(s["fusion"]["max_iterations"], 3);
   // Measured: fused 0.69 cm, NIS 2.04, as the EKF's (the batch start leaves little to re-linearise on this world).
-  // Every applied update is linearised at least twice (the second changes the correction by more than 1e-9).
+  // Every applied update is linearised at least twice (the first re-linearisation is always made).
   EXPECT_GE(s["fusion"]["linearisations_mean"].get<double>(), 2.0);
   EXPECT_LE(s["fusion"]["linearisations_mean"].get<double>(), 3.0);
   EXPECT_GT(run.nis, 2.0);

@@ -252,40 +252,35 @@ TEST(Filter, IteratedUpdateSolvesTheEpochsNonlinearProblem) {
   const MeasurementModel model = [&](const NavState& x, const std::vector<StampedPose>&) {
     return body_position(x, z, 1e-6);
   };
-  auto heading_after = [&](int max_iterations, bool with_model, int* linearisations) {
+  auto heading_after = [&](int max_iterations, const MeasurementModel& with, int* linearisations) {
     FilterOptions o;
     o.robust.mode = RobustOptions::Mode::Off;
     o.max_iterations = max_iterations;
     ErrorStateFilter f(o);
     f.initialize(x0, P0, level(0));
-    const EpochReport rep = f.update(body_position(f.state(), z, 1e-6), with_model ? model : MeasurementModel{});
+    const EpochReport rep = f.update(body_position(f.state(), z, 1e-6), with);
     EXPECT_EQ(rep.covariance, EpochReport::CovarianceStatus::Ok);
     *linearisations = rep.linearisations;
     return so3_log(f.state().q).z();
   };
-  int n_ekf = 0, n_no_model = 0, n_iterated = 0;
-  const double ekf = heading_after(1, true, &n_ekf);
+  int n_ekf = 0, n_no_model = 0, n_iterated = 0, n_not_finite = 0;
+  const double ekf = heading_after(1, model, &n_ekf);
   EXPECT_NEAR(ekf, 0.5, 1e-3);  // the linear step: 2 φ = 1 m of sideways view at 2 m
   EXPECT_EQ(n_ekf, 1);
-  EXPECT_EQ(heading_after(10, false, &n_no_model), ekf) << "without its model a measurement is not iterated";
+  EXPECT_EQ(heading_after(10, {}, &n_no_model), ekf) << "without its model a measurement is not iterated";
   EXPECT_EQ(n_no_model, 1);
-  EXPECT_NEAR(heading_after(10, true, &n_iterated), yaw, 1e-5);
+  EXPECT_NEAR(heading_after(10, model, &n_iterated), yaw, 1e-5);
   EXPECT_GT(n_iterated, 2);
   EXPECT_LE(n_iterated, 10);
 
   // A model that cannot linearise at the updated estimate (non-finite) leaves the EKF's step as it is.
-  FilterOptions o;
-  o.robust.mode = RobustOptions::Mode::Off;
-  o.max_iterations = 10;
-  ErrorStateFilter f(o);
-  f.initialize(x0, P0, level(0));
-  const EpochReport rep = f.update(body_position(f.state(), z, 1e-6), [&](const NavState& x, const std::vector<StampedPose>&) {
+  const MeasurementModel not_finite = [&](const NavState& x, const std::vector<StampedPose>&) {
     LinearMeasurement m = body_position(x, z, 1e-6);
     m.r[0] = std::numeric_limits<double>::quiet_NaN();
     return m;
-  });
-  EXPECT_EQ(rep.linearisations, 1);
-  EXPECT_EQ(so3_log(f.state().q).z(), ekf);
+  };
+  EXPECT_EQ(heading_after(10, not_finite, &n_not_finite), ekf);
+  EXPECT_EQ(n_not_finite, 1);
 }
 
 TEST(Filter, IteratedUpdateOfALinearMeasurementIsTheEkf) {

@@ -49,14 +49,6 @@ std::string filter_csv_row(const EpochReport& r) {
          fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", r.weight, r.nis0, r.lambdas[1], r.lambdas[2]);
 }
 
-// Mean linearisations per applied update (1 for the EKF; above 1 when iterated); 0 without one.
-double linearisations_mean(const std::vector<EpochReport>& epochs) {
-  int n = 0, sum = 0;
-  for (const EpochReport& e : epochs)
-    if (e.dof > 0 && !e.gated()) sum += e.linearisations, ++n;
-  return n ? static_cast<double>(sum) / n : 0.0;
-}
-
 }  // namespace
 
 FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& out_dir,
@@ -230,7 +222,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
         }
   }
   double nis_sum = 0, lambda_sum = 0;
-  int nis_n = 0;
+  int nis_n = 0, linearisations_sum = 0;  // over the applied updates (nis_n of them)
   const Timestamp t_begin = x0.t, t_end = log.samples.back().t;
   FusionObserver observer;
   observer.progress = [&](Timestamp t) {
@@ -244,7 +236,8 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
     fused_frames.append(sum.fused_frames.back());
     filter_csv << filter_csv_row(r) << std::flush;
     if (!filter_csv) throw InputError(out_dir / "filter.csv", 0, "write failed");
-    if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected) nis_sum += r.nis, ++nis_n;
+    if (r.dof > 0 && r.outcome != EpochReport::Outcome::Rejected)
+      nis_sum += r.nis, linearisations_sum += r.linearisations, ++nis_n;
     lambda_sum += r.lambdas.maxCoeff();  // the largest factor applied at the epoch
   };
   // The posterior covariance of every epoch (filter_covariance.csv, ~2.2 kB an epoch): the filter's NEES against the
@@ -311,7 +304,7 @@ FusionRunSummary run_fusion(const RunConfig& cfg, const std::filesystem::path& o
                 : nlohmann::json(nullptr)},
       {"fading", to_string(fo.filter.fading.mode)},
       {"max_iterations", fo.filter.max_iterations},
-      {"linearisations_mean", linearisations_mean(out.epochs)},
+      {"linearisations_mean", nis_n ? static_cast<double>(linearisations_sum) / nis_n : 0.0},
       {"coupling", to_string(fo.coupling.mode)},
       {"coupling_configured", to_string(configured_coupling)},
       {"coupling_reason", coupling_why},
